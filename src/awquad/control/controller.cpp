@@ -71,7 +71,8 @@ const ControlOutput& Controller::step(const model::RigidBodyState& x, const Vec3
   const double m = vp_.mass_kg, g = vp_.gravity;
   const Mat3 R = x.R_WB();
   const Vec3 Phi = euler_from_rotation(R);
-  const Vec3 Phi_dot = euler_rate_map_Q_inv(Phi) * x.omega_B;  // eq. (8)
+  const EulerTrig trig(Phi);  // shared by every Q, Q^-1, Q_dot below
+  const Vec3 Phi_dot = euler_rate_map_Q_inv(trig) * x.omega_B;  // eq. (8)
 
   // Reference model outputs (u_d, v_d, w_d) and derivatives at t_k (Section III-C, [14]).
   double yd[3][4] = {};
@@ -86,8 +87,8 @@ const ControlOutput& Controller::step(const model::RigidBodyState& x, const Vec3
   o.e_w = e_v.z();
 
   // Thrust law (27), nominal terms, with its exact time derivative (for the model jerk).
-  const double cf = std::cos(Phi.x()), sf = std::sin(Phi.x());
-  const double ct = std::cos(Phi.y()), st = std::sin(Phi.y());
+  const double cf = trig.cos_phi, sf = trig.sin_phi;
+  const double ct = trig.cos_theta, st = trig.sin_theta;
   const double cc = cf * ct;
   const ThrustLawTerms<double> T_terms = thrust_law_eq27(m, g, yd[2][1], o.e_w, cc, G.K_w);
   const double T_nom = T_terms.T_beta + T_terms.T_C;
@@ -121,8 +122,8 @@ const ControlOutput& Controller::step(const model::RigidBodyState& x, const Vec3
     double psi_ddot = 0.0;
     if (have_last_) {
       const Vec3 omega_dot = model::angular_acceleration_eq4(vp_, x.omega_B, tau_app_last_);
-      psi_ddot = (euler_rate_map_Q_inv(Phi) *
-                  (omega_dot - euler_rate_map_Q_dot(Phi, Phi_dot) * Phi_dot))
+      psi_ddot = (euler_rate_map_Q_inv(trig) *
+                  (omega_dot - euler_rate_map_Q_dot(trig, Phi_dot) * Phi_dot))
                      .z();
     }
     const Jet2 psi(Phi.z(), Phi_dot.z(), psi_ddot);
@@ -144,8 +145,8 @@ const ControlOutput& Controller::step(const model::RigidBodyState& x, const Vec3
   }
 
   // Desired angular velocity (52) and its true derivative.
-  o.omega_d_B = desired_angular_velocity_eq52(Phi, o.Phi_d, o.Phi_d_dot, G.K_Phi);
-  o.omega_d_dot_B = desired_angular_acceleration_eq52(Phi, Phi_dot, o.Phi_d, o.Phi_d_dot,
+  o.omega_d_B = desired_angular_velocity_eq52(Phi, trig, o.Phi_d, o.Phi_d_dot, G.K_Phi);
+  o.omega_d_dot_B = desired_angular_acceleration_eq52(Phi, trig, Phi_dot, o.Phi_d, o.Phi_d_dot,
                                                       o.Phi_d_ddot, G.K_Phi);
   o.e_omega_B = x.omega_B - o.omega_d_B;
 

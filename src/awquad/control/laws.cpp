@@ -2,19 +2,32 @@
 
 namespace awquad::control {
 
+Vec3 desired_angular_velocity_eq52(const Vec3& Phi, const EulerTrig& trig, const Vec3& Phi_d,
+                                   const Vec3& Phi_d_dot, const Vec3& K_Phi) {
+  const Vec3 e_Phi = Phi - Phi_d;
+  return euler_rate_map_Q(trig) * (Phi_d_dot - K_Phi.cwiseProduct(e_Phi));
+}
+
 Vec3 desired_angular_velocity_eq52(const Vec3& Phi, const Vec3& Phi_d, const Vec3& Phi_d_dot,
                                    const Vec3& K_Phi) {
+  return desired_angular_velocity_eq52(Phi, EulerTrig(Phi), Phi_d, Phi_d_dot, K_Phi);
+}
+
+Vec3 desired_angular_acceleration_eq52(const Vec3& Phi, const EulerTrig& trig,
+                                       const Vec3& Phi_dot, const Vec3& Phi_d,
+                                       const Vec3& Phi_d_dot, const Vec3& Phi_d_ddot,
+                                       const Vec3& K_Phi) {
   const Vec3 e_Phi = Phi - Phi_d;
-  return euler_rate_map_Q(Phi) * (Phi_d_dot - K_Phi.cwiseProduct(e_Phi));
+  const Vec3 e_Phi_dot = Phi_dot - Phi_d_dot;
+  return euler_rate_map_Q_dot(trig, Phi_dot) * (Phi_d_dot - K_Phi.cwiseProduct(e_Phi)) +
+         euler_rate_map_Q(trig) * (Phi_d_ddot - K_Phi.cwiseProduct(e_Phi_dot));
 }
 
 Vec3 desired_angular_acceleration_eq52(const Vec3& Phi, const Vec3& Phi_dot, const Vec3& Phi_d,
                                        const Vec3& Phi_d_dot, const Vec3& Phi_d_ddot,
                                        const Vec3& K_Phi) {
-  const Vec3 e_Phi = Phi - Phi_d;
-  const Vec3 e_Phi_dot = Phi_dot - Phi_d_dot;
-  return euler_rate_map_Q_dot(Phi, Phi_dot) * (Phi_d_dot - K_Phi.cwiseProduct(e_Phi)) +
-         euler_rate_map_Q(Phi) * (Phi_d_ddot - K_Phi.cwiseProduct(e_Phi_dot));
+  return desired_angular_acceleration_eq52(Phi, EulerTrig(Phi), Phi_dot, Phi_d, Phi_d_dot,
+                                           Phi_d_ddot, K_Phi);
 }
 
 AttitudeLawTerms attitude_law_eq9(const Vec3& I, const Vec3& omega_B, const Vec3& omega_d,

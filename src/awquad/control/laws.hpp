@@ -33,10 +33,18 @@ RollPitch<S> desired_roll_pitch_eq51(const S& alpha_x, const S& alpha_y, const S
 /// eq. (52): omega_d = Q(Phi) (Phi_d_dot - K_Phi e_Phi), e_Phi = Phi - Phi_d  [rad/s].
 Vec3 desired_angular_velocity_eq52(const Vec3& Phi, const Vec3& Phi_d, const Vec3& Phi_d_dot,
                                    const Vec3& K_Phi);
+/// The same with the trigonometry of Phi precomputed (trig == EulerTrig(Phi)).
+Vec3 desired_angular_velocity_eq52(const Vec3& Phi, const EulerTrig& trig, const Vec3& Phi_d,
+                                   const Vec3& Phi_d_dot, const Vec3& K_Phi);
 
 /// True time derivative of eq. (52) [rad/s^2]:
 ///   Q_dot(Phi, Phi_dot)(Phi_d_dot - K_Phi e_Phi) + Q(Phi)(Phi_d_ddot - K_Phi(Phi_dot - Phi_d_dot)).
 Vec3 desired_angular_acceleration_eq52(const Vec3& Phi, const Vec3& Phi_dot, const Vec3& Phi_d,
+                                       const Vec3& Phi_d_dot, const Vec3& Phi_d_ddot,
+                                       const Vec3& K_Phi);
+/// The same with the trigonometry of Phi precomputed (trig == EulerTrig(Phi)).
+Vec3 desired_angular_acceleration_eq52(const Vec3& Phi, const EulerTrig& trig,
+                                       const Vec3& Phi_dot, const Vec3& Phi_d,
                                        const Vec3& Phi_d_dot, const Vec3& Phi_d_ddot,
                                        const Vec3& K_Phi);
 

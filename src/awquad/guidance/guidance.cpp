@@ -27,8 +27,9 @@ double ellipsoid_radius_along(const Vec3& axes, const Vec3& p) {
   return p.norm() / q;
 }
 
-double potential_eq47(const GuidanceParams& gp, const Vec3& p_B) {
-  const double outer = p_B.cwiseQuotient(gp.outer_axes_m).squaredNorm();
+namespace {
+// (47) given outer = |p_B ./ outer_axes|^2 (computed once by the caller).
+double potential_given_outer(const GuidanceParams& gp, const Vec3& p_B, double outer) {
   if (outer > 1.0) return 0.0;  // R^3 \ E_o
   const double inner = p_B.cwiseQuotient(gp.inner_axes_m).squaredNorm();
   if (inner <= 1.0) return gp.U_max;  // E_i
@@ -37,17 +38,23 @@ double potential_eq47(const GuidanceParams& gp, const Vec3& p_B) {
   const double r_i = ellipsoid_radius_along(gp.inner_axes_m, p_B);
   return gp.U_max * (r_o - r) / (r_o - r_i);
 }
+}  // namespace
+
+double potential_eq47(const GuidanceParams& gp, const Vec3& p_B) {
+  return potential_given_outer(gp, p_B, p_B.cwiseQuotient(gp.outer_axes_m).squaredNorm());
+}
 
 Repulsion repulsive_eq48(const GuidanceParams& gp, const Mat3& R_WB,
                          const std::vector<Vec3>& points_B) {
   Repulsion out;
   Vec3 sum_B = Vec3::Zero();
   for (const Vec3& p : points_B) {
-    if (p.cwiseQuotient(gp.outer_axes_m).squaredNorm() > 1.0) continue;  // not in E_o
+    const double outer = p.cwiseQuotient(gp.outer_axes_m).squaredNorm();
+    if (outer > 1.0) continue;  // not in E_o
     const double n = p.norm();
     if (n <= 0.0) continue;  // a point at the centre of mass has no direction
     ++out.n_e;
-    sum_B += potential_eq47(gp, p) * p / n;
+    sum_B += potential_given_outer(gp, p, outer) * p / n;
   }
   if (out.n_e > 0) out.vel_W = -(R_WB * sum_B) / out.n_e;
   return out;

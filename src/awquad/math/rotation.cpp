@@ -38,9 +38,21 @@ Mat3 orientation_matrix_eq49(const Vec3& Phi) {
   return O;
 }
 
-Mat3 euler_rate_map_Q(const Vec3& Phi) {
-  const double cf = std::cos(Phi.x()), sf = std::sin(Phi.x());
-  const double ct = std::cos(Phi.y()), st = std::sin(Phi.y());
+EulerTrig::EulerTrig(const Vec3& Phi)
+    : cos_phi(std::cos(Phi.x())),
+      sin_phi(std::sin(Phi.x())),
+      cos_theta(std::cos(Phi.y())),
+      sin_theta(std::sin(Phi.y())),
+      tan_theta(std::tan(Phi.y())) {}
+
+Mat3 euler_rate_map_Q(const Vec3& Phi) { return euler_rate_map_Q(EulerTrig(Phi)); }
+Mat3 euler_rate_map_Q_inv(const Vec3& Phi) { return euler_rate_map_Q_inv(EulerTrig(Phi)); }
+Mat3 euler_rate_map_Q_dot(const Vec3& Phi, const Vec3& Phi_dot) {
+  return euler_rate_map_Q_dot(EulerTrig(Phi), Phi_dot);
+}
+
+Mat3 euler_rate_map_Q(const EulerTrig& e) {
+  const double cf = e.cos_phi, sf = e.sin_phi, ct = e.cos_theta, st = e.sin_theta;
   Mat3 Q;
   Q << 1.0, 0.0, -st,  //
       0.0, cf, sf * ct,  //
@@ -48,9 +60,8 @@ Mat3 euler_rate_map_Q(const Vec3& Phi) {
   return Q;
 }
 
-Mat3 euler_rate_map_Q_inv(const Vec3& Phi) {
-  const double cf = std::cos(Phi.x()), sf = std::sin(Phi.x());
-  const double ct = std::cos(Phi.y()), tt = std::tan(Phi.y());
+Mat3 euler_rate_map_Q_inv(const EulerTrig& e) {
+  const double cf = e.cos_phi, sf = e.sin_phi, ct = e.cos_theta, tt = e.tan_theta;
   Mat3 Qi;
   Qi << 1.0, sf * tt, cf * tt,  //
       0.0, cf, -sf,             //
@@ -58,9 +69,8 @@ Mat3 euler_rate_map_Q_inv(const Vec3& Phi) {
   return Qi;
 }
 
-Mat3 euler_rate_map_Q_dot(const Vec3& Phi, const Vec3& Phi_dot) {
-  const double cf = std::cos(Phi.x()), sf = std::sin(Phi.x());
-  const double ct = std::cos(Phi.y()), st = std::sin(Phi.y());
+Mat3 euler_rate_map_Q_dot(const EulerTrig& e, const Vec3& Phi_dot) {
+  const double cf = e.cos_phi, sf = e.sin_phi, ct = e.cos_theta, st = e.sin_theta;
   const double fd = Phi_dot.x(), td = Phi_dot.y();
   Mat3 Qd;
   Qd << 0.0, 0.0, -ct * td,                          //

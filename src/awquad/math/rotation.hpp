@@ -26,12 +26,26 @@ Vec3 euler_from_rotation(const Mat3& R_WB);
 /// O of eq. (49): the inertial-to-body rotation, equal to R_WB^T.
 Mat3 orientation_matrix_eq49(const Vec3& Phi);
 
+/// Sines and cosines of roll and pitch, and tan(theta), computed once. Q, Q^-1 and Q_dot of
+/// one attitude share them: the controller evaluates them six times per step, and passing an
+/// EulerTrig gives exactly the same matrices as passing Phi (same operations on the same
+/// values) without the repeated trigonometry.
+struct EulerTrig {
+  explicit EulerTrig(const Vec3& Phi);
+  double cos_phi, sin_phi;      ///< of Phi.x() = phi
+  double cos_theta, sin_theta;  ///< of Phi.y() = theta
+  double tan_theta;             ///< tan(theta); unbounded at theta = +-pi/2 (Assumption 1)
+};
+
 /// Q(Phi) of eq. (7): omega_B = Q Phi_dot (eq. 6).
 Mat3 euler_rate_map_Q(const Vec3& Phi);
+Mat3 euler_rate_map_Q(const EulerTrig& trig);
 /// Q(Phi)^{-1} in closed form, eq. (8). Singular at theta = +-pi/2 (Assumption 1).
 Mat3 euler_rate_map_Q_inv(const Vec3& Phi);
+Mat3 euler_rate_map_Q_inv(const EulerTrig& trig);
 /// dQ/dt given Phi and Phi_dot (needed for the true derivative of omega_d, eq. 52).
 Mat3 euler_rate_map_Q_dot(const Vec3& Phi, const Vec3& Phi_dot);
+Mat3 euler_rate_map_Q_dot(const EulerTrig& trig, const Vec3& Phi_dot);
 
 /// Skew-symmetric cross-product matrix [v]x.
 Mat3 skew(const Vec3& v);

@@ -188,6 +188,8 @@ RunResult run_case(const Scenario& sc, const CaseSpec& cs, const RunOptions& opt
   ctrl.reset(x);
 
   const double scan_period = 1.0 / sc.sensor.rate_hz;
+  const double far_m = sc.guidance.outer_axes_m.maxCoeff();
+  const double far_sq = far_m * far_m * (1.0 + 1e-9);
   double next_scan_t = 0.0;
   double dist = 0.0;
   double last_thrust_N = sc.vehicle.mass_kg * sc.vehicle.gravity;
@@ -235,8 +237,15 @@ RunResult run_case(const Scenario& sc, const CaseSpec& cs, const RunOptions& opt
       for (const Vec3& h : hits_B) points_W.push_back(x_meas.p_W + R_meas * h);
       next_scan_t += scan_period;
     }
+    // Only points that can lie in the outer ellipsoid E_o matter to (48): a point farther than
+    // its largest semi-axis is outside whatever the attitude (the margin covers rounding), so
+    // the guidance result is bit-identical and far points are not re-expressed.
     points_B.clear();
-    for (const Vec3& P : points_W) points_B.push_back(R_meas.transpose() * (P - x_meas.p_W));
+    for (const Vec3& P : points_W) {
+      const Vec3 d = P - x_meas.p_W;
+      if (d.squaredNorm() > far_sq) continue;
+      points_B.push_back(R_meas.transpose() * d);
+    }
 
     // Guidance (45) -> controller (9), (27) -> rotors (54), (55).
     Vec3 f_ext_W = sc.wind.force_W(t);

@@ -162,6 +162,10 @@ std::optional<double> raycast(const Cylinder& cylinder, const Vec3& origin_W, co
   const double a = dir_W.x() * dir_W.x() + dir_W.y() * dir_W.y();
   const double b = m.x() * dir_W.x() + m.y() * dir_W.y();
   const double c = m.x() * m.x() + m.y() * m.y() - cylinder.radius_m * cylinder.radius_m;
+  // From outside the (infinite) cylinder, a ray not moving towards its axis (b >= 0) has both
+  // roots at t < 0 or none: no hit. Skips the square root and divisions for about half the
+  // rays of a scan; the result is the same as below.
+  if (c > 0.0 && b >= 0.0) return std::nullopt;
   Interval inside = quadratic_inside(a, b, c);
   if (inside.empty()) return std::nullopt;
   const double half_h = 0.5 * cylinder.height_m;
