@@ -3,8 +3,10 @@
 #include <cerrno>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 
+#include "awquad/actuation/allocator.hpp"
 #include "awquad/io/outputs.hpp"
 #include "awquad/io/scenario_file.hpp"
 #include "awquad/math/error.hpp"
@@ -26,6 +28,40 @@ TEST(ScenarioFile, EmbeddedPaperScenarioEqualsTheShippedFile) {
   std::stringstream ss;
   ss << in.rdbuf();
   EXPECT_EQ(ss.str(), std::string(paper_scenario_toml()));
+}
+
+TEST(ScenarioFile, EveryShippedScenarioLoads) {
+  int n = 0;
+  for (const auto& e : std::filesystem::directory_iterator(std::string(AWQUAD_SOURCE_DIR) +
+                                                           "/scenarios")) {
+    if (e.path().extension() != ".toml") continue;
+    SCOPED_TRACE(e.path().string());
+    EXPECT_NO_THROW(load_scenario(e.path().string()));
+    ++n;
+  }
+  EXPECT_GE(n, 2);
+}
+
+TEST(ScenarioFile, BaselinesIsThePaperScenarioWithNineCases) {
+  // scenarios/baselines.toml (docs/baselines.md) must differ from the paper scenario only in
+  // its name and cases: no saturation, then every allocator without and with the AWC.
+  sim::Scenario b = load_scenario(std::string(AWQUAD_SOURCE_DIR) + "/scenarios/baselines.toml");
+  ASSERT_EQ(b.cases.size(), 9u);
+  EXPECT_FALSE(b.cases[0].saturation);
+  int with_awc = 0;
+  std::set<std::string> allocators;
+  for (std::size_t i = 1; i < b.cases.size(); ++i) {
+    EXPECT_TRUE(b.cases[i].saturation) << b.cases[i].name;
+    with_awc += b.cases[i].awc ? 1 : 0;
+    allocators.insert(std::string(actuation::allocation_strategy_name(b.cases[i].allocation)));
+  }
+  EXPECT_EQ(with_awc, 4);
+  EXPECT_EQ(allocators, (std::set<std::string>{"clip", "px4", "px4_airmode", "uniform"}));
+  const sim::Scenario p = paper_scenario();
+  b.name = p.name;
+  b.description = p.description;
+  b.cases = p.cases;
+  EXPECT_EQ(write_scenario(b), write_scenario(p));
 }
 
 TEST(ScenarioFile, PaperValues) {
