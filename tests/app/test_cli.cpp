@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -12,6 +13,7 @@
 #include <sstream>
 #include <string>
 #include <thread>
+#include <vector>
 
 namespace {
 
@@ -137,6 +139,71 @@ TEST(Cli, InterruptedRunLeavesNoOutput) {
       for (const auto& f : fs::recursive_directory_iterator(out))
         ADD_FAILURE() << "left behind: " << f.path();
   }
+  fs::remove_all(out);
+}
+
+// Every entry below d (files and directories), relative and sorted.
+std::vector<std::string> listing(const std::string& d) {
+  std::vector<std::string> out;
+  for (const auto& e : fs::recursive_directory_iterator(d))
+    out.push_back(fs::relative(e.path(), d).string());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+TEST(Cli, ARerunReplacesTheWholeSet) {
+  // A second run in the same --out leaves exactly its own files (plus the user's): the
+  // traces of the first run do not survive beside a summary that no longer describes them.
+  const std::string out = temp_dir("rerun");
+  const std::vector<std::string> base = {"paper", "--set", "simulation.duration=0.3",
+                                         "--no-figures", "-q", "--out", out};
+  std::vector<std::string> first = base;
+  first.push_back("--trace-every=10");
+  ASSERT_EQ(run(first).status, 0);
+  EXPECT_TRUE(fs::exists(out + "/case1_no_saturation/trace.csv"));
+  std::ofstream(out + "/my_notes.txt") << "kept";
+  std::vector<std::string> second = base;
+  second.push_back("--no-trace");
+  ASSERT_EQ(run(second).status, 0);
+  EXPECT_EQ(listing(out), (std::vector<std::string>{"manifest.txt", "my_notes.txt",
+                                                    "scenario.toml", "summary.json", "table.csv",
+                                                    "table.md"}));
+  fs::remove_all(out);
+}
+
+TEST(Cli, AnInterruptedRerunKeepsThePreviousResult) {
+  const std::string out = temp_dir("keep");
+  ASSERT_EQ(run({"paper", "--set", "simulation.duration=0.3", "--no-figures", "-q",
+                 "--trace-every=10", "--out", out})
+                .status,
+            0);
+  const std::vector<std::string> before = listing(out);
+  const std::string summary = slurp(out + "/summary.json");
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    std::FILE* o = std::freopen("/dev/null", "w", stdout);
+    std::FILE* e = std::freopen("/dev/null", "w", stderr);
+    (void)o;
+    (void)e;
+    ::execl(AWQUAD_BIN, AWQUAD_BIN, "paper", "--set", "simulation.duration=100000", "--out",
+            out.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  ::kill(pid, SIGINT);
+  int wstatus = 0;
+  ::waitpid(pid, &wstatus, 0);
+  ASSERT_TRUE(WIFEXITED(wstatus));
+  EXPECT_EQ(WEXITSTATUS(wstatus), 1);
+  EXPECT_EQ(listing(out), before);
+  EXPECT_EQ(slurp(out + "/summary.json"), summary);
   fs::remove_all(out);
 }
 

@@ -11,6 +11,7 @@
 #include <future>
 #include <iostream>
 
+#include "awquad/io/output_stage.hpp"
 #include "awquad/io/outputs.hpp"
 #include "awquad/report/report.hpp"
 #include "awquad/io/scenario_file.hpp"
@@ -39,27 +40,6 @@ void install_signal_handlers() {
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
 }
-
-/// The files of one invocation: each is written atomically; if anything fails or a stop is
-/// requested before the last one, every file already written is removed again, so an
-/// output directory never holds a partial set. summary.json is written last.
-class OutputSet {
- public:
-  void write(const std::string& path, const std::string& content) {
-    if (g_stop.load()) throw Interrupted();
-    io::write_file_atomic(path, content);
-    written_.push_back(path);
-    if (g_stop.load()) throw Interrupted();
-  }
-  void rollback() {
-    for (const auto& p : written_) std::remove(p.c_str());
-    written_.clear();
-  }
-  struct Interrupted {};
-
- private:
-  std::vector<std::string> written_;
-};
 
 int interrupted_exit() {
   std::cerr << fmt::format("awquad: interrupted by signal {}: the run did not finish and no "
@@ -117,40 +97,36 @@ int run_scenario(const RunArgs& a) {
 
   if (g_stop.load()) return interrupted_exit();
   const std::string table = io::table_markdown(sc, runs);
-  io::make_directories(a.out_dir);
-  OutputSet out;
+  // One all-or-nothing set (io/output_stage.hpp): staged, then moved into a.out_dir with
+  // summary.json last; on any failure or a stop request nothing of it is kept.
   try {
+    io::OutputStage stage(a.out_dir, "summary.json", &g_stop);
     for (const auto& r : runs) {
       if (a.no_trace || a.format == "mat") break;
-      const std::string dir = a.out_dir + "/" + r.case_spec.name;
-      io::make_directories(dir);
-      out.write(dir + "/trace.csv", io::trace_csv(r.trace, a.trace_every));
+      stage.write(r.case_spec.name + "/trace.csv", io::trace_csv(r.trace, a.trace_every));
     }
-    out.write(a.out_dir + "/scenario.toml", io::write_scenario(sc));
-    out.write(a.out_dir + "/table.md", table);
-    out.write(a.out_dir + "/table.csv", io::table_csv(runs));
-    out.write(a.out_dir + "/summary.json", io::summary_json(sc, runs));  // last: marks completion
-  } catch (const OutputSet::Interrupted&) {
-    out.rollback();
+    stage.write("scenario.toml", io::write_scenario(sc));
+    stage.write("table.md", table);
+    stage.write("table.csv", io::table_csv(runs));
+    // Figures, report.html and .mat (docs/report.md); a missing gnuplot is a warning.
+    if (!a.no_figures || a.format != "csv") {
+      report::ReportRequest req;
+      req.out_dir = stage.staging();
+      req.shown_dir = a.out_dir;
+      req.scenario = &sc;
+      req.runs = &runs;
+      req.options.figures = !a.no_figures && !a.no_trace;
+      req.options.html = !a.no_figures && !a.no_trace;
+      req.options.mat = a.format != "csv" && !a.no_trace;
+      req.options.trace_every = a.trace_every;
+      req.messages = &std::cerr;
+      req.stop_requested = &g_stop;
+      report::write_all(req);
+    }
+    stage.write("summary.json", io::summary_json(sc, runs));  // the marker: moved last
+    stage.commit();
+  } catch (const io::OutputStage::Interrupted&) {
     return interrupted_exit();
-  } catch (...) {
-    out.rollback();
-    throw;
-  }
-  // Figures, report.html and .mat (docs/report.md); a missing gnuplot is a warning.
-  if (!a.no_figures || a.format != "csv") {
-    report::ReportRequest req;
-    req.out_dir = a.out_dir;
-    req.scenario = &sc;
-    req.runs = &runs;
-    req.options.figures = !a.no_figures && !a.no_trace;
-    req.options.html = !a.no_figures && !a.no_trace;
-    req.options.mat = a.format != "csv" && !a.no_trace;
-    req.options.trace_every = a.trace_every;
-    req.messages = &std::cerr;
-    req.stop_requested = &g_stop;
-    report::write_all(req);
-    if (g_stop.load()) return interrupted_exit();
   }
   if (!a.quiet) {
     std::cout << table << "\n";

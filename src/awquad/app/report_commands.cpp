@@ -1,9 +1,11 @@
 // `awquad report DIR`: report.html (and, with --figures, the gnuplot figures) from the outputs of
 // an earlier `awquad paper` / `awquad run` in DIR (docs/report.md).
 #include <CLI/CLI.hpp>
+#include <filesystem>
 #include <iostream>
 
 #include "awquad/app/registry.hpp"
+#include "awquad/io/output_stage.hpp"
 #include "awquad/math/error.hpp"
 #include "awquad/report/report.hpp"
 
@@ -49,6 +51,9 @@ void register_report_commands(CLI::App& app, CommandRegistry& reg) {
                                            : report::FigureFormat::Pdf);
     }
     const report::ReportResult r = report::write_report_from_dir(a.dir, opt, a.figures);
+    // The report joins the run's set, so a later run in a.dir replaces or removes it.
+    if (std::filesystem::exists(std::filesystem::path(a.dir) / io::kManifestName))
+      io::add_to_manifest(a.dir, r.files);
     for (const auto& w : r.warnings) std::cerr << "awquad: warning: " << w << "\n";
     if (!a.quiet)
       for (const auto& n : r.notes) std::cout << n << "\n";

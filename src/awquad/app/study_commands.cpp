@@ -12,6 +12,7 @@
 #include <optional>
 
 #include "awquad/app/registry.hpp"
+#include "awquad/io/output_stage.hpp"
 #include "awquad/io/outputs.hpp"
 #include "awquad/math/error.hpp"
 #include "awquad/study/bench.hpp"
@@ -96,19 +97,31 @@ int run_sweep_command(const SweepArgs& a) {
   progress.finish();
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
-  study::write_sweep_files(out, sweep.csv_header(), rows, sweep.sweep_toml(shard, rows.size()),
-                           sweep.base_scenario_toml());
-  if (!a.quiet)
-    fmt::print("Ran {} run(s) in {:.2f} s wall ({:.1f} runs/s, {} thread(s)). Results: {}/results.csv\n",
-               rows.size(), wall, wall > 0 ? static_cast<double>(rows.size()) / wall : 0.0, jobs, out);
-  if (shard.count > 1) {
+  // One all-or-nothing set (io/output_stage.hpp), sweep.toml (the marker) moved last.
+  try {
+    io::OutputStage stage(out, "sweep.toml", &stop_flag());
+    study::write_sweep_files(stage.staging(), sweep.csv_header(), rows,
+                             sweep.sweep_toml(shard, rows.size()), sweep.base_scenario_toml());
+    std::optional<study::PlotOutcome> plots;
+    if (shard.count == 1 && !a.no_plots)
+      plots = study::make_plots(stage.staging(), study::layout_of(sweep), out);
+    stage.commit();
     if (!a.quiet)
+      fmt::print("Ran {} run(s) in {:.2f} s wall ({:.1f} runs/s, {} thread(s)). Results: {}/results.csv\n",
+                 rows.size(), wall, wall > 0 ? static_cast<double>(rows.size()) / wall : 0.0, jobs,
+                 out);
+    if (shard.count > 1 && !a.quiet)
       fmt::print("Shard {}/{}: combine the shards with `awquad merge DIR... --out DIR` (plots are "
                  "made there).\n",
                  shard.index, shard.count);
-  } else if (!a.no_plots) {
-    const study::PlotOutcome p = study::make_plots(out, study::layout_of(sweep));
-    if (!a.quiet || !p.made) fmt::print(p.made ? stdout : stderr, "{}\n", p.message);
+    if (plots && (!a.quiet || !plots->made))
+      fmt::print(plots->made ? stdout : stderr, "{}\n", plots->message);
+  } catch (const io::OutputStage::Interrupted&) {
+    std::error_code ec;
+    if (!existed) std::filesystem::remove(out, ec);  // only if still empty
+    fmt::print(stderr, "awquad: interrupted by signal {}: the sweep did not finish and no output "
+               "was written\n", stop_signal());
+    return 1;
   }
   return 0;
 }
@@ -160,13 +173,22 @@ void register_study_commands(CLI::App& app, CommandRegistry& reg) {
           std::filesystem::equivalent(d, merge_out))
         throw InputError(fmt::format("--out {}: is one of the shard directories", merge_out));
     const study::MergedSweep m = study::merge_shards(merge_dirs);
-    study::write_sweep_files(merge_out, m.header, m.rows, m.sweep_toml, m.scenario_toml);
-    if (!merge_quiet)
-      fmt::print("Merged {} shard(s): {} row(s) -> {}/results.csv\n", merge_dirs.size(),
-                 m.rows.size(), merge_out);
-    if (!merge_no_plots) {
-      const study::PlotOutcome p = study::make_plots(merge_out, study::layout_of(m.definition));
-      if (!merge_quiet || !p.made) fmt::print(p.made ? stdout : stderr, "{}\n", p.message);
+    try {
+      io::OutputStage stage(merge_out, "sweep.toml", &stop_flag());
+      study::write_sweep_files(stage.staging(), m.header, m.rows, m.sweep_toml, m.scenario_toml);
+      std::optional<study::PlotOutcome> plots;
+      if (!merge_no_plots)
+        plots = study::make_plots(stage.staging(), study::layout_of(m.definition), merge_out);
+      stage.commit();
+      if (!merge_quiet)
+        fmt::print("Merged {} shard(s): {} row(s) -> {}/results.csv\n", merge_dirs.size(),
+                   m.rows.size(), merge_out);
+      if (plots && (!merge_quiet || !plots->made))
+        fmt::print(plots->made ? stdout : stderr, "{}\n", plots->message);
+    } catch (const io::OutputStage::Interrupted&) {
+      fmt::print(stderr, "awquad: interrupted by signal {}: the merge did not finish and no "
+                 "output was written\n", stop_signal());
+      return 1;
     }
     return 0;
   });

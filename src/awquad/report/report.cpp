@@ -61,7 +61,8 @@ bool any_trace(const std::vector<sim::RunResult>& runs) {
 }
 
 /// Renders the figures into dir/figures; returns false (with a warning) when they are skipped.
-bool figures_step(const std::string& dir, const sim::Scenario& sc,
+/// `shown` is the directory named in the messages (dir itself unless dir is a staging area).
+bool figures_step(const std::string& dir, const std::string& shown, const sim::Scenario& sc,
                   const std::vector<sim::RunResult>& runs, const ReportOptions& opt,
                   ReportResult& res, Messages& msg) {
   if (opt.formats.empty()) {
@@ -84,12 +85,12 @@ bool figures_step(const std::string& dir, const sim::Scenario& sc,
   for (const auto& f : fo.files) res.files.push_back("figures/" + f);
   for (const auto& w : fo.warnings) msg.warn(w);
   msg.note(fmt::format("{} figure(s) in {}/figures/ (png, svg, pdf, with their .gp scripts and data)",
-                       fo.figures.size(), dir));
+                       fo.figures.size(), shown));
   return fo.warnings.empty();
 }
 
 /// Writes dir/report.html; throws OutputError when plotly.min.js is missing and `required`.
-bool html_step(const std::string& dir, const sim::Scenario& sc,
+bool html_step(const std::string& dir, const std::string& shown, const sim::Scenario& sc,
                const std::vector<sim::RunResult>& runs, const std::string& scenario_toml,
                const std::string& table_md, std::vector<std::string> notes,
                const ReportOptions& opt, bool required, ReportResult& res, Messages& msg) {
@@ -117,7 +118,7 @@ bool html_step(const std::string& dir, const sim::Scenario& sc,
   in.notes = std::move(notes);
   io::write_file_atomic(dir + "/report.html", build_html(in));
   res.files.push_back("report.html");
-  msg.note(fmt::format("report: {}/report.html", dir));
+  msg.note(fmt::format("report: {}/report.html", shown));
   return true;
 }
 
@@ -244,11 +245,12 @@ ReportResult write_all(const ReportRequest& req) {
   const auto& opt = req.options;
   const sim::Scenario& sc = *req.scenario;
   const auto& runs = *req.runs;
+  const std::string& shown = req.shown_dir.empty() ? req.out_dir : req.shown_dir;
   io::make_directories(req.out_dir);
   if (opt.mat) {
     io::write_results_mat(req.out_dir + "/results.mat", sc, runs, opt.trace_every);
     res.files.push_back("results.mat");
-    msg.note(fmt::format("MATLAB file: {}/results.mat (one struct per case, and summary)", req.out_dir));
+    msg.note(fmt::format("MATLAB file: {}/results.mat (one struct per case, and summary)", shown));
   }
   auto stopped = [&](const char* what) {
     if (!req.stop_requested || !req.stop_requested->load()) return false;
@@ -256,9 +258,9 @@ ReportResult write_all(const ReportRequest& req) {
     return true;
   };
   if (opt.figures && !stopped("figures"))
-    res.figures_written = figures_step(req.out_dir, sc, runs, opt, res, msg);
+    res.figures_written = figures_step(req.out_dir, shown, sc, runs, opt, res, msg);
   if (opt.html && !stopped("report.html"))
-    res.html_written = html_step(req.out_dir, sc, runs, io::write_scenario(sc),
+    res.html_written = html_step(req.out_dir, shown, sc, runs, io::write_scenario(sc),
                                  io::table_markdown(sc, runs), {}, opt, false, res, msg);
   return res;
 }
@@ -310,12 +312,12 @@ ReportResult write_report_from_dir(const std::string& dir, const ReportOptions& 
 
   const bool have_figures = !read_figure_index(dir + "/figures").empty();
   if (render_figures || (!have_figures && !find_gnuplot(options).empty()))
-    res.figures_written = figures_step(dir, sc, runs, options, res, msg);
+    res.figures_written = figures_step(dir, dir, sc, runs, options, res, msg);
 
   std::string table_md = read_text(dir + "/table.md");
   if (table_md.empty()) table_md = io::table_markdown(sc, runs);
   res.html_written =
-      html_step(dir, sc, runs, read_text(toml_path), table_md, notes, options, true, res, msg);
+      html_step(dir, dir, sc, runs, read_text(toml_path), table_md, notes, options, true, res, msg);
   return res;
 }
 

@@ -40,6 +40,9 @@ struct ReportOptions {
 
 struct ReportRequest {
   std::string out_dir;
+  /// The directory named in messages, when out_dir is a staging directory that is moved
+  /// into place afterwards (io::OutputStage); empty: out_dir.
+  std::string shown_dir;
   const sim::Scenario* scenario = nullptr;         ///< required
   const std::vector<sim::RunResult>* runs = nullptr;  ///< required; traces in memory
   ReportOptions options;

@@ -159,7 +159,9 @@ std::string find_on_path(const std::string& program) {
   }
 }
 
-PlotOutcome make_plots(const std::string& dir, const SweepLayout& layout) {
+PlotOutcome make_plots(const std::string& dir, const SweepLayout& layout,
+                       const std::string& shown_dir) {
+  const std::string& shown = shown_dir.empty() ? dir : shown_dir;
   PlotOutcome out;
   if (layout.params.empty()) {
     out.message = "no swept parameter: no plots";
@@ -171,7 +173,7 @@ PlotOutcome make_plots(const std::string& dir, const SweepLayout& layout) {
     out.message = fmt::format(
         "gnuplot not found on PATH: plots skipped; wrote {}/plots.gp (install gnuplot, e.g. "
         "apt-get install gnuplot-nox, then run `gnuplot plots.gp` in {})",
-        dir, dir);
+        shown, shown);
     return out;
   }
   posix_spawn_file_actions_t fa;
@@ -186,11 +188,11 @@ PlotOutcome make_plots(const std::string& dir, const SweepLayout& layout) {
   if (rc != 0 || waitpid(pid, &status, 0) < 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {
     out.message = fmt::format("warning: gnuplot failed on {}/plots.gp; the results are complete, "
                               "the plots may be missing",
-                              dir);
+                              shown);
     return out;
   }
   out.made = true;
-  out.message = fmt::format("plots: {}/{{", dir);
+  out.message = fmt::format("plots: {}/{{", shown);
   const auto files = plot_files(layout);
   for (std::size_t i = 0; i < files.size(); ++i) out.message += (i ? "," : "") + files[i];
   out.message += "}";

@@ -36,7 +36,10 @@ struct PlotOutcome {
 };
 /// Writes dir/plots.gp and runs gnuplot on it in dir when gnuplot is on PATH; without it,
 /// says so (plots.gp is still written). Never throws for a gnuplot failure (reported).
-PlotOutcome make_plots(const std::string& dir, const SweepLayout& layout);
+/// Messages name `shown_dir` (default: dir), e.g. the final directory when dir is a staging
+/// directory (io::OutputStage).
+PlotOutcome make_plots(const std::string& dir, const SweepLayout& layout,
+                       const std::string& shown_dir = {});
 
 /// Full path of an executable found on PATH, or "" if none.
 std::string find_on_path(const std::string& program);
