@@ -116,23 +116,42 @@ TEST(Cli, UnwritableOutputIsARunTimeFailure) {
                  "/proc/awquad"}).status, 1);
 }
 
+// Starts a long `awquad paper --out out`, sends it `sig` mid-simulation and returns its wait
+// status.
+int interrupted_paper_run(const std::string& out, int sig) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    std::FILE* o = std::freopen("/dev/null", "w", stdout);
+    std::FILE* e = std::freopen("/dev/null", "w", stderr);
+    (void)o;
+    (void)e;
+    ::execl(AWQUAD_BIN, AWQUAD_BIN, "paper", "--set", "simulation.duration=100000", "--out",
+            out.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  // Wait until awquad has installed its handler for `sig` (bit sig-1 of SigCgt in
+  // /proc/PID/status), so a slow start (sanitizers, a loaded machine) cannot turn the test
+  // into "killed by the default action"; then give the run a moment to be mid-simulation.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (std::chrono::steady_clock::now() < deadline) {
+    std::ifstream st("/proc/" + std::to_string(pid) + "/status");
+    unsigned long long caught = 0;
+    for (std::string line; std::getline(st, line);)
+      if (line.rfind("SigCgt:", 0) == 0) caught = std::stoull(line.substr(7), nullptr, 16);
+    if (caught & (1ull << (sig - 1))) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  ::kill(pid, sig);
+  int wstatus = 0;
+  ::waitpid(pid, &wstatus, 0);
+  return wstatus;
+}
+
 TEST(Cli, InterruptedRunLeavesNoOutput) {
   const std::string out = temp_dir("sigint");
   for (int sig : {SIGINT, SIGTERM}) {
-    const pid_t pid = ::fork();
-    if (pid == 0) {
-      std::FILE* o = std::freopen("/dev/null", "w", stdout);
-      std::FILE* e = std::freopen("/dev/null", "w", stderr);
-      (void)o;
-      (void)e;
-      ::execl(AWQUAD_BIN, AWQUAD_BIN, "paper", "--set", "simulation.duration=100000", "--out",
-              out.c_str(), static_cast<char*>(nullptr));
-      ::_exit(127);
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(500));
-    ::kill(pid, sig);
-    int wstatus = 0;
-    ::waitpid(pid, &wstatus, 0);
+    const int wstatus = interrupted_paper_run(out, sig);
     ASSERT_TRUE(WIFEXITED(wstatus)) << "killed by the signal instead of stopping cleanly";
     EXPECT_EQ(WEXITSTATUS(wstatus), 1);
     if (fs::exists(out))
@@ -186,20 +205,7 @@ TEST(Cli, AnInterruptedRerunKeepsThePreviousResult) {
             0);
   const std::vector<std::string> before = listing(out);
   const std::string summary = slurp(out + "/summary.json");
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    std::FILE* o = std::freopen("/dev/null", "w", stdout);
-    std::FILE* e = std::freopen("/dev/null", "w", stderr);
-    (void)o;
-    (void)e;
-    ::execl(AWQUAD_BIN, AWQUAD_BIN, "paper", "--set", "simulation.duration=100000", "--out",
-            out.c_str(), static_cast<char*>(nullptr));
-    ::_exit(127);
-  }
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));
-  ::kill(pid, SIGINT);
-  int wstatus = 0;
-  ::waitpid(pid, &wstatus, 0);
+  const int wstatus = interrupted_paper_run(out, SIGINT);
   ASSERT_TRUE(WIFEXITED(wstatus));
   EXPECT_EQ(WEXITSTATUS(wstatus), 1);
   EXPECT_EQ(listing(out), before);

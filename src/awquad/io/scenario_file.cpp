@@ -21,19 +21,6 @@ std::string where(const std::string& source, const toml::source_region& r) {
   return fmt::format("{}:{}:{}", source, r.begin.line, r.begin.column);
 }
 
-std::size_t edit_distance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    cur[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j)
-      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1,
-                         prev[j - 1] + (std::tolower(a[i - 1]) == std::tolower(b[j - 1]) ? 0 : 1)});
-    std::swap(prev, cur);
-  }
-  return prev[b.size()];
-}
-
 const char* type_name(const toml::node& n) {
   switch (n.type()) {
     case toml::node_type::string: return "a string";
@@ -173,15 +160,8 @@ class Reader {
     for (auto&& [k, node] : t_) {
       const std::string key(k.str());
       if (known_.count(key)) continue;
-      std::string best;
-      std::size_t best_d = 1000;
-      for (const std::string& cand : known_) {
-        const std::size_t d = edit_distance(key, cand);
-        if (d < best_d) best_d = d, best = cand;
-      }
-      std::string hint = best.empty() || best_d > std::max<std::size_t>(3, key.size() / 2)
-                             ? ""
-                             : fmt::format("; did you mean \"{}\"?", best);
+      const std::string hint =
+          did_you_mean(key, std::vector<std::string>(known_.begin(), known_.end()));
       std::string valid;
       for (const std::string& c : known_) valid += (valid.empty() ? "" : ", ") + c;
       throw InputError(fmt::format("{}: unknown key \"{}\"{} (valid keys here: {})",

@@ -2,6 +2,9 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cctype>
+
 namespace awquad {
 
 std::string format_value(double v) { return fmt::format("{}", v); }
@@ -30,6 +33,29 @@ void require_at_least(std::string_view field, double value, double lo) {
   if (value < lo)
     throw InputError(fmt::format("{} = {}: expected a value >= {}", field, format_value(value),
                                  format_value(lo)));
+}
+
+std::size_t edit_distance(std::string_view a, std::string_view b) {
+  const auto lower = [](char c) { return std::tolower(static_cast<unsigned char>(c)); };
+  std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j)
+      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1,
+                         prev[j - 1] + (lower(a[i - 1]) == lower(b[j - 1]) ? 0 : 1)});
+    std::swap(prev, cur);
+  }
+  return prev[b.size()];
+}
+
+std::string did_you_mean(std::string_view key, const std::vector<std::string>& valid) {
+  const std::string* best = nullptr;
+  std::size_t best_d = 0;
+  for (const std::string& c : valid)
+    if (const std::size_t d = edit_distance(key, c); !best || d < best_d) best = &c, best_d = d;
+  if (!best || best_d > std::max<std::size_t>(3, key.size() / 2)) return "";
+  return fmt::format("; did you mean \"{}\"?", *best);
 }
 
 }  // namespace awquad

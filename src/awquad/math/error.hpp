@@ -4,6 +4,7 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace awquad {
 
@@ -25,5 +26,11 @@ void require_greater(std::string_view field, double value, double lo);
 void require_at_least(std::string_view field, double value, double lo);
 /// Throws InputError unless value is finite.
 void require_finite(std::string_view field, double value);
+
+/// Levenshtein distance between a and b, ignoring ASCII case.
+std::size_t edit_distance(std::string_view a, std::string_view b);
+/// For an unknown key: `; did you mean "K"?` with the nearest of `valid` (edit distance at
+/// most max(3, |key|/2)), or "" when none is near enough.
+std::string did_you_mean(std::string_view key, const std::vector<std::string>& valid);
 
 }  // namespace awquad

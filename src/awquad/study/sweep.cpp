@@ -49,22 +49,6 @@ std::string read_text_file(const std::string& path, const char* what) {
   return ss.str();
 }
 
-std::size_t edit_distance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    cur[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j)
-      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1,
-                         prev[j - 1] + (std::tolower(static_cast<unsigned char>(a[i - 1])) ==
-                                                std::tolower(static_cast<unsigned char>(b[j - 1]))
-                                            ? 0
-                                            : 1)});
-    std::swap(prev, cur);
-  }
-  return prev[b.size()];
-}
-
 std::string where(const std::string& source, const toml::node& n) {
   const auto& r = n.source();
   if (r.begin.line == 0) return source;
@@ -197,16 +181,9 @@ StudyDefinition read_study_file(const std::string& path) {
   for (const auto& [k, v] : *st) {
     const std::string key(k.str());
     if (std::find(known.begin(), known.end(), key) != known.end()) continue;
-    std::string best;
-    std::size_t best_d = 1000;
-    for (const auto& c : known)
-      if (const auto dist = edit_distance(key, c); dist < best_d) best_d = dist, best = c;
     throw InputError(fmt::format("{}: unknown key \"study.{}\"{}; valid keys: name, description, "
                                  "scenario, sets, params, cases, random, seed",
-                                 where(path, v), key,
-                                 best_d <= std::max<std::size_t>(3, key.size() / 2)
-                                     ? fmt::format("; did you mean \"{}\"?", best)
-                                     : ""));
+                                 where(path, v), key, did_you_mean(key, known)));
   }
   const auto fail = [&](const toml::node& n, const char* key, const char* what) {
     throw InputError(fmt::format("{}: study.{}: expected {}", where(path, n), key, what));
