@@ -101,9 +101,15 @@ int run_scenario(const RunArgs& a) {
   // summary.json last; on any failure or a stop request nothing of it is kept.
   try {
     io::OutputStage stage(a.out_dir, "summary.json", &g_stop);
-    for (const auto& r : runs) {
-      if (a.no_trace || a.format == "mat") break;
-      stage.write(r.case_spec.name + "/trace.csv", io::trace_csv(r.trace, a.trace_every));
+    if (!a.no_trace && a.format != "mat") {
+      // Formatting the traces is most of the output time (~40 MB each for 30 s): one thread
+      // per case, as for the runs.
+      std::vector<std::future<std::string>> csv;
+      for (const auto& r : runs)
+        csv.push_back(std::async(std::launch::async,
+                                 [&r, every = a.trace_every] { return io::trace_csv(r.trace, every); }));
+      for (std::size_t i = 0; i < runs.size(); ++i)
+        stage.write(runs[i].case_spec.name + "/trace.csv", csv[i].get());
     }
     stage.write("scenario.toml", io::write_scenario(sc));
     stage.write("table.md", table);
