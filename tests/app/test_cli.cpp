@@ -191,7 +191,7 @@ TEST(Cli, ARerunReplacesTheWholeSet) {
   std::vector<std::string> second = base;
   second.push_back("--no-trace");
   ASSERT_EQ(run(second).status, 0);
-  EXPECT_EQ(listing(out), (std::vector<std::string>{"manifest.txt", "my_notes.txt",
+  EXPECT_EQ(listing(out), (std::vector<std::string>{"awquad-manifest.txt", "my_notes.txt",
                                                     "scenario.toml", "summary.json", "table.csv",
                                                     "table.md"}));
   fs::remove_all(out);

@@ -69,7 +69,7 @@ TEST(OutputStage, CommitMovesTheSetWritesTheManifestAndRemovesTheStaging) {
   const std::vector<std::string> files = s.commit();
   EXPECT_EQ(files, (std::vector<std::string>{"case1/trace.csv", "results.mat", "table.md",
                                               "summary.json"}));
-  EXPECT_EQ(listing(d), (std::vector<std::string>{"case1", "case1/trace.csv", "manifest.txt",
+  EXPECT_EQ(listing(d), (std::vector<std::string>{"awquad-manifest.txt", "case1", "case1/trace.csv",
                                                   "results.mat", "summary.json", "table.md"}));
   EXPECT_EQ(slurp(d / "case1/trace.csv"), "x");
   EXPECT_EQ(read_manifest(d.string()), files);
@@ -94,9 +94,9 @@ TEST(OutputStage, ANewSetRemovesTheStaleFilesOfThePreviousOneButNotTheUsers) {
     s.write("summary.json", "new");
     s.commit();
   }
-  EXPECT_EQ(listing(d), (std::vector<std::string>{"case1", "case1/trace.csv", "figures",
-                                                  "figures/mine.png", "manifest.txt", "notes.txt",
-                                                  "summary.json"}));
+  EXPECT_EQ(listing(d), (std::vector<std::string>{"awquad-manifest.txt", "case1",
+                                                  "case1/trace.csv", "figures", "figures/mine.png",
+                                                  "notes.txt", "summary.json"}));
   EXPECT_EQ(slurp(d / "case1/trace.csv"), "new");
   EXPECT_EQ(slurp(d / "summary.json"), "new");
   fs::remove_all(d);
@@ -155,10 +155,27 @@ TEST(OutputStage, OrphanedStagingOfADeadProcessIsRemoved) {
   fs::remove_all(d);
 }
 
+TEST(OutputStage, AFileWithoutTheHeaderIsNotAManifest) {
+  // Someone else's file of that name lists nothing awquad may remove.
+  const fs::path d = fresh_dir("foreign");
+  fs::create_directories(d);
+  std::ofstream(d / "awquad-manifest.txt") << "notes.txt\n";
+  std::ofstream(d / "notes.txt") << "mine";
+  EXPECT_TRUE(read_manifest(d.string()).empty());
+  {
+    OutputStage s(d.string(), "summary.json");
+    s.write("summary.json", "{}");
+    s.commit();
+  }
+  EXPECT_TRUE(fs::exists(d / "notes.txt"));
+  fs::remove_all(d);
+}
+
 TEST(OutputStage, ManifestIgnoresPathsOutsideTheDirectory) {
   const fs::path d = fresh_dir("manifest");
   fs::create_directories(d);
-  std::ofstream(d / "manifest.txt") << "# comment\nok.txt\n../escape.txt\n/etc/passwd\na/../../b\n";
+  std::ofstream(d / "awquad-manifest.txt")
+      << "# awquad: header\nok.txt\n../escape.txt\n/etc/passwd\na/../../b\n";
   EXPECT_EQ(read_manifest(d.string()), std::vector<std::string>{"ok.txt"});
   awquad::io::add_to_manifest(d.string(), {"report.html", "ok.txt"});
   EXPECT_EQ(read_manifest(d.string()), (std::vector<std::string>{"ok.txt", "report.html"}));

@@ -20,6 +20,7 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr std::string_view kStagingPrefix = ".awquad-staging-";
+constexpr std::string_view kManifestHeader = "# awquad:";
 
 bool safe_relative(const std::string& rel) {
   if (rel.empty()) return false;
@@ -134,6 +135,9 @@ std::vector<std::string> OutputStage::commit() {
 std::vector<std::string> read_manifest(const std::string& dir) {
   std::vector<std::string> out;
   std::ifstream in(fs::path(dir) / kManifestName);
+  std::string first;
+  // Only awquad's own manifest (its first line) lists files that awquad may remove.
+  if (!std::getline(in, first) || first.rfind(kManifestHeader, 0) != 0) return out;
   for (std::string line; std::getline(in, line);) {
     if (line.empty() || line[0] == '#') continue;
     if (safe_relative(line)) out.push_back(line);

@@ -7,7 +7,7 @@
 ///   1. removes the previous completion marker (DIR/summary.json or DIR/sweep.toml), so DIR
 ///      never looks complete while it changes;
 ///   2. renames every staged file into DIR (one rename each, same file system);
-///   3. writes DIR/manifest.txt, the list of the files of this set;
+///   3. writes DIR/awquad-manifest.txt, the list of the files of this set;
 ///   4. renames the marker into DIR, last: a marker that exists marks a complete set;
 ///   5. removes the files that the previous manifest lists and this set does not contain
 ///      (e.g. the trace of a case no longer run), and directories they leave empty.
@@ -57,11 +57,11 @@ class OutputStage {
 };
 
 /// The manifest's file name inside an output directory.
-inline constexpr std::string_view kManifestName = "manifest.txt";
-/// The files listed by DIR/manifest.txt (empty when there is none). Entries that are
-/// absolute or contain ".." are ignored.
+inline constexpr std::string_view kManifestName = "awquad-manifest.txt";
+/// The files listed by DIR/awquad-manifest.txt (empty when there is none, or when its first
+/// line is not awquad's header). Entries that are absolute or contain ".." are ignored.
 std::vector<std::string> read_manifest(const std::string& dir);
-/// Adds files (relative to dir) to DIR/manifest.txt, e.g. the report that `awquad report DIR`
+/// Adds files (relative to dir) to DIR/awquad-manifest.txt, e.g. the report that `awquad report DIR`
 /// adds to a complete run, so that a later run in DIR replaces or removes them too.
 void add_to_manifest(const std::string& dir, const std::vector<std::string>& files);
 
