@@ -11,8 +11,10 @@ cmake --build --preset asan-ubsan
 # Guard against a silently uninstrumented build (e.g. a preset edit dropping the flags):
 # the CLI the app tests spawn must carry the ASan and UBSan runtimes.
 cli=build/asan-ubsan/src/awquad/app/awquad
+# (nm's output is captured first: with pipefail, `nm | grep -q` fails when grep exits early.)
+symbols=$(nm "$cli")
 for sym in __asan_init __ubsan_handle; do
-  if ! nm "$cli" | grep -q "$sym"; then
+  if ! grep -q "$sym" <<<"$symbols"; then
     echo "test-sanitizers: $cli has no $sym symbol: the build is not instrumented" >&2
     exit 1
   fi
