@@ -15,6 +15,8 @@
 #include <thread>
 #include <vector>
 
+#include "support/files.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -161,21 +163,8 @@ TEST(Cli, InterruptedRunLeavesNoOutput) {
   fs::remove_all(out);
 }
 
-// Every entry below d (files and directories), relative and sorted.
-std::vector<std::string> listing(const std::string& d) {
-  std::vector<std::string> out;
-  for (const auto& e : fs::recursive_directory_iterator(d))
-    out.push_back(fs::relative(e.path(), d).string());
-  std::sort(out.begin(), out.end());
-  return out;
-}
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using awquad::test::listing;
+std::string slurp(const std::string& path) { return awquad::test::read_text(path); }
 
 TEST(Cli, ARerunReplacesTheWholeSet) {
   // A second run in the same --out leaves exactly its own files (plus the user's): the

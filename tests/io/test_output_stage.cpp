@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "awquad/io/outputs.hpp"
+#include "support/files.hpp"
 
 namespace fs = std::filesystem;
 using awquad::io::OutputError;
@@ -18,28 +19,10 @@ using awquad::io::read_manifest;
 
 namespace {
 
-fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() /
-                     ("awquad_test_stage_" + std::to_string(::getpid()) + "_" + name);
-  fs::remove_all(d);
-  return d;
-}
+using awquad::test::listing;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-/// Every entry below d, relative, sorted (files and directories).
-std::vector<std::string> listing(const fs::path& d) {
-  std::vector<std::string> out;
-  for (const auto& e : fs::recursive_directory_iterator(d))
-    out.push_back(fs::relative(e.path(), d).string());
-  std::sort(out.begin(), out.end());
-  return out;
-}
+fs::path fresh_dir(const std::string& name) { return awquad::test::fresh_temp_path("test_stage", name); }
+std::string slurp(const fs::path& p) { return awquad::test::read_text(p); }
 
 }  // namespace
 

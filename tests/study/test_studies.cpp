@@ -12,6 +12,7 @@
 #include "awquad/study/outputs.hpp"
 #include "awquad/study/sweep.hpp"
 #include "awquad/study/table.hpp"
+#include "support/files.hpp"
 
 #ifndef AWQUAD_BIN
 #define AWQUAD_BIN ""
@@ -25,17 +26,10 @@ namespace {
 
 const fs::path kSource = AWQUAD_SOURCE_DIR;
 
-std::string read(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+std::string read(const fs::path& p) { return awquad::test::read_text(p); }
 
 fs::path temp_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() /
-                     ("awquad_test_studies_" + std::to_string(::getpid()) + "_" + name);
-  fs::remove_all(d);
+  const fs::path d = awquad::test::fresh_temp_path("test_studies", name);
   fs::create_directories(d);
   return d;
 }

@@ -17,6 +17,7 @@
 #include "awquad/study/progress.hpp"
 #include "awquad/study/sweep.hpp"
 #include "awquad/study/table.hpp"
+#include "support/files.hpp"
 
 using namespace awquad;
 using namespace awquad::study;
@@ -24,19 +25,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string read(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+std::string read(const fs::path& p) { return awquad::test::read_text(p); }
 
-fs::path temp_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() /
-                     ("awquad_test_study_" + std::to_string(::getpid()) + "_" + name);
-  fs::remove_all(d);
-  return d;
-}
+fs::path temp_dir(const std::string& name) { return awquad::test::fresh_temp_path("test_study", name); }
 
 double num(const Value& v) {
   if (const double* d = std::get_if<double>(&v)) return *d;
