@@ -8,7 +8,7 @@
 #include <map>
 #include <sstream>
 
-#include "awquad/report/process.hpp"
+#include "awquad/io/process.hpp"
 #include "awquad/report/report.hpp"
 #include "test_support.hpp"
 
@@ -17,6 +17,8 @@ namespace {
 
 namespace fs = std::filesystem;
 using test::read_file;
+using io::find_executable;
+using io::run_processes;
 
 TEST(Browser, ReportOpensInHeadlessChromiumWithoutErrors) {
   const std::string chromium = find_executable(AWQUAD_CHROMIUM);

@@ -14,7 +14,7 @@
 #include "awquad/report/figures.hpp"
 #include "awquad/report/geometry.hpp"
 #include "awquad/report/html.hpp"
-#include "awquad/report/process.hpp"
+#include "awquad/io/process.hpp"
 #include "awquad/report/report.hpp"
 #include "test_support.hpp"
 
@@ -23,6 +23,8 @@ namespace {
 
 namespace fs = std::filesystem;
 using test::read_file;
+using io::find_executable;
+using io::run_processes;
 
 bool safe_name(const std::string& s) {
   return !s.empty() && std::all_of(s.begin(), s.end(), [](char c) {

@@ -5,6 +5,6 @@ if(NOT EXISTS "${AWQUAD_PLOTLY_JS}")
   message(STATUS "awquad: ${AWQUAD_PLOTLY_JS} not found: report.html needs it at run time "
                  "(./scripts/install-deps.sh runs npm ci in third_party/)")
 endif()
-awquad_add_library(report SOURCES report.cpp figures.cpp html.cpp geometry.cpp process.cpp DEPS awquad::io)
+awquad_add_library(report SOURCES report.cpp figures.cpp html.cpp geometry.cpp DEPS awquad::io)
 target_compile_definitions(awquad_report PRIVATE
   AWQUAD_VERSION="${PROJECT_VERSION}" AWQUAD_PLOTLY_JS="${AWQUAD_PLOTLY_JS}")

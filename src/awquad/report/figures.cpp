@@ -13,7 +13,7 @@
 
 #include "awquad/io/outputs.hpp"
 #include "awquad/report/geometry.hpp"
-#include "awquad/report/process.hpp"
+#include "awquad/io/process.hpp"
 
 #ifndef AWQUAD_VERSION
 #define AWQUAD_VERSION "unknown"
@@ -23,6 +23,8 @@ namespace awquad::report {
 
 namespace {
 
+using io::ProcessSpec;
+using io::run_processes;
 using Member = double sim::TraceRow::*;
 
 // Case colours (Tableau 10: blue, red, green, orange, ...) and rotor colours.

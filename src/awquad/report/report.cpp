@@ -15,7 +15,7 @@
 #include "awquad/math/error.hpp"
 #include "awquad/report/figures.hpp"
 #include "awquad/report/html.hpp"
-#include "awquad/report/process.hpp"
+#include "awquad/io/process.hpp"
 
 #ifndef AWQUAD_PLOTLY_JS
 #define AWQUAD_PLOTLY_JS ""
@@ -235,7 +235,7 @@ std::string find_gnuplot(const ReportOptions& options) {
     const char* e = std::getenv("AWQUAD_GNUPLOT");
     name = e && *e ? e : "gnuplot";
   }
-  return find_executable(name);
+  return io::find_executable(name);
 }
 
 ReportResult write_all(const ReportRequest& req) {

@@ -1,16 +1,13 @@
 #include "awquad/study/outputs.hpp"
 
 #include <fmt/format.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
 
 #include "awquad/io/outputs.hpp"
+#include "awquad/io/process.hpp"
 
-extern char** environ;
 
 namespace awquad::study {
 
@@ -145,20 +142,6 @@ void write_sweep_files(const std::string& dir, const std::string& header,
   io::write_file_atomic(dir + "/sweep.toml", sweep_toml);
 }
 
-std::string find_on_path(const std::string& program) {
-  const char* path = std::getenv("PATH");
-  if (!path) return {};
-  std::string_view rest(path);
-  while (true) {
-    const auto colon = rest.find(':');
-    const std::string d(rest.substr(0, colon));
-    const std::string full = (d.empty() ? "." : d) + "/" + program;
-    if (::access(full.c_str(), X_OK) == 0 && std::filesystem::is_regular_file(full)) return full;
-    if (colon == std::string_view::npos) return {};
-    rest = rest.substr(colon + 1);
-  }
-}
-
 PlotOutcome make_plots(const std::string& dir, const SweepLayout& layout,
                        const std::string& shown_dir) {
   const std::string& shown = shown_dir.empty() ? dir : shown_dir;
@@ -168,7 +151,7 @@ PlotOutcome make_plots(const std::string& dir, const SweepLayout& layout,
     return out;
   }
   io::write_file_atomic(dir + "/plots.gp", gnuplot_script(layout));
-  const std::string gnuplot = find_on_path("gnuplot");
+  const std::string gnuplot = io::find_executable("gnuplot");
   if (gnuplot.empty()) {
     out.message = fmt::format(
         "gnuplot not found on PATH: plots skipped; wrote {}/plots.gp (install gnuplot, e.g. "
@@ -176,19 +159,16 @@ PlotOutcome make_plots(const std::string& dir, const SweepLayout& layout,
         shown, shown);
     return out;
   }
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addchdir_np(&fa, dir.c_str());
-  std::string arg0 = "gnuplot", arg1 = "plots.gp";
-  char* argv[] = {arg0.data(), arg1.data(), nullptr};
-  pid_t pid = 0;
-  const int rc = posix_spawn(&pid, gnuplot.c_str(), &fa, nullptr, argv, environ);
-  posix_spawn_file_actions_destroy(&fa);
-  int status = 0;
-  if (rc != 0 || waitpid(pid, &status, 0) < 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-    out.message = fmt::format("warning: gnuplot failed on {}/plots.gp; the results are complete, "
-                              "the plots may be missing",
-                              shown);
+  // gnuplot's messages go to plots.log, kept only when it has something to say.
+  const std::string log = dir + "/plots.log";
+  const int rc = io::run_processes({{gnuplot, {"plots.gp"}, dir, log}}, 1)[0];
+  std::error_code ec;
+  const bool quiet = std::filesystem::file_size(log, ec) == 0 && !ec;
+  if (quiet) std::filesystem::remove(log, ec);
+  if (rc != 0) {
+    out.message = fmt::format("warning: gnuplot failed on {}/plots.gp (exit status {}{}); the "
+                              "results are complete, the plots may be missing",
+                              shown, rc, quiet ? "" : ", see " + shown + "/plots.log");
     return out;
   }
   out.made = true;

@@ -41,7 +41,4 @@ struct PlotOutcome {
 PlotOutcome make_plots(const std::string& dir, const SweepLayout& layout,
                        const std::string& shown_dir = {});
 
-/// Full path of an executable found on PATH, or "" if none.
-std::string find_on_path(const std::string& program);
-
 }  // namespace awquad::study

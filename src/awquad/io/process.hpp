@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-namespace awquad::report {
+namespace awquad::io {
 
 /// The executable for `name`: `name` itself when it contains a '/', else the first executable
 /// file named so on $PATH; "" when there is none.
@@ -21,4 +21,4 @@ struct ProcessSpec {
 /// statuses in order (128 + signal when killed; 127 when it could not be started).
 std::vector<int> run_processes(const std::vector<ProcessSpec>& specs, int jobs);
 
-}  // namespace awquad::report
+}  // namespace awquad::io

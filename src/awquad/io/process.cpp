@@ -1,4 +1,4 @@
-#include "awquad/report/process.hpp"
+#include "awquad/io/process.hpp"
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -11,7 +11,7 @@
 #include <cstdlib>
 #include <sstream>
 
-namespace awquad::report {
+namespace awquad::io {
 
 std::string find_executable(const std::string& name) {
   if (name.empty()) return {};
@@ -81,4 +81,4 @@ std::vector<int> run_processes(const std::vector<ProcessSpec>& specs, int jobs) 
   return rc;
 }
 
-}  // namespace awquad::report
+}  // namespace awquad::io
