@@ -30,6 +30,9 @@ TEST(RotorDynamics, DefaultIsIdeal) {
   const Vec4 cmd(500, 400, 300, 0);
   EXPECT_EQ(r.step(cmd, 1e-3), cmd);
   EXPECT_EQ(r.s_rad2_s2(), cmd.cwiseAbs2());
+  // A negative speed (the unsaturated mixer's signed square root) keeps its sign in s.
+  EXPECT_EQ(r.step(Vec4(-500, 400, 300, 0), 1e-3), Vec4(-500, 400, 300, 0));
+  EXPECT_EQ(r.s_rad2_s2(), Vec4(-250000, 160000, 90000, 0));
 }
 
 TEST(RotorDynamics, StepResponseIsTheFirstOrderClosedForm) {

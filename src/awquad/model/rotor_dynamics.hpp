@@ -51,8 +51,10 @@ class RotorDynamics {
   const Vec4& step(const Vec4& w_cmd_rad_s, double dt_s);
   /// Achieved speeds [rad/s].
   const Vec4& w_rad_s() const { return w_; }
-  /// Achieved squared speeds s = w.^2 [rad^2/s^2], for u_app = M s.
-  Vec4 s_rad2_s2() const { return w_.cwiseAbs2(); }
+  /// Achieved signed squared speeds s = w |w| [rad^2/s^2], for u_app = M s (eq. 55). The
+  /// sign matters only without saturation (case 1), where the mixer's signed square root
+  /// (eq. 54) can command a negative speed; s then stays the commanded s, as without lag.
+  Vec4 s_rad2_s2() const { return w_.cwiseAbs().cwiseProduct(w_); }
   const RotorDynamicsConfig& config() const { return config_; }
 
  private:

@@ -306,7 +306,9 @@ RunResult run_case(const Scenario& sc, const CaseSpec& cs, const RunOptions& opt
     // Plant: RK4 substeps with the inputs held over the control period.
     model::PlantInput u{act.u_app[0], act.u_app.tail<3>(), f_ext_W, drag, wind_velocity_W};
     for (int s = 0; s < nsub; ++s) {
-      if (rotor_lag) {  // the rotors approach the allocated speeds; the plant sees their state
+      if (rotor_lag) {
+        // The rotors approach the allocated speeds; the plant sees their state at the start of
+        // the substep, held over it (eq. 55: u_app = M s; docs/models.md section 2).
         const Vec4 u_rotor = mixer.M() * rotors.s_rad2_s2();
         u.thrust_N = u_rotor[0];
         u.tau_B = u_rotor.tail<3>();
