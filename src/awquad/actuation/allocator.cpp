@@ -130,16 +130,8 @@ Vec4 allocate(const Mixer& mixer, AllocationStrategy strategy, const Vec4& u_cmd
 
 ActuatorOutput apply_allocation(const Mixer& mixer, const AllocationConfig& config,
                                 const Vec4& u_cmd) {
-  ActuatorOutput out;
-  out.u_cmd = u_cmd;
-  out.s_cmd = mixer.M_inv() * u_cmd;
-  for (int i = 0; i < 4; ++i)
-    out.any_rotor_saturated |= (out.s_cmd[i] < 0.0 || out.s_cmd[i] > mixer.s_max());
-  out.s_app = allocate(mixer, config, u_cmd);
-  out.u_app = mixer.M() * out.s_app;
-  for (int i = 0; i < 4; ++i) out.w_app[i] = signed_sqrt(out.s_app[i]);
-  out.deadzone = out.u_cmd - out.u_app;
-  return out;
+  const Vec4 s_app = allocate(mixer, config, u_cmd);
+  return mixer.output(u_cmd, mixer.M_inv() * u_cmd, s_app, mixer.M() * s_app);
 }
 
 }  // namespace awquad::actuation

@@ -32,20 +32,22 @@ Vec4 Mixer::saturate(const Vec4& u_cmd) const { return M_ * clip(M_inv_ * u_cmd)
 double signed_sqrt(double s) { return s >= 0.0 ? std::sqrt(s) : -std::sqrt(-s); }
 
 ActuatorOutput Mixer::apply(const Vec4& u_cmd, bool saturate_rotors) const {
+  const Vec4 s_cmd = M_inv_ * u_cmd;
+  if (!saturate_rotors) return output(u_cmd, s_cmd, s_cmd, u_cmd);
+  const Vec4 s_app = clip(s_cmd);
+  return output(u_cmd, s_cmd, s_app, M_ * s_app);
+}
+
+ActuatorOutput Mixer::output(const Vec4& u_cmd, const Vec4& s_cmd, const Vec4& s_app,
+                             const Vec4& u_app) const {
   ActuatorOutput out;
   out.u_cmd = u_cmd;
-  out.s_cmd = M_inv_ * u_cmd;
-  for (int i = 0; i < 4; ++i)
-    out.any_rotor_saturated |= (out.s_cmd[i] < 0.0 || out.s_cmd[i] > s_max_);
-  if (saturate_rotors) {
-    out.s_app = clip(out.s_cmd);
-    out.u_app = M_ * out.s_app;
-  } else {
-    out.s_app = out.s_cmd;
-    out.u_app = u_cmd;
-  }
-  for (int i = 0; i < 4; ++i) out.w_app[i] = signed_sqrt(out.s_app[i]);
-  out.deadzone = out.u_cmd - out.u_app;
+  out.s_cmd = s_cmd;
+  for (int i = 0; i < 4; ++i) out.any_rotor_saturated |= (s_cmd[i] < 0.0 || s_cmd[i] > s_max_);
+  out.s_app = s_app;
+  out.u_app = u_app;
+  for (int i = 0; i < 4; ++i) out.w_app[i] = signed_sqrt(s_app[i]);
+  out.deadzone = u_cmd - u_app;
   return out;
 }
 

@@ -39,6 +39,11 @@ class Mixer {
 
   /// Full actuation. With saturate == false (case 1) the command is applied unclipped.
   ActuatorOutput apply(const Vec4& u_cmd, bool saturate) const;
+  /// The output record of any allocation: u_cmd, s_cmd = M^-1 u_cmd, the applied s_app and
+  /// u_app, with the saturation flag, the rotor speeds and the deadzone Dz = u_cmd - u_app
+  /// derived from them (used by apply() and by actuation::apply_allocation()).
+  ActuatorOutput output(const Vec4& u_cmd, const Vec4& s_cmd, const Vec4& s_app,
+                        const Vec4& u_app) const;
 
  private:
   Mat4 M_, M_inv_;
