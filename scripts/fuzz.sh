@@ -10,4 +10,6 @@ cmake --build --preset fuzz
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 ./build/fuzz/fuzz/scenario_fuzzer -max_total_time="$seconds" -max_len=4096 -rss_limit_mb=4096 \
-  -print_final_stats=1 "$work" fuzz/corpus
+  -print_final_stats=1 "$work" fuzz/corpus tests/app/bad_scenarios scenarios
+# Seeds: fuzz/corpus (extra seeds), the malformed-scenario corpus of the CLI tests and the
+# shipped scenarios; libFuzzer writes new inputs only to the first directory ($work).
