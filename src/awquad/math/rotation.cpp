@@ -1,6 +1,7 @@
 #include "awquad/math/rotation.hpp"
 
 #include <cmath>
+#include <numbers>
 
 namespace awquad {
 
@@ -77,6 +78,12 @@ Mat3 euler_rate_map_Q_dot(const EulerTrig& e, const Vec3& Phi_dot) {
       0.0, -sf * fd, cf * fd * ct - sf * st * td,     //
       0.0, -cf * fd, -sf * fd * ct - cf * st * td;
   return Qd;
+}
+
+Vec3 direction_from_azimuth_elevation_deg(double az_deg, double el_deg) {
+  const double az = az_deg * std::numbers::pi / 180.0;
+  const double el = el_deg * std::numbers::pi / 180.0;
+  return {std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), -std::sin(el)};
 }
 
 Mat3 skew(const Vec3& v) {

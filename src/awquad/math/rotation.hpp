@@ -7,6 +7,7 @@
 /// eq. (49) equals R_WB^T.
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <numbers>
 
 namespace awquad {
 
@@ -46,6 +47,13 @@ Mat3 euler_rate_map_Q_inv(const EulerTrig& trig);
 /// dQ/dt given Phi and Phi_dot (needed for the true derivative of omega_d, eq. 52).
 Mat3 euler_rate_map_Q_dot(const Vec3& Phi, const Vec3& Phi_dot);
 Mat3 euler_rate_map_Q_dot(const EulerTrig& trig, const Vec3& Phi_dot);
+
+/// pi/180: degrees to radians.
+inline constexpr double kDegToRad = std::numbers::pi / 180.0;
+
+/// Unit vector in W (z down) at azimuth az_deg (from +x towards +y) and elevation el_deg
+/// (positive upwards, i.e. towards -z) [deg]: the direction of the wind and gust models.
+Vec3 direction_from_azimuth_elevation_deg(double az_deg, double el_deg);
 
 /// Skew-symmetric cross-product matrix [v]x.
 Mat3 skew(const Vec3& v);

@@ -28,9 +28,7 @@ void OneCosineGust::validate(const std::string& p) const {
 }
 
 Vec3 OneCosineGust::direction_W() const {
-  const double az = azimuth_deg * std::numbers::pi / 180.0;
-  const double el = elevation_deg * std::numbers::pi / 180.0;
-  return {std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), -std::sin(el)};
+  return direction_from_azimuth_elevation_deg(azimuth_deg, elevation_deg);
 }
 
 double OneCosineGust::profile(double t_s) const {

@@ -12,7 +12,6 @@
 namespace awquad::world {
 namespace {
 
-constexpr double kDegToRad = std::numbers::pi / 180.0;
 // Relative slack when counting grid steps, so 360 / 5 gives exactly 72 azimuths despite rounding.
 constexpr double kGridSlack = 1e-9;
 

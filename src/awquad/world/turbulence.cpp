@@ -13,7 +13,6 @@ namespace awquad::world {
 namespace {
 
 constexpr double kFtToM = 0.3048;
-constexpr double kDegToRad = std::numbers::pi / 180.0;
 const double kSqrt3 = std::sqrt(3.0);
 
 /// (0.177 + 0.000823 h) with h in ft, the low-altitude denominator of MIL-F-8785C.

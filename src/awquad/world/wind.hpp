@@ -33,8 +33,7 @@ struct RectangularGust {
 
   /// Force direction in W (unit vector).
   Vec3 direction_W() const {
-    const double az = azimuth_deg * M_PI / 180.0, el = elevation_deg * M_PI / 180.0;
-    return {std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), -std::sin(el)};
+    return direction_from_azimuth_elevation_deg(azimuth_deg, elevation_deg);
   }
   /// f_ext_W(t) [N].
   Vec3 force_W(double t_s) const {
