@@ -129,18 +129,6 @@ TEST(MatFile, ThinningMatchesTraceCsv) {
   }
 }
 
-TEST(MatFile, BytesEqualTheFile) {
-  const auto& sc = report::test::short_scenario();
-  const auto& runs = report::test::short_runs();
-  const std::string dir = report::test::fresh_dir("mat_bytes");
-  const std::string bytes = results_mat_bytes(sc, runs, 3);
-  write_file_atomic(dir + "/a.mat", bytes);
-  const sim::Trace a = read_mat_trace(dir + "/a.mat", "case2_saturation_no_awc");
-  ASSERT_EQ(a.size(), parse_trace_csv(trace_csv(runs[1].trace, 3)).size());
-  EXPECT_EQ(a.back().dist, runs[1].trace.back().dist);
-  EXPECT_EQ(bytes.compare(0, 10, "MATLAB 5.0"), 0);
-}
-
 TEST(MatFile, VariableNamesAreValidAndUnique) {
   std::vector<sim::RunResult> runs(5);
   runs[0].case_spec.name = "1st case";

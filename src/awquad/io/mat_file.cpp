@@ -8,13 +8,9 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <filesystem>
-#include <fstream>
 #include <limits>
-#include <sstream>
 #include <memory>
 #include <set>
-#include <stdlib.h>
 #include <unistd.h>
 
 #include "awquad/io/outputs.hpp"
@@ -275,30 +271,6 @@ void write_results_mat(const std::string& path, const sim::Scenario& sc,
     std::remove(tmp.c_str());
     throw OutputError(fmt::format("{}: cannot rename into place: {}", path, std::strerror(err)));
   }
-}
-
-std::string results_mat_bytes(const sim::Scenario& sc, const std::vector<sim::RunResult>& runs,
-                              int every) {
-  std::error_code ec;
-  std::string dir = std::filesystem::temp_directory_path(ec).string();
-  if (ec || dir.empty()) dir = "/tmp";
-  std::string templ = dir + "/awquad-mat-XXXXXX";
-  const int fd = ::mkstemp(templ.data());
-  if (fd < 0) throw OutputError(fmt::format("{}: cannot create a temporary file: {}", templ, std::strerror(errno)));
-  ::close(fd);
-  const std::string path = templ;
-  try {
-    write_results_mat(path, sc, runs, every);
-  } catch (...) {
-    std::remove(path.c_str());
-    throw;
-  }
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  std::remove(path.c_str());
-  if (!in.good() && !in.eof()) throw OutputError(fmt::format("{}: cannot read back", path));
-  return ss.str();
 }
 
 std::vector<std::string> mat_variables(const std::string& path) {

@@ -25,12 +25,6 @@ std::vector<std::string> mat_variable_names(const std::vector<sim::RunResult>& r
 void write_results_mat(const std::string& path, const sim::Scenario& sc,
                        const std::vector<sim::RunResult>& runs, int every = 1);
 
-/// The same file as bytes (written to a private temporary file and read back), for callers
-/// that write their outputs themselves, e.g. write_file_atomic(dir + "/results.mat", ...).
-/// Throws OutputError.
-std::string results_mat_bytes(const sim::Scenario& sc, const std::vector<sim::RunResult>& runs,
-                              int every = 1);
-
 /// The variables stored in a .mat file, in file order. Throws InputError if unreadable.
 std::vector<std::string> mat_variables(const std::string& path);
 
