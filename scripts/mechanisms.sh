@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Runs the paper scenario under each case-2/case-3 mechanism of NOTES section 5 and prints
+# Runs the paper scenario under each case-2/case-3 mechanism of paper_notes §5 and prints
 # one Markdown table (docs/reproduction.md quotes its output). Usage: scripts/mechanisms.sh [AWQUAD]
 set -euo pipefail
 AWQUAD=${1:-./build/release/src/awquad/app/awquad}

@@ -1,6 +1,6 @@
 // Tests for awquad::actuation: the mixer of eq. (55), its inverse (the corrected eq. (54),
-// NOTES section 2) and rotor-by-rotor saturation (Remark 5). Oracles: the sign table of the
-// NOTES and of eq. (55) typed in here, matrix identities, and clip/deadzone recomputed from
+// paper_notes §2) and rotor-by-rotor saturation (Remark 5). Oracles: the sign table of the
+// docs/paper_notes.md §2 and of eq. (55) typed in here, matrix identities, and clip/deadzone recomputed from
 // that table.
 #include <gtest/gtest.h>
 
@@ -20,7 +20,7 @@ using awquad::Vec4;
 using awquad::actuation::Mixer;
 using awquad::model::VehicleParams;
 
-// Sign table (s1, s2, s3) of NOTES section 2 for rotors 1..4: tau1, tau2 via k l, tau3 via b.
+// Sign table (s1, s2, s3) of paper_notes §2 for rotors 1..4: tau1, tau2 via k l, tau3 via b.
 constexpr int kSign[4][3] = {{+1, +1, +1}, {-1, +1, -1}, {-1, -1, +1}, {+1, -1, -1}};
 
 // eq. (55) built from the sign table.

@@ -1,4 +1,4 @@
-// Tests for awquad::control: reference/command filters, the AWC algebraic loop (NOTES section 5),
+// Tests for awquad::control: reference/command filters, the AWC algebraic loop (paper_notes §5),
 // the control laws (eqs. 9, 12, 27, 51, 52) and the Controller end to end.
 // Oracles: closed-form step responses, the loop equation itself evaluated with a mixer matrix
 // typed in here, eq. (3) for the thrust direction, finite differences, the exponential decay
@@ -192,7 +192,7 @@ TEST(AwcLoop, EqualGainsClosedFormSolvesLoop) {
       EXPECT_LT(r.residual, 1e-12 * u0.cwiseAbs().maxCoeff());
       const Vec4 u_eq = awquad::control::solve_awc_loop_equal_gains(mx, K, u0);
       EXPECT_LT((u_eq - r.u).cwiseAbs().maxCoeff(), 1e-14 * u0.cwiseAbs().maxCoeff());
-      // NOTES section 5: with equal gains the AWC does not change what the rotors receive.
+      // paper_notes §5: with equal gains the AWC does not change what the rotors receive.
       const Vec4 d = o.sat(r.u) - o.sat(u0);
       EXPECT_LT(d.cwiseAbs().maxCoeff(), 1e-12 * u0.cwiseAbs().maxCoeff());
     }
@@ -514,7 +514,7 @@ TEST(Controller, OmegaDDotIsDerivativeOfOmegaDCommandFilter) {
 
 TEST(Controller, EqualGainAwcLeavesAchievedChannelsUnchanged) {
   // Cases 2 and 3 at the same controller state: with the exact loop and equal gains the
-  // rotors receive the same (NOTES section 5). A hard command saturates the rotors.
+  // rotors receive the same (paper_notes §5). A hard command saturates the rotors.
   const VehicleParams vp;
   awquad::control::ControllerConfig cfg;
   awquad::control::Controller c3(vp, cfg, 1e-3, true, true);

@@ -41,7 +41,7 @@ RigidBodyState integrate(const VehicleParams& vp, RigidBodyState x, const PlantI
 
 TEST(VehicleParams, PaperDefaultsAndDerivedFigures) {
   const VehicleParams vp;
-  // Hand formula sqrt(m g / (4 k)) with the paper's values (NOTES section 3: 574.7 rad/s).
+  // Hand formula sqrt(m g / (4 k)) with the paper's values (paper_notes §3: 574.7 rad/s).
   const double w_h = std::sqrt(1.01 * 9.81 / (4.0 * 7.5e-6));
   EXPECT_NEAR(w_h, 574.7, 0.1);
   EXPECT_NEAR(vp.hover_rotor_speed(), 574.7, 0.1);

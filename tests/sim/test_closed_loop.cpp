@@ -48,7 +48,7 @@ TEST(ClosedLoop, ReplayFromLoggedAppliedInputsMatchesStates) {
   EXPECT_LT(worst, 1e-12);
 }
 
-// NOTES section 5: with equal AWC gains and the loop solved exactly, the AWC leaves the
+// paper_notes §5: with equal AWC gains and the loop solved exactly, the AWC leaves the
 // achieved thrust and torques unchanged; with derivatives that do not see the commanded
 // thrust (command filter, or achieved-thrust model) case 3 must equal case 2 exactly.
 TEST(ClosedLoop, EqualGainsExactLoopCase3EqualsCase2WhenNoCommandedPath) {
@@ -68,7 +68,7 @@ TEST(ClosedLoop, EqualGainsExactLoopCase3EqualsCase2WhenNoCommandedPath) {
     }
     EXPECT_GT(r2.metrics.saturated_percent, 0.0) << variant << ": the test needs saturation";
     EXPECT_GT(awc, 0.0) << variant << ": the AWC terms must be active";
-    EXPECT_LT(worst, 1e-9) << variant;  // equal up to rounding of M^-1 M (NOTES: ~1e-15)
+    EXPECT_LT(worst, 1e-9) << variant;  // equal up to rounding of M^-1 M (paper_notes §5: ~1e-15)
   }
 }
 

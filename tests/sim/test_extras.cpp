@@ -1,4 +1,4 @@
-// Issue 7 in the loop: the extra models are off by default and then change nothing; each
+// The extra models (docs/models.md) in the loop: off by default, they then change nothing; each
 // one, switched on, acts; allocators keep the rotors within limits in the loop.
 #include <gtest/gtest.h>
 

@@ -1,5 +1,5 @@
-// Remark 1/2 in the loop (issue 3): the trace's regime and online-condition columns agree
-// with an independent evaluation of (16)/(34) and of the sign of Vdot (NOTES section 5), and
+// Remark 1/2 in the loop: the trace's regime and online-condition columns agree
+// with an independent evaluation of (16)/(34) and of the sign of Vdot (paper_notes §5), and
 // the summary's occupancy is the trace's.
 #include <gtest/gtest.h>
 
@@ -54,7 +54,7 @@ void check_case(const Scenario& sc, const CaseSpec& cs) {
       }
       any_remark = true;
       ++remark_count[ch];
-      // Online condition <=> Vdot <= 0 at this instant (NOTES section 5), written out here.
+      // Online condition <=> Vdot <= 0 at this instant (paper_notes §5), written out here.
       double lhs;
       if (ch == 0) {
         const double e = row.vz - row.w_d;
@@ -107,7 +107,7 @@ TEST(Regimes, DesignedGainsLieOnTheLmiFace) {
   EXPECT_DOUBLE_EQ(g.K_w, 0.9019);
   EXPECT_NEAR(g.K_a.y(), 1.0, 1e-6);   // Y = V by symmetry
   EXPECT_NEAR(g.K_abar, 1.0, 1e-6);
-  // W = (1 + K_a)/K_omega on the face Y + V = K_omega (NOTES section 5).
+  // W = (1 + K_a)/K_omega on the face Y + V = K_omega (paper_notes §5).
   EXPECT_NEAR(rep->W_attitude, (1.0 + g.K_a.x()) / g.K_omega.x(), 1e-6);
   // Scenario gains are left alone by default.
   Scenario plain = io::paper_scenario();

@@ -13,7 +13,7 @@ Mixer::Mixer(const model::VehicleParams& vp) {
       k * l, -k * l, -k * l, k * l,  //
       k * l, k * l, -k * l, -k * l,  //
       b, -b, b, -b;
-  // eq. (54) with the signs restored (NOTES section 2): the exact inverse of (55).
+  // eq. (54) with the signs restored (paper_notes §2): the exact inverse of (55).
   // w_i^2 = T/(4k) + s1 tau1/(4kl) + s2 tau2/(4kl) + s3 tau3/(4b)
   const double a = 1.0 / (4.0 * k), c = 1.0 / (4.0 * k * l), d = 1.0 / (4.0 * b);
   M_inv_ << a, c, c, d,  //

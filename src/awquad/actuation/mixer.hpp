@@ -3,7 +3,7 @@
 ///
 /// Channel vector u = [T, tau1, tau2, tau3] ([N], [N m] x3); rotor vector
 /// s = [w1^2, w2^2, w3^2, w4^2] [rad^2/s^2]. X frame, l the per-axis moment arm;
-/// rotors 1 and 3 give +b yaw torque, rotors 2 and 4 give -b (NOTES section 1).
+/// rotors 1 and 3 give +b yaw torque, rotors 2 and 4 give -b (paper_notes §1).
 #include "awquad/math/rotation.hpp"
 #include "awquad/model/vehicle_params.hpp"
 
@@ -16,7 +16,7 @@ struct ActuatorOutput {
   Vec4 s_app = Vec4::Zero();     ///< applied squared rotor speeds
   Vec4 w_app = Vec4::Zero();     ///< applied rotor speeds [rad/s]; signed sqrt when unclipped
   Vec4 u_app = Vec4::Zero();     ///< achieved [T, tau1..3] = M s_app, eq. (55)
-  Vec4 deadzone = Vec4::Zero();  ///< Dz = u_cmd - u_app, per channel (NOTES section 2)
+  Vec4 deadzone = Vec4::Zero();  ///< Dz = u_cmd - u_app, per channel (paper_notes §2)
   bool any_rotor_saturated = false;  ///< some s_cmd outside [0, w_max^2]
 };
 

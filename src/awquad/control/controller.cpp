@@ -93,7 +93,7 @@ const ControlOutput& Controller::step(const model::RigidBodyState& x, const Vec3
   const ThrustLawTerms<double> T_terms = thrust_law_eq27(m, g, yd[2][1], o.e_w, cc, G.K_w);
   const double T_nom = T_terms.T_beta + T_terms.T_C;
 
-  // Model thrust and acceleration/jerk (NOTES section 4; docs/paper_map.md).
+  // Model thrust and acceleration/jerk (paper_notes §4; docs/paper_map.md).
   double T_model = T_nom;
   if (have_last_)
     T_model = cfg_.model_thrust == ModelThrust::Commanded ? T_nom + T_A_last_ : T_app_last_;

@@ -14,7 +14,7 @@
 
 namespace awquad::control {
 
-/// Gains of Section IV (NOTES section 3). K_w of eq. (51) is read as K_omega of eq. (27).
+/// Gains of Section IV (paper_notes §3). K_w of eq. (51) is read as K_omega of eq. (27).
 struct Gains {
   Vec3 K_omega{0.9605, 0.9605, 0.9605};  ///< attitude-rate gains K_omega_i of eq. (9) [N m s/rad]
   Vec3 K_a{1.0, 1.0, 1.0};               ///< attitude AWC gains K_a_i of eq. (9) [-]
@@ -29,7 +29,7 @@ struct Gains {
   Vec4 K_A() const { return {K_abar, K_a.x(), K_a.y(), K_a.z()}; }
 };
 
-/// Where Phi_d_dot and Phi_d_ddot come from (NOTES section 4).
+/// Where Phi_d_dot and Phi_d_ddot come from (paper_notes §4).
 enum class AttitudeDerivatives {
   Analytic,       ///< differentiate eq. (51) through the reference model, as in [14]
   CommandFilter,  ///< second-order command filter on Phi_d
@@ -41,7 +41,7 @@ enum class ModelThrust {
   Achieved,   ///< the thrust achieved by the rotors over the last step
 };
 
-/// How the AWC algebraic loop is closed (NOTES section 5).
+/// How the AWC algebraic loop is closed (paper_notes §5).
 enum class AwcLoop {
   Exact,           ///< solve u = u0 - K_A Dz(u) exactly
   OneSampleDelay,  ///< u = u0 - K_A Dz_{k-1}, Dz of the previous control step

@@ -17,7 +17,7 @@ struct RollPitch {
 /// [m/s^2] and the yaw psi [rad] (the measured yaw, as in [14]'s implementation).
 /// theta_d = atan[(alpha_x c_psi + alpha_y s_psi) / (alpha_z - g)],
 /// phi_d   = atan[(alpha_x s_psi - alpha_y c_psi) c_theta_d / (alpha_z - g)];
-/// the c_theta in phi_d is that of theta_d: the exact inversion of eq. (3) (NOTES; [14]).
+/// the c_theta in phi_d is that of theta_d: the exact inversion of eq. (3) (docs/paper_notes.md §4; [14]).
 /// Templated so that Jet2 arguments give the exact first and second time derivatives.
 template <class S>
 RollPitch<S> desired_roll_pitch_eq51(const S& alpha_x, const S& alpha_y, const S& alpha_z,

@@ -4,7 +4,7 @@
 /// A filter of order n has the characteristic polynomial
 ///   s^n + c_{n-1} s^{n-1} + ... + c_1 s + c_0,   input gain c_0 (unity DC gain),
 /// so its output y obeys y^(n) = c_0 u - sum_j c_j y^(j). The state is (y, y', ..., y^(n-1)).
-/// Used for the velocity reference model of [14] (section III-C; NOTES section 4) and for
+/// Used for the velocity reference model of [14] (section III-C; paper_notes §4) and for
 /// the optional second-order command filter on Phi_d.
 #include <Eigen/Core>
 

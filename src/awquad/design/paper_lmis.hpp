@@ -1,7 +1,7 @@
 #pragma once
 /// @file The paper's gain-design LMIs: (19)-(21) for the attitude loop, (38)-(40) for the
 /// z-velocity (thrust) loop, their solution through the LMI layer, and the structure of their
-/// feasible sets (NOTES section 5, docs/design.md).
+/// feasible sets (paper_notes §5, docs/design.md).
 ///
 /// Facts used throughout (derived in docs/design.md):
 ///   - det of (21) = -(Y + V - K_omega)^2 / 4 <= 0, so (21) holds exactly on the face
@@ -36,7 +36,7 @@ Eigen::Matrix2d lmi_eq39(double mass_kg, double K_omega, double K_abar, double W
 /// The matrix of LMI (40): [[-K_omega, ((Vhat + Yhat)/m + m K_omega)/2], [*, -(Vhat + Yhat)]].
 Eigen::Matrix2d lmi40_matrix(double mass_kg, double K_omega, double Yhat, double Vhat);
 
-/// det of (21) in closed form, -(Y + V - K_omega)^2 / 4 (NOTES section 5).
+/// det of (21) in closed form, -(Y + V - K_omega)^2 / 4 (paper_notes §5).
 double lmi21_determinant(double K_omega, double Y, double V);
 /// det of (40) in closed form, -((Yhat + Vhat)/m - m K_omega)^2 / 4.
 double lmi40_determinant(double mass_kg, double K_omega, double Yhat, double Vhat);

@@ -3,7 +3,7 @@
 /// ((25)-(26) for the attitude channels, (43)-(44) for thrust): pure closed forms, and the same
 /// conditions posed as small SDPs through the LMI layer for cross-checking (docs/design.md).
 ///
-/// Closed form (NOTES section 5, derived in docs/design.md): a pair (lambda_bar, W >= 0)
+/// Closed form (paper_notes §5, derived in docs/design.md): a pair (lambda_bar, W >= 0)
 /// satisfying (25)-(26) exists iff  K_omega e^2 + (1 + K_a) e Dz >= 0,  i.e. iff the
 /// Lyapunov derivative (14) is <= 0 at that instant: always when e Dz >= 0, and otherwise exactly
 /// when K_omega |e| >= (1 + K_a)|Dz|. For (43)-(44) the sign is reversed (eq. 30 has +Dz): with

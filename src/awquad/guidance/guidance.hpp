@@ -19,7 +19,7 @@ struct GuidanceParams {
 };
 
 /// r(p): radius of the ellipsoid with semi-axes `axes` along the direction of p [m]
-/// (NOTES section 4): r(p) = |p| / sqrt(px^2/a^2 + py^2/b^2 + pz^2/c^2).
+/// (paper_notes §4): r(p) = |p| / sqrt(px^2/a^2 + py^2/b^2 + pz^2/c^2).
 double ellipsoid_radius_along(const Vec3& axes, const Vec3& p);
 
 /// Potential U(p) of eq. (47) [m/s] for an obstacle point p_B relative to the vehicle,
@@ -31,7 +31,7 @@ struct Repulsion {
   Vec3 vel_W = Vec3::Zero();
   int n_e = 0;
 };
-/// eq. (48): -(1/n_e) sum_i U(p_i) O^T p_i/|p_i|, with O^T = R_WB (NOTES section 1).
+/// eq. (48): -(1/n_e) sum_i U(p_i) O^T p_i/|p_i|, with O^T = R_WB (paper_notes §1).
 Repulsion repulsive_eq48(const GuidanceParams& gp, const Mat3& R_WB,
                          const std::vector<Vec3>& points_B);
 

@@ -1,5 +1,5 @@
 #pragma once
-/// @file Rotations and Euler-angle kinematics (NOTES section 1, paper eqs. (6)-(8), (49)).
+/// @file Rotations and Euler-angle kinematics (paper_notes §1, paper eqs. (6)-(8), (49)).
 ///
 /// World frame W is z-down (NED-like); body frame B is x forward, y right, z down.
 /// Euler angles Phi = (phi, theta, psi) in Z-Y-X order: R_WB = Rz(psi) Ry(theta) Rx(phi)

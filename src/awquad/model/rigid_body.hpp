@@ -1,7 +1,7 @@
 #pragma once
 /// @file Rigid-body quadrotor dynamics, eqs. (3)-(8), integrated with fixed-step RK4.
 ///
-/// Translational dynamics (3) with an external force (NOTES section 1):
+/// Translational dynamics (3) with an external force (paper_notes §1):
 ///   m pdd_W = m g e3 - T R_WB e3 + f_ext_W      (z down, thrust along body -z)
 /// Rotational dynamics (4):
 ///   I omega_dot_B + omega_B x I omega_B = tau_B
@@ -30,7 +30,7 @@ struct PlantInput {
   double thrust_N = 0.0;          ///< applied total thrust T [N], along body -z
   Vec3 tau_B = Vec3::Zero();      ///< applied body torques [N m]
   Vec3 f_ext_W = Vec3::Zero();    ///< external force in W [N] (wind)
-  /// Optional drag (issue 7): evaluated at every RK4 stage from the stage state and the
+  /// Optional drag (docs/models.md): evaluated at every RK4 stage from the stage state and the
   /// wind (air-mass) velocity held over the step. nullptr = no drag (the paper).
   const DragConfig* drag = nullptr;
   Vec3 wind_velocity_W = Vec3::Zero();  ///< air-mass velocity in W [m/s]

@@ -1,5 +1,5 @@
 #pragma once
-/// @file Vehicle parameters of Section IV of the paper (NOTES section 3).
+/// @file Vehicle parameters of Section IV of the paper (paper_notes §3).
 #include <string>
 
 #include "awquad/math/rotation.hpp"
@@ -14,7 +14,7 @@ struct VehicleParams {
   double drag_coeff = 1.4e-7;                  ///< b, rotor yaw torque = b w^2 [N m s^2/rad^2]
   double rotor_speed_max = 628.0;              ///< w_max [rad/s]
   Vec3 inertia_diag{0.00585, 0.0054, 0.007};   ///< I = diag(I1, I2, I3) [kg m^2]
-  double gravity = 9.81;                       ///< g [m/s^2] (NOTES section 1: a choice)
+  double gravity = 9.81;                       ///< g [m/s^2] (paper_notes §1: a choice)
 
   /// Throws InputError naming the field if a value is out of range.
   void validate(const std::string& prefix = "vehicle") const;

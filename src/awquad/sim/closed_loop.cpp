@@ -173,7 +173,7 @@ RunResult run_case(const Scenario& sc, const CaseSpec& cs, const RunOptions& opt
   points_B.reserve(sensor.ray_count());
   if (opt.record_trace) res.trace.reserve(static_cast<std::size_t>(n_steps) + 1);
 
-  // Optional non-ideal parts and disturbances (issue 7); each is skipped when off.
+  // Optional non-ideal parts and disturbances (docs/models.md); each is skipped when off.
   const bool rotor_lag = sc.rotor.enabled();
   model::RotorDynamics rotors(sc.rotor, Vec4::Constant(sc.vehicle.hover_rotor_speed()));
   world::DrydenTurbulence turbulence(sc.turbulence, dt_c);

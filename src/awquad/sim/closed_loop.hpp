@@ -26,7 +26,7 @@ enum class Outcome {
 const char* to_string(Outcome o);
 
 /// Occupancy of the regimes of Section III-A per channel, in channel order
-/// [T, tau1, tau2, tau3] (issue 3; docs/design.md): unsaturated (Dz = 0), sector condition
+/// [T, tau1, tau2, tau3] (docs/design.md): unsaturated (Dz = 0), sector condition
 /// (16)/(34) holding, or the Remark 1/2 regime where the online conditions (25)-(26) /
 /// (43)-(44) must hold. The paper assumes the Remark regime never occurs.
 struct RegimeStats {

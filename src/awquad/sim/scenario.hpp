@@ -43,7 +43,7 @@ struct SimulationSettings {
 };
 
 /// One case of the comparison (Section IV): saturation on/off, allocation strategy, AWC on/off
-/// (issue 7: a case is such a combination; the gains are the scenario's).
+/// (a case is such a combination; the gains are the scenario's).
 struct CaseSpec {
   std::string name;
   bool saturation = true;
@@ -56,7 +56,7 @@ struct CaseSpec {
 /// The paper's three cases with their Table I distances.
 std::vector<CaseSpec> paper_cases();
 
-/// Where the controller and AWC gains come from (issue 3).
+/// Where the controller and AWC gains come from (docs/design.md).
 enum class GainSource {
   Scenario,  ///< the [gains] section (default: the paper's values)
   Design,    ///< solve LMIs (21) and (40) for this vehicle (awquad design) and use the result
@@ -82,7 +82,7 @@ struct Scenario {
   Vec3 start_euler{0.0, 0.0, 0.0};  ///< initial (phi, theta, psi) [rad]
   SimulationSettings simulation;
   GainDesignSettings gain_design;
-  // Non-ideal parts and disturbances beyond the paper (issue 7), all off by default.
+  // Non-ideal parts and disturbances beyond the paper (docs/models.md), all off by default.
   double px4_yaw_headroom = 0.15;          ///< allocation px4/px4_airmode (docs/models.md)
   model::RotorDynamicsConfig rotor;        ///< first-order rotor lag, rate limit
   model::DragConfig drag;                  ///< body-axis drag on the air-relative velocity

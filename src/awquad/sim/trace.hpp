@@ -32,7 +32,7 @@ struct TraceRow {
   double any_sat;                              ///< 1 when some rotor command is clipped
   double T_model;                              ///< thrust used by the model derivatives
   double dist;                                 ///< distance travelled up to t [m]
-  // Remark 1/2 occupancy (issue 3): regime 0 unsaturated, 1 sector (16)/(34), 2 Remark 1/2;
+  // Remark 1/2 occupancy (docs/design.md): regime 0 unsaturated, 1 sector (16)/(34), 2 Remark 1/2;
   // online_ok: 1 when the online condition (25)-(26) / (43)-(44) holds or is not needed.
   double sector_tau1, sector_tau2, sector_tau3, sector_T;
   double online_ok_tau1, online_ok_tau2, online_ok_tau3, online_ok_T;
