@@ -14,7 +14,7 @@ PKGS=(
   build-essential cmake ninja-build pkg-config git
   libeigen3-dev libtomlplusplus-dev libcli11-dev libfmt-dev libtbb-dev
   libsdpa-dev libmatio-dev zlib1g-dev libgtest-dev libgmock-dev libbenchmark-dev
-  gnuplot-nox fonts-dejavu-core
+  gnuplot-nox fonts-dejavu-core fonts-liberation
   chromium
   clang libclang-rt-14-dev
 )

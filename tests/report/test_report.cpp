@@ -5,8 +5,10 @@
 #include <atomic>
 #include <cctype>
 #include <filesystem>
+#include <map>
 #include <set>
 
+#include "awquad/io/figure_style.hpp"
 #include "awquad/io/mat_file.hpp"
 #include "awquad/io/outputs.hpp"
 #include "awquad/io/scenario_file.hpp"
@@ -352,6 +354,148 @@ TEST(Html, ReportFromDirRejectsAnEmptyDirectoryAndMissingPlotly) {
   } catch (const io::OutputError& e) {
     EXPECT_NE(std::string(e.what()).find("install-deps.sh"), std::string::npos) << e.what();
   }
+}
+
+}  // namespace
+}  // namespace awquad::report
+
+// ---- The figure style (issue 11: figures fit for a paper) -------------------------------------
+
+namespace awquad::report {
+namespace {
+
+
+namespace style {
+
+std::vector<std::string> lines_of(const std::string& s) {
+  std::vector<std::string> out;
+  std::string l;
+  for (char c : s) {
+    if (c == '\n') {
+      out.push_back(l);
+      l.clear();
+    } else {
+      l += c;
+    }
+  }
+  if (!l.empty()) out.push_back(l);
+  return out;
+}
+
+std::string trimmed(const std::string& s) {
+  const auto a = s.find_first_not_of(' ');
+  return a == std::string::npos ? std::string() : s.substr(a);
+}
+
+/// The scripts of the short run with case and scenario names that carry a marker and the
+/// characters enhanced text would read as markup (gnuplot is not run: "true" stands in).
+std::map<std::string, std::string> marked_scripts(const std::string& dir) {
+  static sim::Scenario sc = test::short_scenario();
+  sc.name = "scnZQX_x^2";
+  static std::vector<sim::RunResult> runs = test::short_runs();
+  for (std::size_t i = 0; i < runs.size(); ++i)
+    runs[i].case_spec.name = "caseZQX_" + std::to_string(i) + "_a^b{c}@d";
+  const std::string truth = find_executable("true");
+  render_figures(dir, truth, sc, runs, ReportOptions{});
+  std::map<std::string, std::string> gp;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.path().extension() == ".gp") gp[e.path().filename().string()] = read_file(e.path().string());
+  return gp;
+}
+
+}  // namespace style
+
+TEST(FigureStyle, EveryScriptSetsTheCommonStyleAndTerminals) {
+  const auto gp = style::marked_scripts(test::fresh_dir("style_common"));
+  ASSERT_GE(gp.size(), 8u);
+  const std::string common = io::gnuplot_style({3.5, 2.6}, "png svg pdf");
+  // The style lines after the size line are the same in every script.
+  const std::string tail = common.substr(common.find("fontname ="));
+  for (const auto& [name, s] : gp) {
+    SCOPED_TRACE(name);
+    EXPECT_NE(s.find(tail), std::string::npos) << "the common style is not in the script";
+    EXPECT_NE(s.find("width_in = 3.5;"), std::string::npos) << "not one column wide";
+    EXPECT_NE(s.find(io::gnuplot_terminals("  ")), std::string::npos);
+    EXPECT_NE(s.find("fontname = 'Times'; fontsize = 8"), std::string::npos);
+    EXPECT_EQ(s.find("(paper Fig."), std::string::npos) << "figure numbers belong in the caption";
+    EXPECT_EQ(s.find("set title"), s.find("set title panel") ) << "no figure titles (captions say it)";
+  }
+}
+
+TEST(FigureStyle, MultiPanelFiguresShareTheirLeftAndRightMargins) {
+  const auto gp = style::marked_scripts(test::fresh_dir("style_panels"));
+  for (const char* name : {"fig6_velocities.gp", "fig7_euler.gp", "saturation_timeline.gp",
+                           "regime_timeline.gp"}) {
+    SCOPED_TRACE(name);
+    ASSERT_TRUE(gp.count(name));
+    const std::string& s = gp.at(name);
+    // One multiplot layout with fixed margins: every panel gets the same left and right edge.
+    EXPECT_EQ(count(s, "set multiplot layout"), 1u);
+    EXPECT_NE(s.find("margins "), std::string::npos);
+    EXPECT_EQ(s.find("set lmargin"), std::string::npos) << "a panel's own margin would misalign it";
+  }
+}
+
+TEST(FigureStyle, UserTextOnlyInTheQuotedNamesBlockAndPrintedNoenhanced) {
+  const auto gp = style::marked_scripts(test::fresh_dir("style_names"));
+  for (const auto& [name, s] : gp) {
+    SCOPED_TRACE(name);
+    for (const auto& line : style::lines_of(s)) {
+      const std::string t = style::trimmed(line);
+      // File names carry the names slugged ([A-Za-z0-9._-]); the raw text has "^b{c}@d".
+      if (t.find("^b{c}@d") == std::string::npos && t.find("scnZQX") == std::string::npos) continue;
+      EXPECT_NE(t[0], '#') << "user text in a comment: " << line;
+      // Only as `var = '...'` in the names block.
+      const auto eq = t.find(" = '");
+      EXPECT_TRUE(eq != std::string::npos && safe_name(t.substr(0, eq)) && t.back() == '\'')
+          << "user text outside the names block: " << line;
+    }
+    // Every use of a name variable is printed noenhanced.
+    for (const auto& line : style::lines_of(s)) {
+      for (const char* use : {"title case", "title panel"}) {
+        for (auto p = line.find(use); p != std::string::npos; p = line.find(use, p + 1)) {
+          const auto end = line.find_first_of(",\\", p);
+          const std::string use_text = line.substr(p, end == std::string::npos ? std::string::npos : end - p);
+          EXPECT_NE(use_text.find("noenhanced"), std::string::npos) << line;
+        }
+      }
+    }
+  }
+  // The names print as display names ("Case 1: ..." for caseN_...; here no caseN prefix).
+  EXPECT_NE(gp.at("fig2_trajectories_3d.gp").find("case0 = 'caseZQX 0 a^b{c}@d'"), std::string::npos);
+}
+
+TEST(FigureStyle, GustIsShadedAndInTheLegend) {
+  const auto gp = style::marked_scripts(test::fresh_dir("style_gust"));
+  for (const char* name : {"fig6_velocities.gp", "fig7_euler.gp", "saturation_timeline.gp"}) {
+    SCOPED_TRACE(name);
+    EXPECT_NE(gp.at(name).find("set object 1 rect"), std::string::npos);
+    EXPECT_NE(gp.at(name).find("title 'gust'"), std::string::npos);
+  }
+}
+
+TEST(FigureStyle, TheViewBoxFitsThePathsVertically) {
+  // A 20 m tall column beside the path: the box keeps the paths' altitude range (plus a small
+  // margin), not the column's.
+  sim::Scenario sc = test::short_scenario();
+  world::Cylinder tall;
+  tall.center_W = Vec3(1.0, 1.0, 0.0);
+  tall.radius_m = 0.3;
+  tall.height_m = 20.0;
+  sc.obstacles = {tall};
+  const auto& runs = test::short_runs();
+  double zlo = 1e9, zhi = -1e9;
+  for (const auto& r : runs)
+    for (const auto& row : r.trace) zlo = std::min(zlo, row.z), zhi = std::max(zhi, row.z);
+  zlo = std::min({zlo, sc.start_W.z(), sc.goal_W.z()});
+  zhi = std::max({zhi, sc.start_W.z(), sc.goal_W.z()});
+  const Box3 vb = view_box(sc, runs);
+  EXPECT_GE(zlo - vb.lo.z(), 0.0);
+  EXPECT_LE(zlo - vb.lo.z(), 0.6);
+  EXPECT_LE(vb.hi.z() - zhi, 0.6);
+  // Horizontally the column near the path is in the box.
+  EXPECT_LE(vb.lo.x(), 0.7);
+  EXPECT_FALSE(wireframe(tall, vb).empty());
 }
 
 }  // namespace

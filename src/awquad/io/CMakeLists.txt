@@ -6,6 +6,6 @@ configure_file(paper_toml.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/awquad/io
 
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
-awquad_add_library(io SOURCES scenario_file.cpp outputs.cpp output_stage.cpp process.cpp mat_file.cpp DEPS awquad::sim awquad::design tomlplusplus::tomlplusplus fmt::fmt)
+awquad_add_library(io SOURCES scenario_file.cpp outputs.cpp output_stage.cpp process.cpp mat_file.cpp figure_style.cpp DEPS awquad::sim awquad::design tomlplusplus::tomlplusplus fmt::fmt)
 target_include_directories(awquad_io PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(awquad_io PRIVATE PkgConfig::MATIO)

@@ -6,11 +6,13 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <optional>
 #include <set>
 #include <sstream>
 #include <thread>
 
+#include "awquad/io/figure_style.hpp"
 #include "awquad/io/outputs.hpp"
 #include "awquad/report/geometry.hpp"
 #include "awquad/io/process.hpp"
@@ -27,12 +29,15 @@ using io::ProcessSpec;
 using io::run_processes;
 using Member = double sim::TraceRow::*;
 
-// Case colours (Tableau 10: blue, red, green, orange, ...) and rotor colours.
-const char* const kCaseColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd",
-                                    "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"};
-const char* const kRotorColours[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728"};
+// Case colours (dark enough to stay apart in greyscale, with the dash patterns of
+// kCaseDash) and rotor colours.
+const char* const kCaseColours[] = {"#0b3c8c", "#c0392b", "#1e7b34", "#7a4a00", "#6a3d9a",
+                                    "#8c564b", "#e377c2", "#4d4d4d", "#bcbd22", "#17becf"};
+const int kCaseDash[] = {1, 2, 4, 5, 6, 3, 1, 2, 4, 5};
+const char* const kRotorColours[] = {"#0b3c8c", "#c0392b", "#1e7b34", "#7a4a00"};
 
 const char* case_colour(std::size_t i) { return kCaseColours[i % 10]; }
+int case_dash(std::size_t i) { return kCaseDash[i % 10]; }
 
 std::string num(double v) { return std::isfinite(v) ? fmt::format("{:.9g}", v) : "NaN"; }
 
@@ -44,7 +49,10 @@ std::optional<Member> column(const std::string& name) {
 
 struct Job {
   FigureInfo info;
-  int width = 1000, height = 700;
+  io::FigureSize size;
+  /// User text (scenario and case names) the script prints, as gnuplot string variables
+  /// (name, text): the only place a figure's script holds such text (see names_block()).
+  std::vector<std::pair<std::string, std::string>> names;
   std::string setup;  ///< settings before the terminal loop
   std::string plot;   ///< plot commands, run once per format
   std::vector<std::pair<std::string, std::string>> data;  ///< file name, content
@@ -56,33 +64,33 @@ std::string formats_string(const ReportOptions& opt) {
   return s;
 }
 
-std::string script_text(const Job& j, const sim::Scenario& sc, const ReportOptions& opt) {
+/// The figure's user text as gnuplot string variables, each quoted by gp_quote() and printed
+/// with `noenhanced` where it is used (so `_` and `^` in a name are not read as sub- and
+/// superscripts). No user text goes anywhere else in a script, comments included.
+std::string names_block(const Job& j) {
+  if (j.names.empty()) return "";
+  std::string s = "# Names from the scenario, printed as they are (noenhanced)\n";
+  for (const auto& [var, text] : j.names) s += var + " = " + gp_quote(text) + "\n";
+  return s;
+}
+
+std::string script_text(const Job& j, const ReportOptions& opt) {
   std::string files;
   for (const auto& d : j.data) files += (files.empty() ? "" : ", ") + d.first;
   std::string s;
-  s += fmt::format("# {}.gp: {} (scenario {}).\n", j.info.stem, j.info.title, sc.name);
+  s += fmt::format("# {}.gp: a figure of an awquad run.\n", j.info.stem);
   s += fmt::format(
       "# Written by awquad {} (docs/report.md). Edit this file and re-run it in this folder:\n"
       "#   gnuplot {}.gp\n"
       "# Data beside it: {}.\n"
       "# Units SI; the world frame W is z down, so altitude is -z.\n\n",
       AWQUAD_VERSION, j.info.stem, files.empty() ? "none" : files);
-  s += fmt::format("formats = '{}'   # the files to write: any of png svg pdf\n",
-                   formats_string(opt));
-  s += fmt::format(
-      "width = {}; height = {}   # png and svg size [px]; the pdf is width/100 x height/100 in\n",
-      j.width, j.height);
-  s += "fontname = 'DejaVu Sans'; fontsize = 11\n";
+  s += io::gnuplot_style(j.size, formats_string(opt));
   s += fmt::format("stem = {}\n\n", gp_quote(j.info.stem));
-  s += "set encoding utf8\nset datafile missing 'NaN'\n";
+  s += names_block(j);
   s += j.setup;
   s += "\ndo for [fmt in formats] {\n";
-  s += "  if (fmt eq 'png') { set terminal pngcairo size width,height noenhanced font "
-       "sprintf('%s,%g', fontname, fontsize) }\n";
-  s += "  if (fmt eq 'svg') { set terminal svg size width,height dynamic noenhanced font "
-       "sprintf('%s,%g', fontname, fontsize) background rgb 'white' }\n";
-  s += "  if (fmt eq 'pdf') { set terminal pdfcairo size width/100.0,height/100.0 noenhanced "
-       "font sprintf('%s,%g', fontname, 0.75*fontsize) }\n";
+  s += io::gnuplot_terminals("  ");
   s += "  set output stem.'.'.fmt\n";
   std::istringstream body(j.plot);
   for (std::string line; std::getline(body, line);) s += "  " + line + "\n";
@@ -120,16 +128,28 @@ std::string series_file(const sim::Trace& t, const std::vector<Series>& series, 
   return fmt::to_string(b);
 }
 
-/// gnuplot settings shading the gust window on time axes.
-std::string gust_object(const sim::Scenario& sc, double t_end) {
+bool gust_shown(const sim::Scenario& sc, double t_end) {
   const auto& w = sc.wind;
-  if (!w.enabled || w.magnitude_N <= 0.0 || w.t_start_s >= t_end || w.t_end_s <= w.t_start_s)
-    return "";
+  return w.enabled && w.magnitude_N > 0.0 && w.t_start_s < t_end && w.t_end_s > w.t_start_s;
+}
+
+/// gnuplot settings shading the gust window on time axes (and gust_key() names it).
+std::string gust_object(const sim::Scenario& sc, double t_end) {
+  if (!gust_shown(sc, t_end)) return "";
   return fmt::format(
-      "# The wind gust window, shaded\n"
-      "set object 1 rect from {}, graph 0 to {}, graph 1 behind fillcolor rgb '#ececec' "
+      "# The wind gust window, shaded (and in the legend as 'gust')\n"
+      "gust_colour = '#e3e3e3'\n"
+      "set object 1 rect from {}, graph 0 to {}, graph 1 behind fillcolor rgb gust_colour "
       "fillstyle solid 1.0 noborder\n",
-      num(w.t_start_s), num(std::min(w.t_end_s, t_end)));
+      num(sc.wind.t_start_s), num(std::min(sc.wind.t_end_s, t_end)));
+}
+
+/// The legend entry of the shaded gust window (a filled sample), or "".
+std::string gust_key(const sim::Scenario& sc, double t_end) {
+  return gust_shown(sc, t_end)
+             ? ", \\\n     NaN with boxes fillcolor rgb gust_colour fillstyle solid 1.0 noborder "
+               "title 'gust'"
+             : "";
 }
 
 double end_time(const std::vector<sim::RunResult>& runs, const sim::Scenario& sc) {
@@ -139,8 +159,102 @@ double end_time(const std::vector<sim::RunResult>& runs, const sim::Scenario& sc
   return t > 0.0 ? t : sc.simulation.duration_s;
 }
 
-std::string fig_number_suffix(bool paper_like, int n) {
-  return paper_like ? fmt::format(" (paper Fig. {})", n) : std::string();
+/// A case name as a figure prints it: "case2_saturation_no_awc" -> "Case 2: saturation no AWC"
+/// (words split at '_'; a leading "caseN" becomes "Case N:"; "awc" is written "AWC").
+std::string display_name(const std::string& name) {
+  std::vector<std::string> words;
+  std::string w;
+  for (char c : name + "_") {
+    if (c == '_') {
+      if (!w.empty()) words.push_back(w);
+      w.clear();
+    } else {
+      w += c;
+    }
+  }
+  std::string out;
+  for (std::size_t i = 0; i < words.size(); ++i) {
+    std::string word = words[i];
+    if (word == "awc") word = "AWC";
+    if (i == 0 && word.size() > 4 && word.compare(0, 4, "case") == 0 &&
+        std::all_of(word.begin() + 4, word.end(), [](char c) { return c >= '0' && c <= '9'; })) {
+      out = "Case " + word.substr(4) + (words.size() > 1 ? ":" : "");
+      continue;
+    }
+    out += (out.empty() ? "" : " ") + word;
+  }
+  return out.empty() ? name : out;
+}
+
+/// A legend that takes `fw` x `fh` of the axes (fractions) goes to the corner of the data
+/// range [x0, x1] x [y0, y1] with no data point under it; when every corner has data, the top
+/// of the y range is raised so that the legend sits above the data. Returns the gnuplot corner
+/// ("right top", ...) and the y range to set.
+struct KeyPlace {
+  std::string corner;
+  double y0, y1;
+};
+KeyPlace place_key(const std::vector<std::array<double, 2>>& pts, double x0, double x1, double y0,
+                   double y1, double fw, double fh) {
+  if (!(y1 > y0)) {
+    y0 -= 0.5;
+    y1 += 0.5;
+  }
+  const char* const corners[4] = {"right top", "left top", "right bottom", "left bottom"};
+  int best = -1;
+  for (int c = 0; c < 4 && best < 0; ++c) {
+    const bool right = c % 2 == 0, top = c < 2;
+    const double xa = right ? x1 - fw * (x1 - x0) : x0, xb = right ? x1 : x0 + fw * (x1 - x0);
+    const double ya = top ? y1 - fh * (y1 - y0) : y0, yb = top ? y1 : y0 + fh * (y1 - y0);
+    bool empty = true;
+    for (const auto& p : pts)
+      if (p[0] >= xa && p[0] <= xb && p[1] >= ya && p[1] <= yb) {
+        empty = false;
+        break;
+      }
+    if (empty) best = c;
+  }
+  if (best >= 0) return {corners[best], y0, y1};
+  // Above the data: the legend's share of the raised range is fh.
+  return {"right top", y0, y0 + (y1 - y0) / (1.0 - std::min(fh, 0.6))};
+}
+
+/// The data range of some series over t0 <= t <= t1, padded by 6 % on each side.
+std::array<double, 2> padded_range(const std::vector<std::array<double, 2>>& pts, double t0,
+                                   double t1) {
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (const auto& p : pts)
+    if (p[0] >= t0 && p[0] <= t1 && std::isfinite(p[1])) {
+      lo = std::min(lo, p[1]);
+      hi = std::max(hi, p[1]);
+    }
+  if (!(hi >= lo)) return {-1.0, 1.0};
+  double pad = 0.06 * (hi - lo);
+  if (!(pad > 0.0)) pad = std::max(1e-3, 0.05 * std::abs(hi));
+  return {lo - pad, hi + pad};
+}
+
+/// The (t, value) points of the rows a series file keeps (what the figure draws).
+void add_points(std::vector<std::array<double, 2>>& pts, const sim::Trace& t, Member m,
+                int buckets) {
+  for (std::size_t k : m4_rows(t, {m}, buckets)) pts.push_back({t[k].t, t[k].*m});
+}
+
+/// A round tick step (1, 2 or 5 times a power of ten) giving about n ticks over span.
+double nice_step(double span, int n) {
+  if (!(span > 0.0)) return 1.0;
+  const double raw = span / n, mag = std::pow(10.0, std::floor(std::log10(raw)));
+  const double f = raw / mag;
+  return (f < 1.5 ? 1.0 : f < 3.5 ? 2.0 : f < 7.5 ? 5.0 : 10.0) * mag;
+}
+
+/// The legend's share of the axes for `rows` x `cols` entries of up to `chars` characters in
+/// an axes box of w_in x h_in inches (7 pt text, spacing 1).
+std::array<double, 2> key_fraction(int rows, int cols, int chars, double w_in, double h_in) {
+  const double line_in = 8.4 / 72.0, char_in = 3.6 / 72.0, sample_in = 0.30;
+  const double w = cols * (sample_in + (chars + 2) * char_in) + 0.08;
+  const double h = rows * line_in + 0.10;
+  return {std::min(1.0, w / w_in), std::min(0.9, h / h_in)};
 }
 
 // ---- Fig. 2 ---------------------------------------------------------------------------------
@@ -155,7 +269,9 @@ void fig2(std::vector<Job>& jobs, const sim::Scenario& sc, const std::vector<sim
     const auto& t = runs[i].trace;
     if (t.empty()) continue;
     if (!with_trace.empty()) traj += "\n\n";
-    traj += fmt::format("# index {}: {}\n# t x y z\n", with_trace.size(), runs[i].case_spec.name);
+    traj += fmt::format("# index {}: case {} of the scenario (its name: case{} in the scripts)\n"
+                        "# t x y z\n",
+                        with_trace.size(), i + 1, with_trace.size());
     for (std::size_t k : path_rows(t, 1e-3 * diag))
       traj += fmt::format("{} {} {} {}\n", num(t[k].t), num(t[k].x), num(t[k].y), num(t[k].z));
     with_trace.push_back(i);
@@ -196,45 +312,85 @@ void fig2(std::vector<Job>& jobs, const sim::Scenario& sc, const std::vector<sim
       "x0 = {}; x1 = {}; y0 = {}; y1 = {}; alt0 = {}; alt1 = {}\n",
       num(vb.lo.x()), num(vb.hi.x()), num(vb.lo.y()), num(vb.hi.y()), num(-vb.hi.z()),
       num(-vb.lo.z()));
+  // Cases whose path lies on an earlier one's (within a line width) say so in the legend, and
+  // the later one is drawn dashed over it (every case has its own dash pattern).
+  std::vector<std::string> case_titles;
   std::string colours;
+  for (std::size_t j = 0; j < with_trace.size(); ++j) {
+    const auto& tj = runs[with_trace[j]].trace;
+    std::string title = display_name(runs[with_trace[j]].case_spec.name);
+    for (std::size_t e = 0; e < j; ++e) {
+      const auto& te = runs[with_trace[e]].trace;
+      if (te.size() != tj.size()) continue;
+      double dmax = 0.0;
+      for (std::size_t k = 0; k < tj.size(); ++k)
+        dmax = std::max(dmax, (Vec3(tj[k].x, tj[k].y, tj[k].z) - Vec3(te[k].x, te[k].y, te[k].z)).norm());
+      if (!(dmax <= 2e-3 * diag)) continue;
+      const std::string other = display_name(runs[with_trace[e]].case_spec.name);
+      const std::string short_other = other.substr(0, other.find(':'));
+      title += dmax == 0.0 ? " (identical to " + short_other + ")"
+                           : fmt::format(" (within {:.0f} mm of {})", std::ceil(1e3 * dmax), short_other);
+      break;
+    }
+    case_titles.push_back(title);
+    colours += fmt::format("colour{} = '{}'; dash{} = {}   # case {}\n", j, case_colour(with_trace[j]),
+                           j, case_dash(with_trace[j]), with_trace[j] + 1);
+  }
+  std::vector<std::pair<std::string, std::string>> names;
   for (std::size_t j = 0; j < with_trace.size(); ++j)
-    colours += fmt::format("colour{} = '{}'   # {}\n", j, case_colour(with_trace[j]),
-                           runs[with_trace[j]].case_spec.name);
+    names.emplace_back(fmt::format("case{}", j), case_titles[j]);
 
   auto traj_plots = [&](bool three_d) {
     std::string p;
     for (std::size_t j = 0; j < with_trace.size(); ++j)
-      // Earlier cases drawn wider, so a case hidden under a later one still shows.
-      p += fmt::format(", \\\n     'fig2_trajectories.dat' index {} using 3:2{} with lines lw {} "
-                       "lc rgb colour{} title {}",
-                       j, three_d ? ":(-$4)" : "",
-                       std::min(4.0, 1.4 + 0.9 * static_cast<double>(with_trace.size() - 1 - j)), j,
-                       gp_quote(runs[with_trace[j]].case_spec.name));
+      p += fmt::format(", \\\n     'fig2_trajectories.dat' index {} using 3:2{} with lines lw 1.2 "
+                       "dt dash{} lc rgb colour{} title case{} noenhanced",
+                       j, three_d ? ":(-$4)" : "", j, j, j);
     return p;
   };
+  // Start and goal are labelled beside their markers (not in the legend).
+  auto marker_labels = [&](bool three_d) {
+    std::string l;
+    const Vec3* pts3[2] = {&sc.start_W, &sc.goal_W};
+    const char* what[2] = {"start", "goal"};
+    for (int m = 0; m < 2; ++m)
+      l += fmt::format("set label {} '{}' at first {}, {}{} offset 0.7, 0 front\n", m + 1, what[m],
+                       num(pts3[m]->y()), num(pts3[m]->x()),
+                       three_d ? ", " + num(-pts3[m]->z()) : std::string());
+    return l;
+  };
+  const double sx = vb.hi.y() - vb.lo.y(), sy = vb.hi.x() - vb.lo.x(), sz = vb.hi.z() - vb.lo.z();
+  auto step = [](double span) { return nice_step(span, 5); };
 
   {  // 3D
     Job j;
-    j.info = {"fig2_trajectories_3d", "Fig. 2: trajectories in 3D",
+    j.info = {"fig2_trajectories_3d", "Trajectories in 3D",
               "Fig. 2: the trajectories of all cases in 3D with the obstacles (translucent solids), "
               "start (circle) and goal (star). Altitude -z is up; the horizontal axes are y and x, "
               "which with altitude up is the z-down world unmirrored."};
-    j.width = 1100;
-    j.height = 850;
+    j.size = {3.5, 3.1};
+    j.names = names;
     j.setup = ranges + colours +
               "set xrange [y0:y1]   # the horizontal plot axes are W y, then W x\n"
               "set yrange [x0:x1]\n"
               "set zrange [alt0:alt1]\n"
               "set xyplane at alt0\n"
-              "set view 58, 38, 1.3 # rotation about x, then z [deg], and zoom: turn the view here\n"
-              "set view equal xyz   # equal scales on the three axes\n"
-              "set xlabel 'y [m]'\nset ylabel 'x [m]'\n"
-              "set zlabel 'altitude -z [m]' rotate parallel\n"
-              "set grid x y z vertical lc rgb '#d0d0d0'\n"
-              "set key at screen 0.02, screen 0.97 left top box opaque samplen 2\n"
-              "set style fill transparent solid 0.22 noborder\n"
-              "set pm3d depthorder\nunset colorbox\n"
-              "set title " + gp_quote("Trajectories (scenario " + sc.name + ")") + "\n";
+              "set view 62, 32, 1.45 # rotation about x, then z [deg], and zoom: turn the view here\n"
+              "set view equal xyz   # equal scales on the three axes\n" +
+              fmt::format("set xtics {} offset 0, -0.2; set ytics {} offset 0.3, -0.2; set ztics {}\n",
+                          num(step(sx)), num(step(sy)), num(step(sz))) +
+              "unset mxtics; unset mytics; unset mztics\n"
+              "set xtics out nomirror; set ytics out nomirror; set ztics out nomirror\n"
+              "set xlabel 'y [m]' offset 0, -0.6\nset ylabel 'x [m]' offset 1.5, -0.3\n"
+              "set zlabel 'altitude −z [m]' rotate parallel offset -2.2, 0\n"
+              "set border 31 lw 0.5   # the floor box and the vertical axis\n"
+              "set grid x y z vertical lw 0.35 lc rgb '#dcdcdc'\n"
+              "set key at screen 0.01, screen 0.99 left top reverse Left box opaque samplen 2\n"
+              "set lmargin 0; set rmargin 0; set tmargin 0; set bmargin 0\n"
+              "set origin 0.11, -0.06; set size 0.91, 1.0   # room for the altitude label\n" +
+              marker_labels(true) +
+              "set style fill transparent solid 0.25 noborder\n"
+              "set pm3d depthorder\nunset colorbox\n";
     std::string p = "splot ";
     std::string first = "NaN notitle";  // keeps the command valid when there is nothing to draw
     if (n_surf)
@@ -242,18 +398,18 @@ void fig2(std::vector<Job>& jobs, const sim::Scenario& sc, const std::vector<sim
               "notitle";
     p += first;
     if (n_wire)
-      p += ", \\\n     'fig2_obstacles_wire.dat' using 2:1:(-$3) with lines lw 0.6 lc rgb "
-           "'#6b7078' title 'obstacles'";
+      p += ", \\\n     'fig2_obstacles_wire.dat' using 2:1:(-$3) with lines lw 0.3 dt 1 lc rgb "
+           "'#6b7078' notitle";
     // Shadows of the paths on the floor of the box, then the paths.
     for (std::size_t k = 0; k < with_trace.size(); ++k)
       p += fmt::format(", \\\n     'fig2_trajectories.dat' index {} using 3:2:(alt0) with lines "
-                       "lw 1 lc rgb '#d6d6d6' notitle",
+                       "lw 0.6 dt 1 lc rgb '#c8c8c8' notitle",
                        k);
     p += traj_plots(true);
-    p += ", \\\n     'fig2_markers.dat' index 0 using 2:1:(-$3) with points pt 7 ps 1.6 lc rgb "
-         "'black' title 'start'";
-    p += ", \\\n     'fig2_markers.dat' index 1 using 2:1:(-$3) with points pt 3 ps 2.4 lw 2 lc "
-         "rgb 'black' title 'goal'\n";
+    p += ", \\\n     'fig2_markers.dat' index 0 using 2:1:(-$3) with points pt 7 ps 0.7 lc rgb "
+         "'black' notitle";
+    p += ", \\\n     'fig2_markers.dat' index 1 using 2:1:(-$3) with points pt 3 ps 1.1 lw 1 lc "
+         "rgb 'black' notitle\n";
     j.plot = p;
     j.data = {{"fig2_trajectories.dat", traj}, {"fig2_markers.dat", markers}};
     if (n_wire) j.data.emplace_back("fig2_obstacles_wire.dat", wire);
@@ -262,33 +418,52 @@ void fig2(std::vector<Job>& jobs, const sim::Scenario& sc, const std::vector<sim
   }
   {  // Top view
     Job j;
-    j.info = {"fig2_trajectories_top", "Fig. 2 (top view): trajectories seen from above",
+    j.info = {"fig2_trajectories_top", "Trajectories seen from above",
               "Fig. 2, top view: the trajectories seen from above (x up the page, y to the right, "
               "as the z-down world looks from above), obstacle footprints shaded, start (circle) and goal "
               "(star)."};
-    j.width = 920;
-    j.height = 800;
+    // The axes box: 3.5 in wide less the margins; its height follows the equal scales.
+    const double box_w = 3.5 - 0.50 - 0.10, box_h = box_w * sy / std::max(sx, 1e-9);
+    j.size = {3.5, std::clamp(box_h + 0.45, 2.0, 4.5)};
+    j.names = names;
+    // The legend goes to a corner free of paths and obstacles.
+    std::vector<std::array<double, 2>> pts;
+    for (std::size_t i : with_trace)
+      for (const auto& row : runs[i].trace) pts.push_back({row.y, row.x});
+    for (const auto& o : sc.obstacles)
+      for (const auto& q : footprint(o, vb)) pts.push_back({q[1], q[0]});
+    pts.push_back({sc.start_W.y(), sc.start_W.x()});
+    pts.push_back({sc.goal_W.y(), sc.goal_W.x()});
+    int chars = 8;
+    for (const auto& t : case_titles) chars = std::max(chars, static_cast<int>(t.size()));
+    const auto kf = key_fraction(static_cast<int>(with_trace.size()) + 3, 1, chars, box_w,
+                                 std::min(box_h, j.size.height_in - 0.45));
+    const KeyPlace kp = place_key(pts, vb.lo.y(), vb.hi.y(), vb.lo.x(), vb.hi.x(), kf[0], kf[1]);
+    // With the x range raised for the legend, the figure grows (the width stays one column).
+    j.size.height_in = std::clamp(box_w * (kp.y1 - vb.lo.x()) / std::max(sx, 1e-9) + 0.45, 2.0, 5.5);
     j.setup = ranges + colours +
+              fmt::format("x1 = {}   # raised above the paths when no corner is free for the legend\n",
+                          num(kp.y1)) +
               "set xrange [y0:y1]   # seen from above (z down): y to the right, x up the page\n"
               "set yrange [x0:x1]\n"
               "set size ratio -1    # equal scales\n"
               "set xlabel 'y [m]'\nset ylabel 'x [m]'\n"
-              "set grid lc rgb '#d8d8d8'\n"
-              "set key outside right top vertical box samplen 2\n"
-              "set title " + gp_quote("Top view (scenario " + sc.name + ")") + "\n";
+              "set key inside " + kp.corner + " vertical reverse Left\n" + marker_labels(false) +
+              "set lmargin at screen 0.50/width_in; set rmargin at screen 1 - 0.10/width_in\n"
+              "set bmargin at screen 0.38/height_in; set tmargin at screen 1 - 0.07/height_in\n";
     std::string p = "plot ";
     if (n_top)
       p += fmt::format("for [i=0:{}] 'fig2_obstacles_top.dat' index i using 2:1 with filledcurves "
                        "closed fillcolor rgb '#b9bec5' fillstyle solid 0.6 border lc rgb '#6b7078' "
-                       "title (i == 0 ? 'obstacles' : '')",
+                       "title (i == 0 ? 'obstacle' : '')",
                        n_top - 1);
     else
       p += "NaN notitle";
     p += traj_plots(false);
-    p += ", \\\n     'fig2_markers.dat' index 0 using 2:1 with points pt 7 ps 1.6 lc rgb 'black' "
-         "title 'start'";
-    p += ", \\\n     'fig2_markers.dat' index 1 using 2:1 with points pt 3 ps 2.4 lw 2 lc rgb "
-         "'black' title 'goal'\n";
+    p += ", \\\n     'fig2_markers.dat' index 0 using 2:1 with points pt 7 ps 0.7 lc rgb 'black' "
+         "notitle";
+    p += ", \\\n     'fig2_markers.dat' index 1 using 2:1 with points pt 3 ps 1.1 lw 1 lc rgb "
+         "'black' notitle\n";
     j.plot = p;
     j.data = {{"fig2_trajectories.dat", traj}, {"fig2_markers.dat", markers}};
     if (n_top) j.data.emplace_back("fig2_obstacles_top.dat", top);
@@ -320,64 +495,88 @@ void rotors(std::vector<Job>& jobs, const sim::Scenario& sc, const std::vector<s
                                         {"w1_cmd", &R::w1_cmd}, {"w2_cmd", &R::w2_cmd},
                                         {"w3_cmd", &R::w3_cmd}, {"w4_cmd", &R::w4_cmd}};
     const std::string data = series_file(r.trace, series, opt.buckets,
-                                         "rotor speeds [rad/s] of " + r.case_spec.name);
+                                         fmt::format("rotor speeds [rad/s] of case {}", i + 1));
     Job j;
     j.info.stem = stem;
-    j.info.title = fmt::format("Rotor speeds, {}{}", r.case_spec.name,
-                               i < 3 ? fig_number_suffix(paper_like, 3 + static_cast<int>(i)) : "");
+    j.info.title = "Rotor speeds, " + display_name(r.case_spec.name);
     j.info.caption = fmt::format(
         "{}Rotor speeds of {} (saturation {}, AWC {}): applied ω1..ω4{}, and the limit "
-        "ω_max = {} rad/s (dashed). The gust window is shaded.",
+        "ω_max = {} rad/s (thin black). The gust window is shaded.",
         i < 3 && paper_like ? fmt::format("Fig. {}: ", 3 + i) : "", r.case_spec.name,
         sat ? "on" : "off", r.case_spec.awc ? "on" : "off",
-        sat ? " (solid) and commanded (thin dotted, before clipping)"
+        sat ? " (solid and dashed) and commanded (thin dotted, before clipping)"
             : " (commanded = applied: this case does not clip)",
         num(sc.vehicle.rotor_speed_max));
     const double t_zoom = activity_end(runs, sc);
     const bool zoom = t_zoom < t_end;
-    j.width = 1000;
-    j.height = zoom ? 760 : 560;
-    std::string setup = fmt::format("wmax = {}   # rotor_speed_max [rad/s]\n",
-                                    num(sc.vehicle.rotor_speed_max));
+    j.size = {3.5, zoom ? 3.3 : 2.3};
+    const double wmax = sc.vehicle.rotor_speed_max;
+    // The legend (2 rows) goes to a free corner of the lower panel, or above the data.
+    std::vector<std::array<double, 2>> pts;
+    for (std::size_t s2 = 0; s2 < series.size(); ++s2)
+      if (sat || s2 < 4) add_points(pts, r.trace, series[s2].member, opt.buckets);
+    const double t_key = zoom ? t_zoom : t_end;
+    pts.push_back({0.0, wmax});
+    pts.push_back({t_key, wmax});
+    for (int k = 0; k <= 20; ++k) pts.push_back({t_key * k / 20.0, wmax});
+    auto yr = padded_range(pts, 0.0, t_key);
+    const int entries = 4 + (sat ? 1 : 0) + 1 + (gust_shown(sc, t_end) ? 1 : 0);
+    const int key_rows = 2, key_cols = (entries + 1) / 2;
+    const double box_w = 3.5 - 0.47 - 0.08;
+    const double box_h = zoom ? (3.3 - 0.36 - 0.06 - 0.46) / 2.0 : 2.3 - 0.36 - 0.06;
+    const auto kf = key_fraction(key_rows, key_cols, 9, box_w, box_h);
+    const KeyPlace kp = place_key(pts, 0.0, t_key, yr[0], yr[1], kf[0], kf[1]);
+    std::string setup = fmt::format("wmax = {}   # rotor_speed_max [rad/s]\n", num(wmax));
     for (int k = 0; k < 4; ++k) setup += fmt::format("colour{} = '{}'\n", k + 1, kRotorColours[k]);
     setup += gust_object(sc, t_end);
     setup += fmt::format("t_end = {}   # the run's end [s]\n", num(t_end));
     if (zoom)
       setup += fmt::format("t_zoom = {}   # the lower panel shows 0 <= t <= t_zoom [s]\n", num(t_zoom));
-    setup += "set ylabel 'rotor speed [rad/s]'\n"
-             "set grid lc rgb '#d8d8d8'\n"
-             "set lmargin at screen 0.09; set rmargin at screen 0.80\n";
+    setup += fmt::format("w_lo = {}; w_hi = {}   # the rotor speed axis [rad/s] (room for the legend)\n",
+                         num(kp.y0), num(kp.y1));
+    const auto yr_all = padded_range(pts, 0.0, t_end);
+    setup += "set ylabel 'rotor speed [rad/s]'\n";
     j.setup = setup;
     const std::string file = stem + ".dat";
-    std::string plot = "plot ";
-    bool first = true;
-    if (sat)
-      for (int k = 1; k <= 4; ++k) {
-        plot += fmt::format("{}'{}' index {} using 1:2 with lines lw 0.8 dt 3 lc rgb colour{} "
-                            "title 'ω{} commanded'",
-                            first ? "" : ", \\\n     ", file, 3 + k, k, k);
+    auto plot = [&](bool with_key) {
+      std::string p = "plot ";
+      bool first = true;
+      auto sep = [&] {
+        const char* s2 = first ? "" : ", \\\n     ";
         first = false;
-      }
-    for (int k = 1; k <= 4; ++k) {
-      plot += fmt::format("{}'{}' index {} using 1:2 with lines lw 1.4 lc rgb colour{} title 'ω{}'",
-                          first ? "" : ", \\\n     ", file, k - 1, k, k);
-      first = false;
-    }
-    plot += ", \\\n     wmax with lines lw 1.5 dt 2 lc rgb 'black' title sprintf('ω_max = %g', wmax)\n";
+        return s2;
+      };
+      if (sat)
+        for (int k = 1; k <= 4; ++k)
+          p += fmt::format("{}'{}' index {} using 1:2 with lines lw 0.5 dt 3 lc rgb colour{} notitle",
+                           sep(), file, 3 + k, k);
+      for (int k = 1; k <= 4; ++k)
+        p += fmt::format("{}'{}' index {} using 1:2 with lines lt {} lc rgb colour{} title {}", sep(),
+                         file, k - 1, k, k, with_key ? fmt::format("'ω_{}'", k) : "''");
+      if (sat && with_key) p += ", \\\n     NaN with lines lw 0.5 dt 3 lc rgb 'black' title 'commanded'";
+      p += fmt::format(", \\\n     wmax with lines ls 9 title {}", with_key ? "'ω_{max}'" : "''");
+      if (with_key) p += gust_key(sc, t_end);
+      return p + "\n";
+    };
     std::string p;
+    const std::string key = "set key inside " + kp.corner + " horizontal maxrows 2\n";
     if (zoom) {
-      p += "set multiplot title " + gp_quote(j.info.title) + "\n";
+      p += "set multiplot layout 2,1 margins 0.47/width_in, 1 - 0.08/width_in, 0.36/height_in, "
+           "1 - 0.06/height_in spacing 0, 0.46/height_in\n";
       p += "# Upper panel: the whole run\n"
-           "set origin 0, 0.62; set size 1, 0.33\nset xrange [0:t_end]\nunset key\nunset xlabel\n"
-           "set title 'the whole run'\n" + plot;
+           "set xrange [0:t_end]\nunset key\nset xlabel 't [s]' offset 0, 0.4\n" +
+           fmt::format("set yrange [{}:{}]\nset ytics {}\n", num(yr_all[0]), num(yr_all[1]),
+                       num(nice_step(yr_all[1] - yr_all[0], 4))) +
+           plot(false);
       p += "# Lower panel: the start, where the rotors clip\n"
-           "set origin 0, 0; set size 1, 0.62\nset xrange [0:t_zoom]\nset xlabel 't [s]'\n"
-           "set key at screen 0.99, screen 0.6 right top samplen 2\n"
-           "set title sprintf('0 <= t <= %g s', t_zoom)\n" + plot;
+           "set xrange [0:t_zoom]\nset xlabel 't [s]' offset 0, 0.4\nset yrange [w_lo:w_hi]\n" +
+           fmt::format("set ytics {}\n", num(nice_step(kp.y1 - kp.y0, 4))) + key +
+           plot(true);
       p += "unset multiplot\n";
     } else {
-      p += "set title " + gp_quote(j.info.title) + "\nset xrange [0:t_end]\nset xlabel 't [s]'\n"
-           "set key at screen 0.99, screen 0.9 right top samplen 2\n" + plot;
+      p += "set lmargin at screen 0.47/width_in; set rmargin at screen 1 - 0.08/width_in\n"
+           "set bmargin at screen 0.36/height_in; set tmargin at screen 1 - 0.06/height_in\n"
+           "set xrange [0:t_end]\nset xlabel 't [s]'\nset yrange [w_lo:w_hi]\n" + key + plot(true);
     }
     j.plot = p;
     j.data = {{file, data}};
@@ -397,8 +596,8 @@ void tracking(std::vector<Job>& jobs, const sim::Scenario& sc,
   struct Panel {
     const char* actual;
     const char* desired;
-    const char* label;
-    const char* a_title;
+    const char* label;    ///< the axis label (enhanced text)
+    const char* a_title;  ///< legend entries (enhanced text)
     const char* d_title;
   };
   auto make = [&](const std::string& stem, const std::string& title, const std::string& caption,
@@ -406,41 +605,66 @@ void tracking(std::vector<Job>& jobs, const sim::Scenario& sc,
                   std::vector<Series> series) {
     Job j;
     j.info = {stem, title, caption};
-    j.width = 1000;
-    j.height = 820;
+    const double panel_gap = 0.08, top = 0.06, bottom = 0.36, left = 0.50, right = 0.08;
+    j.size = {3.5, 3.6};
+    const double box_h = (j.size.height_in - top - bottom - panel_gap * static_cast<double>(panels.size() - 1)) /
+                         static_cast<double>(panels.size());
+    const double box_w = j.size.width_in - left - right;
     std::string setup = gust_object(sc, t_end);
     setup += fmt::format("t0 = 0; t1 = {}   # the time axis [s]: narrow it to zoom in\n"
                          "set xrange [t0:t1]\n",
                          num(t_end));
-    setup += "set grid lc rgb '#d8d8d8'\n"
-             "set key inside right top box opaque samplen 2\n";
     setup += "colour_actual = '" + std::string(case_colour(static_cast<std::size_t>(fi))) +
              "'; colour_desired = 'black'\n";
     j.setup = setup;
     const std::string file = stem + ".dat";
-    std::string p = fmt::format("set multiplot layout {},1 title {}\n", panels.size(), gp_quote(title));
+    std::string p = fmt::format(
+        "# {} panels, one time axis: the same left and right margins for each (aligned)\n"
+        "set multiplot layout {},1 margins {}/width_in, 1 - {}/width_in, {}/height_in, "
+        "1 - {}/height_in spacing 0, {}/height_in\n",
+        panels.size(), panels.size(), left, right, bottom, top, panel_gap);
     for (std::size_t k = 0; k < panels.size(); ++k) {
       const auto& pn = panels[k];
-      p += fmt::format("set ylabel '{} [{}]'\n", pn.label, unit);
-      p += k + 1 == panels.size() ? "set xlabel 't [s]'\n" : "unset xlabel\n";
       auto index_of = [&](const char* name) {
         for (std::size_t i = 0; i < series.size(); ++i)
           if (series[i].name == name) return i;
         return series.size();
       };
+      const std::size_t ia = index_of(pn.actual), id = index_of(pn.desired);
+      std::vector<std::array<double, 2>> pts;
+      add_points(pts, r.trace, series[ia].member, opt.buckets);
+      add_points(pts, r.trace, series[id].member, opt.buckets);
+      // Small signals are shown in milli-units, so the tick labels stay short.
+      double peak = 0.0;
+      for (const auto& q : pts)
+        if (std::isfinite(q[1])) peak = std::max(peak, std::abs(q[1]));
+      const double scale = peak > 0.0 && peak < 0.02 ? 1e3 : 1.0;
+      for (auto& q : pts) q[1] *= scale;
+      const auto yr = padded_range(pts, 0.0, t_end);
+      const bool gust = k == 0 && gust_shown(sc, t_end);
+      const auto kf = key_fraction(1, gust ? 3 : 2, 4, box_w, box_h);
+      const KeyPlace kp = place_key(pts, 0.0, t_end, yr[0], yr[1], kf[0], kf[1]);
+      p += fmt::format("# Panel {}: {}\n", k + 1, pn.actual);
+      p += fmt::format("set ylabel '{} [{}{}]'\nset yrange [{}:{}]\nset ytics {}\n", pn.label,
+                       scale == 1.0 ? "" : "m", unit, num(kp.y0), num(kp.y1), num(nice_step(yr[1] - yr[0], 4)));
+      p += fmt::format("scale = {}   # the values are plotted times this (1000: milli-units)\n", num(scale));
+      p += "set key inside " + kp.corner + " horizontal\n";
+      p += k + 1 == panels.size() ? "set xlabel 't [s]'\nset format x '% h'\n"
+                                  : "unset xlabel\nset format x ''\n";
       p += fmt::format(
-          "plot '{}' index {} using 1:2 with lines lw 1.5 lc rgb colour_actual title '{}', \\\n"
-          "     '{}' index {} using 1:2 with lines lw 1.2 dt 2 lc rgb colour_desired title '{}'\n",
-          file, index_of(pn.actual), pn.a_title, file, index_of(pn.desired), pn.d_title);
+          "plot '{}' index {} using 1:($2*scale) with lines lw 1.0 dt 1 lc rgb colour_actual title '{}', \\\n"
+          "     '{}' index {} using 1:($2*scale) with lines lw 0.8 dt 2 lc rgb colour_desired title '{}'{}\n",
+          file, ia, pn.a_title, file, id, pn.d_title, gust ? gust_key(sc, t_end) : "");
     }
     p += "unset multiplot\n";
     j.plot = p;
-    j.data = {{file, series_file(r.trace, series, opt.buckets, title)}};
+    j.data = {{file, series_file(r.trace, series, opt.buckets,
+                                 fmt::format("{} of case {}", stem, fi + 1))}};
     jobs.push_back(std::move(j));
   };
   using R = sim::TraceRow;
-  make("fig6_velocities",
-       fmt::format("Velocities vs desired, {}{}", r.case_spec.name, fig_number_suffix(paper_like, 6)),
+  const std::string who = display_name(r.case_spec.name);
+  make("fig6_velocities", "Velocities vs desired, " + who,
        fmt::format("{}Translational velocities (u, v, w) = (vx, vy, vz) in W of {} (solid) against "
                    "the desired (u_d, v_d, w_d) from the reference filters (dashed). w is positive "
                    "down. The gust window is shaded.",
@@ -449,8 +673,7 @@ void tracking(std::vector<Job>& jobs, const sim::Scenario& sc,
        {{"vx", "u_d", "u", "u", "u_d"}, {"vy", "v_d", "v", "v", "v_d"}, {"vz", "w_d", "w", "w", "w_d"}},
        {{"vx", &R::vx}, {"vy", &R::vy}, {"vz", &R::vz}, {"u_d", &R::u_d}, {"v_d", &R::v_d},
         {"w_d", &R::w_d}});
-  make("fig7_euler",
-       fmt::format("Euler angles vs desired, {}{}", r.case_spec.name, fig_number_suffix(paper_like, 7)),
+  make("fig7_euler", "Euler angles vs desired, " + who,
        fmt::format("{}Euler angles (φ, θ, ψ) of {} (solid) against the commanded (φ_d, θ_d, ψ_d) "
                    "of eq. (52) (dashed). The gust window is shaded.",
                    paper_like ? "Fig. 7: " : "", r.case_spec.name),
@@ -491,14 +714,12 @@ Job timeline_job(const std::string& stem, const std::string& title, const std::s
                  const sim::Scenario& sc, double t_hi, double t_end) {
   Job j;
   j.info = {stem, title, caption};
-  j.width = 1000;
-  j.height = std::max(320, 90 + 170 * static_cast<int>(panels.size()));
   std::string data = "# lane t_start t_end state: one block per panel (gnuplot index i)\n# states:";
   for (const auto& st : states) data += fmt::format(" {} = {};", st.id, st.label);
   data += "\n";
   for (std::size_t p = 0; p < panels.size(); ++p) {
     if (p) data += "\n\n";
-    data += fmt::format("# index {}: {}; lanes", p, panels[p].title);
+    data += fmt::format("# index {}: panel {}; lanes", p, p + 1);
     for (std::size_t l = 0; l < panels[p].lanes.size(); ++l)
       data += fmt::format(" {} = {}", l + 1, panels[p].lanes[l].label);
     data += "\n";
@@ -510,18 +731,29 @@ Job timeline_job(const std::string& stem, const std::string& title, const std::s
       }
     if (!any) data += "0 NaN NaN 0\n";  // keeps the block
   }
+  const double key_h = 0.36, top = 0.04, bottom = 0.36, gap = 0.30, panel_h = 0.62;
+  j.size = {3.5, top + key_h + bottom + static_cast<double>(panels.size()) * panel_h +
+                     static_cast<double>(panels.size() - 1) * gap};
+  for (std::size_t p = 0; p < panels.size(); ++p)
+    j.names.emplace_back(fmt::format("panel{}", p + 1), display_name(panels[p].title));
   std::string setup = gust_object(sc, t_end);
   setup += fmt::format(
       "t0 = 0; t1 = {}   # the time axis [s] (the run ends at {} s; nothing is clipped after {})\n",
       num(t_hi), num(t_end), num(t_hi));
   setup += "set xrange [t0:t1]\n"
-           "set grid x lc rgb '#d8d8d8'\nset style fill solid 1.0 noborder\n"
-           "set key at screen 0.99, screen 0.93 right top samplen 1 box opaque\n"
-           "set lmargin at screen 0.08; set rmargin at screen 0.78   # the same for every panel\n";
+           "set grid noytics\nset style fill solid 1.0 noborder\n"
+           "unset mytics\nset ytics scale 0\n"
+           "# The legend above the first panel, clear of the data.\n"
+           "set key at screen 0.5, screen 1 - 0.03/height_in center top horizontal maxrows 2 "
+           "width 1\n";
   for (const auto& st : states)
     setup += fmt::format("{} = '{}'   # state {}: {}\n", state_var(st.id), st.colour, st.id, st.label);
   j.setup = setup;
-  std::string p = fmt::format("set multiplot layout {},1 title {}\n", panels.size(), gp_quote(title));
+  std::string p = fmt::format(
+      "# One panel per case, one time axis: the same left and right margins for each (aligned)\n"
+      "set multiplot layout {},1 margins 0.42/width_in, 1 - 0.08/width_in, {}/height_in, "
+      "1 - {}/height_in spacing 0, {}/height_in\n",
+      panels.size(), num(bottom), num(top + key_h + 0.14), num(gap));
   for (std::size_t k = 0; k < panels.size(); ++k) {
     const auto& lanes = panels[k].lanes;
     std::string tics;
@@ -531,8 +763,10 @@ Job timeline_job(const std::string& stem, const std::string& title, const std::s
     for (const auto& lane : lanes)
       for (const auto& iv : lane.iv) present.insert(iv.state);
     p += fmt::format("set yrange [0.4:{}.6]\nset ytics ({})\n", lanes.size(), tics);
-    p += "set title " + gp_quote(panels[k].title + (present.empty() ? ": none" : "")) + "\n";
-    p += k + 1 == panels.size() ? "set xlabel 't [s]'\n" : "unset xlabel\n";
+    p += fmt::format("set title panel{}{} noenhanced offset 0, -0.7 font ',7'\n", k + 1,
+                     present.empty() ? ".': none'" : "");
+    p += k + 1 == panels.size() ? "set xlabel 't [s]'\nset format x '% h'\n"
+                                : "unset xlabel\nset format x '% h'\n";
     p += "plot NaN notitle";
     for (const auto& st : states) {
       if (k == 0)  // the key, once: a filled sample per state
@@ -544,6 +778,8 @@ Job timeline_job(const std::string& stem, const std::string& title, const std::s
             "with boxxyerror fillcolor rgb {} notitle",
             stem, k, st.id, st.half_height, state_var(st.id));
     }
+    if (k == 0) p += gust_key(sc, t_end);
+    if (k == 0) p += "\nunset key";
     p += "\n";
   }
   p += "unset multiplot\n";
@@ -592,7 +828,7 @@ void saturation_timeline(std::vector<Job>& jobs, const sim::Scenario& sc,
     if (!r.case_spec.saturation || r.trace.empty()) continue;
     Panel pn{r.case_spec.name, {}};
     for (int m = 0; m < 4; ++m)
-      pn.lanes.push_back({fmt::format("ω{}", m + 1),
+      pn.lanes.push_back({fmt::format("ω_{}", m + 1),
                           intervals(times_of(r.trace), rotor_state(r.trace, m, sc.vehicle.rotor_speed_max),
                                     last_dt(r.trace))});
     panels.push_back(std::move(pn));
@@ -604,7 +840,7 @@ void saturation_timeline(std::vector<Job>& jobs, const sim::Scenario& sc,
                   "rad/s (red) or below 0, a negative ω² commanded (blue), from the commanded "
                   "speeds w*_cmd of every recorded control step. The gust window is shaded.",
                   num(sc.vehicle.rotor_speed_max)),
-      panels, {{1, "ω_cmd > ω_max", "#d62728", 0.32}, {-1, "ω²_cmd < 0", "#1f77b4", 0.32}}, sc,
+      panels, {{1, "ω_{cmd} > ω_{max}", "#c0392b", 0.32}, {-1, "ω^2_{cmd} < 0", "#0b3c8c", 0.32}}, sc,
       activity_end(runs, sc), end_time(runs, sc)));
 }
 
@@ -612,7 +848,7 @@ void saturation_timeline(std::vector<Job>& jobs, const sim::Scenario& sc,
 void regime_timeline(std::vector<Job>& jobs, const sim::Scenario& sc,
                      const std::vector<sim::RunResult>& runs) {
   const char* const chan[4] = {"T", "tau1", "tau2", "tau3"};
-  const char* const label[4] = {"T", "τ1", "τ2", "τ3"};
+  const char* const label[4] = {"T", "τ_1", "τ_2", "τ_3"};
   std::optional<Member> reg[4], ok[4];
   for (int c = 0; c < 4; ++c) {
     reg[c] = column(std::string("sector_") + chan[c]);
@@ -646,7 +882,7 @@ void regime_timeline(std::vector<Job>& jobs, const sim::Scenario& sc,
       "black bar marks where the online condition (25)-(26) / (43)-(44) fails as well "
       "(docs/design.md). The gust window is shaded.",
       panels,
-      {{1, "sector (16)/(34) holds", "#ff9f1c", 0.32}, {2, "Remark 1/2 regime", "#d62728", 0.32},
+      {{1, "sector (16)/(34) holds", "#f5b041", 0.32}, {2, "Remark 1/2 regime", "#a93226", 0.32},
        {3, "online condition fails", "#202020", 0.1}},
       sc, activity_end(runs, sc), end_time(runs, sc)));
 }
@@ -726,7 +962,7 @@ FigureOutcome render_figures(const std::string& fig_dir, const std::string& gnup
         res.files.push_back(d.first);
       }
     const std::string gp = j.info.stem + ".gp";
-    io::write_file_atomic(fig_dir + "/" + gp, script_text(j, sc, opt));
+    io::write_file_atomic(fig_dir + "/" + gp, script_text(j, opt));
     res.files.push_back(gp);
     // Old outputs of this figure go first (every format, not only those requested), so no
     // stale file is left beside the new script and data.

@@ -67,11 +67,18 @@ Box3 view_box(const sim::Scenario& sc, const std::vector<sim::RunResult>& runs) 
     for (const auto& row : r.trace) core.add(Vec3(row.x, row.y, row.z));
   const double extent = (core.hi - core.lo).maxCoeff();
   const double margin = std::max(0.5, 0.15 * extent);
+  // Vertically the box fits the paths (a tall obstacle is cut at its top and bottom);
+  // horizontally it takes in the obstacles near the paths.
+  const double margin_z = std::max(0.25, 0.08 * extent);
   Box3 grown = core, near = core;
-  grown.lo.array() -= margin;
-  grown.hi.array() += margin;
-  near.lo.array() -= 3.0 * margin;
-  near.hi.array() += 3.0 * margin;
+  grown.lo.head<2>().array() -= margin;
+  grown.hi.head<2>().array() += margin;
+  grown.lo.z() -= margin_z;
+  grown.hi.z() += margin_z;
+  near.lo.head<2>().array() -= 3.0 * margin;
+  near.hi.head<2>().array() += 3.0 * margin;
+  near.lo.z() = grown.lo.z();
+  near.hi.z() = grown.hi.z();
   Box3 v = grown;
   for (const auto& o : sc.obstacles) {
     const Box3 c = intersect(bounds(o), near);

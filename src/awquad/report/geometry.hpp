@@ -18,7 +18,8 @@ struct Box3 {
 };
 
 /// The region the figures show: the trajectories, start and goal, grown by a margin, then
-/// grown to take in the parts of the obstacles that lie within that margin.
+/// grown horizontally to take in the parts of the obstacles that lie near the paths. Its
+/// vertical extent is the paths' with a small margin: obstacles are cut at it.
 Box3 view_box(const sim::Scenario& sc, const std::vector<sim::RunResult>& runs);
 
 /// The obstacle as polylines in W (each a list of points), clipped to `clip`:

@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "awquad/io/figure_style.hpp"
 #include "awquad/io/outputs.hpp"
 #include "awquad/io/process.hpp"
 
@@ -25,6 +26,29 @@ std::string gp_string(const std::string& s) {  // a gnuplot single-quoted string
   std::string out = "'";
   for (const char c : s) out += c == '\'' ? std::string("''") : std::string(1, c);
   return out + "'";
+}
+
+/// The unit of a scenario key for an axis label, from its name (docs/scenario.md), or "" when
+/// it has none the name tells (gains, counts, switches).
+std::string param_unit(const std::string& key) {
+  const std::string last = key.substr(key.rfind('.') == std::string::npos ? 0 : key.rfind('.') + 1);
+  auto ends = [&](const char* suf) {
+    const std::string s(suf);
+    return last.size() >= s.size() && last.compare(last.size() - s.size(), s.size(), s) == 0;
+  };
+  if (ends("_deg")) return "deg";
+  if (ends("_hz")) return "Hz";
+  if (ends("_m")) return "m";
+  if (key.rfind("wind.", 0) == 0 && last == "magnitude") return "N";
+  for (const char* s : {"t_start", "t_end", "duration", "dt"})
+    if (last == s) return "s";
+  for (const char* s : {"arm_length", "arrival_radius", "collision_radius", "max_distance", "radius"})
+    if (last == s) return "m";
+  if (last == "mass") return "kg";
+  if (last == "rotor_speed_max" || last == "max_rate" || last == "reference_pole") return "rad/s";
+  if (last == "max_speed") return "m/s";
+  if (last == "gravity") return "m/s^2";
+  return "";
 }
 
 bool categorical(const ParamSpec& p) {
@@ -70,13 +94,21 @@ std::string gnuplot_script(const SweepLayout& L) {
   // Lines join the samples of a case only when they lie along one parameter (a 1-D grid).
   const bool lines = !L.random && P == 1;
   std::string s;
-  s += fmt::format("# awquad sweep plots for \"{}\": run `gnuplot plots.gp` in this directory.\n",
-                   L.name);
+  s += "# awquad sweep plots: run 'gnuplot plots.gp' in this directory.\n";
   s += "# Reads results.csv (rows sorted by sample, then case: case i is every ncases-th row).\n";
+  s += io::gnuplot_style({3.5, 2.6}, "png");
+  s += "fmt = 'png'\n" + io::gnuplot_terminals("");
   s += "set datafile separator ','\n";
-  s += "set terminal pngcairo size 960,600 noenhanced font ',11'\n";
-  s += "set grid\nset key outside right top\n";
+  // The legend below the axes (the data can be anywhere), two columns; fixed margins keep the
+  // axes the same size in every plot.
+  const double key_h = 0.12 * static_cast<double>((nc + 1) / 2) + 0.06;
+  s += "# The legend below the axes (the data can be anywhere); fixed margins [in].\n";
+  s += fmt::format("set key at screen 0.5, screen 0.02/height_in center bottom horizontal maxcols 2\n"
+                   "set lmargin at screen 0.50/width_in; set rmargin at screen 1 - 0.10/width_in\n"
+                   "set tmargin at screen 1 - 0.06/height_in; set bmargin at screen {:.3f}/height_in\n",
+                   0.40 + key_h);
   s += fmt::format("ncases = {}\narray cases[{}]\n", nc, nc);
+  s += "# Names from the study, printed as they are (noenhanced)\n";
   for (std::size_t i = 0; i < nc; ++i) s += fmt::format("cases[{}] = {}\n", i + 1, gp_string(L.case_names[i]));
   s += "outcome_code(s) = s eq 'arrived' ? 0 : s eq 'timeout' ? 1 : s eq 'collision' ? 2 : "
        "s eq 'diverged' ? 3 : s eq 'flipped' ? 4 : NaN\n";
@@ -88,8 +120,8 @@ std::string gnuplot_script(const SweepLayout& L) {
     const std::size_t col = j + 2;
     const std::string safe = file_safe(p.key);
     std::string x = fmt::format("(column({}))", col);
-    s += fmt::format("\n# ---- {} (column {}) ----\n", p.key, col);
-    s += "unset xtics\nset xtics\nset xrange [*:*]\n";
+    s += fmt::format("\n# ---- parameter {} (column {}) ----\n", j + 1, col);
+    s += "unset xtics\nset xtics in mirror scale 0.5 noenhanced\nset xrange [*:*]\n";
     if (categorical(p)) {
       std::string fn = fmt::format("x{}(s) = ", j);
       std::string tics = "set xtics (";
@@ -104,22 +136,21 @@ std::string gnuplot_script(const SweepLayout& L) {
     }
     // Distinct dash and point types per case, so coinciding curves stay readable.
     const std::string style =
-        lines ? "linespoints lw 1.5 dt i pt (4 + 2 * i) ps 1.1" : "points pt (4 + 2 * i) ps 0.9";
-    s += fmt::format("set xlabel {}\n", gp_string(p.key));
+        lines ? "linespoints lt i ps 0.5" : "points lt i ps 0.5";
+    const std::string unit = param_unit(p.key);
+    s += fmt::format("set xlabel {} noenhanced\n", gp_string(unit.empty() ? p.key : p.key + " [" + unit + "]"));
     s += fmt::format("set output {}\n", gp_string("distance_vs_" + safe + ".png"));
-    s += fmt::format("set title {}\n", gp_string(L.name + ": distance travelled vs " + p.key));
-    s += "set ylabel 'distance [m]'\nset yrange [*:*]\nunset ytics\nset ytics\n";
+    s += "set ylabel 'distance travelled [m]'\nset yrange [*:*]\nunset ytics\nset ytics in mirror scale 0.5\n";
     s += fmt::format(
         "plot for [i=1:ncases] 'results.csv' skip 1 every ncases::(i-1) using {}:(column(dist_col)) "
-        "with {} title cases[i]\n",
+        "with {} title cases[i] noenhanced\n",
         x, style);
     s += fmt::format("set output {}\n", gp_string("outcome_vs_" + safe + ".png"));
-    s += fmt::format("set title {}\n", gp_string(L.name + ": outcome vs " + p.key));
     s += "set ylabel 'outcome'\nset yrange [-0.5:4.5]\n";
     s += "set ytics ('arrived' 0, 'timeout' 1, 'collision' 2, 'diverged' 3, 'flipped' 4)\n";
     s += fmt::format(
         "plot for [i=1:ncases] 'results.csv' skip 1 every ncases::(i-1) using {}:"
-        "(outcome_code(strcol(outcome_col)) + spread(i)) with {} title cases[i]\n",
+        "(outcome_code(strcol(outcome_col)) + spread(i)) with {} title cases[i] noenhanced\n",
         x, style);
   }
   s += "set output\n";
