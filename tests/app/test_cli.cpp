@@ -24,6 +24,7 @@ namespace fs = std::filesystem;
 struct Result {
   int status = -1;
   std::string err;
+  std::string out;
 };
 
 std::string temp_dir(const std::string& tag) {
@@ -32,13 +33,14 @@ std::string temp_dir(const std::string& tag) {
   return p.string();
 }
 
-// Runs awquad with args (no shell), capturing stderr and the exit status.
+// Runs awquad with args (no shell), capturing stderr, stdout and the exit status.
 Result run(const std::vector<std::string>& args) {
   const std::string err_path = temp_dir("stderr") + ".txt";
+  const std::string out_path = temp_dir("stdout") + ".txt";
   const pid_t pid = ::fork();
   if (pid == 0) {
     std::FILE* e = std::freopen(err_path.c_str(), "w", stderr);
-    std::FILE* o = std::freopen("/dev/null", "w", stdout);
+    std::FILE* o = std::freopen(out_path.c_str(), "w", stdout);
     (void)e;
     (void)o;
     std::vector<char*> argv;
@@ -58,7 +60,9 @@ Result run(const std::vector<std::string>& args) {
   std::stringstream ss;
   ss << in.rdbuf();
   r.err = ss.str();
+  r.out = awquad::test::read_text(out_path);
   fs::remove(err_path);
+  fs::remove(out_path);
   return r;
 }
 
@@ -199,6 +203,88 @@ TEST(Cli, AnInterruptedRerunKeepsThePreviousResult) {
   EXPECT_EQ(WEXITSTATUS(wstatus), 1);
   EXPECT_EQ(listing(out), before);
   EXPECT_EQ(slurp(out + "/summary.json"), summary);
+  fs::remove_all(out);
+}
+
+// ---- What a new user hits (issue 11, items 16-18 and 23) ----
+
+bool has(const std::string& text, const std::string& fragment) {
+  return text.find(fragment) != std::string::npos;
+}
+
+TEST(Cli, AnUnknownCommandIsNamedWithTheNearestOrTheList) {
+  Result r = run({"papr"});
+  EXPECT_EQ(r.status, 2);
+  EXPECT_TRUE(has(r.err, "awquad: error: unknown command 'papr'; did you mean 'paper'?\n")) << r.err;
+  r = run({"fly"});
+  EXPECT_EQ(r.status, 2);
+  EXPECT_TRUE(has(r.err, "awquad: error: unknown command 'fly'; the commands are: paper, run, "
+                         "compare, design, scenario, report, sweep, merge, bench\n"))
+      << r.err;
+  r = run({});
+  EXPECT_EQ(r.status, 2);
+  EXPECT_TRUE(has(r.err, "awquad: error: a command is required: paper, run,")) << r.err;
+}
+
+TEST(Cli, OptionErrorsHaveThePrefixAndExit2) {
+  Result r = run({"run", "x.toml", "--otu", "d"});
+  EXPECT_EQ(r.status, 2);
+  EXPECT_TRUE(has(r.err, "awquad: error: unknown option '--otu' for 'awquad run'; did you mean "
+                         "'--out'?\nRun 'awquad run --help' for its options.\n"))
+      << r.err;
+  r = run({"paper", "--no-such-option"});
+  EXPECT_EQ(r.status, 2);
+  EXPECT_TRUE(has(r.err, "awquad: error: unknown option '--no-such-option' for 'awquad paper'\n"))
+      << r.err;
+  r = run({"paper", "--trace-every", "0"});
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.err.rfind("awquad: error: --trace-every: ", 0), 0u) << r.err;
+  r = run({"paper", "surplus"});
+  EXPECT_EQ(r.status, 2);
+  EXPECT_TRUE(has(r.err, "awquad: error: unexpected argument 'surplus' for 'awquad paper'")) << r.err;
+}
+
+TEST(Cli, HelpShowsTheDefaults) {
+  const Result r = run({"paper", "--help"});
+  EXPECT_EQ(r.status, 0);
+  EXPECT_TRUE(has(r.out, "--out TEXT=out/paper")) << r.out;
+  EXPECT_TRUE(has(r.out, "=csv")) << r.out;
+  EXPECT_FALSE(has(r.out, "=[]")) << r.out;  // empty lists show no default
+}
+
+TEST(Cli, ADesignOptionErrorNamesTheOption) {
+  const Result r = run({"design", "--fix-K-omega-attitude", "-1", "--out", temp_dir("design")});
+  EXPECT_EQ(r.status, 2);
+  EXPECT_TRUE(has(r.err, "--fix-K-omega-attitude")) << r.err;
+  EXPECT_FALSE(has(r.err, "GainDesignRequest")) << r.err;
+}
+
+TEST(Cli, CaseAndCasesTogetherAreAConflict) {
+  const std::string out = temp_dir("case_cases");
+  const Result r = run({"run", std::string(AWQUAD_SOURCE_DIR) + "/scenarios/paper.toml", "--case", "1",
+                        "--cases", "2,3", "--no-trace", "-q", "--out", out});
+  EXPECT_EQ(r.status, 2);
+  EXPECT_TRUE(has(r.err, "awquad: error: --case excludes --cases: give one of them")) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST(Cli, NoTraceSaysWhatItDrops) {
+  const std::string out = temp_dir("no_trace");
+  const std::vector<std::string> base = {"paper", "--set", "simulation.duration=0.2", "--no-trace",
+                                         "-q", "--out", out};
+  Result r = run(base);
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_TRUE(has(r.err, "awquad: warning: --no-trace: no figures and no report.html")) << r.err;
+  std::vector<std::string> quiet = base;
+  quiet.push_back("--no-figures");
+  r = run(quiet);
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_FALSE(has(r.err, "--no-trace")) << r.err;
+  std::vector<std::string> mat = quiet;
+  mat.push_back("--format=mat");
+  r = run(mat);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_TRUE(has(r.err, "awquad: error: --format mat writes the traces")) << r.err;
   fs::remove_all(out);
 }
 

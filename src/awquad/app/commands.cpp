@@ -1,5 +1,6 @@
 #include "awquad/app/commands.hpp"
 #include "awquad/app/registry.hpp"
+#include "awquad/app/usage.hpp"
 
 #include <fmt/format.h>
 
@@ -10,6 +11,8 @@
 #include <cstdio>
 #include <future>
 #include <iostream>
+#include <string_view>
+#include <utility>
 
 #include "awquad/io/output_stage.hpp"
 #include "awquad/io/outputs.hpp"
@@ -70,6 +73,10 @@ std::vector<io::Override> overrides_of(const RunArgs& a) {
 }
 
 int run_scenario(const RunArgs& a) {
+  // The figures, report.html and results.mat are made from the traces.
+  if (a.no_trace && a.format != "csv")
+    throw InputError(fmt::format("--format {} writes the traces: it cannot be combined with --no-trace",
+                                 a.format));
   const auto ov = overrides_of(a);
   sim::Scenario sc =
       a.scenario_path.empty() ? io::paper_scenario(ov) : io::load_scenario(a.scenario_path, ov);
@@ -86,6 +93,9 @@ int run_scenario(const RunArgs& a) {
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<std::future<sim::RunResult>> futures;
   for (const std::string& w : sc.warnings()) std::cerr << "awquad: warning: " << w << "\n";
+  if (a.no_trace && !a.no_figures)
+    std::cerr << "awquad: warning: --no-trace: no figures and no report.html (they are drawn from "
+                 "the traces); add --no-figures to say so\n";
   sim::RunOptions opt;
   opt.record_trace = !a.no_trace;
   opt.stop_requested = &g_stop;
@@ -146,7 +156,9 @@ void add_run_options(CLI::App* cmd, RunArgs& a) {
   cmd->add_option("--out", a.out_dir, "Output directory");
   cmd->add_option("--trace-every", a.trace_every, "Write every N-th trace row (thins long runs)")
       ->check(CLI::Range(1, 1000000));
-  cmd->add_flag("--no-trace", a.no_trace, "Do not record or write traces");
+  cmd->add_flag("--no-trace", a.no_trace,
+                "Do not record or write traces (so no figures and no report.html; not with "
+                "--format mat|both)");
   cmd->add_flag("--no-figures", a.no_figures, "Skip the figures and report.html");
   cmd->add_option("--format", a.format, "Trace and summary format: csv, mat (MATLAB v5) or both")
       ->check(CLI::IsMember({"csv", "mat", "both"}));
@@ -157,6 +169,26 @@ void add_run_options(CLI::App* cmd, RunArgs& a) {
                   "Gains: scenario (the [gains] section) or design (solve LMIs (21), (40))")
       ->check(CLI::IsMember({"scenario", "design"}));
   cmd->add_flag("-q,--quiet", a.quiet, "Do not print the table");
+}
+
+// The GainDesignRequest fields that options of `awquad design` set: a validate() error names
+// the option the user typed, not the field.
+void validate_design_request(const design::GainDesignRequest& req) {
+  static const std::pair<std::string_view, std::string_view> kOptionOf[] = {
+      {"GainDesignRequest.attitude.fixed_K_omega", "--fix-K-omega-attitude"},
+      {"GainDesignRequest.thrust.fixed_K_omega", "--fix-K-omega-thrust"},
+      {"GainDesignRequest.attitude.margin", "--margin"},
+      {"GainDesignRequest.thrust.margin", "--margin"},
+  };
+  try {
+    req.validate();
+  } catch (const InputError& e) {
+    const std::string_view msg = e.what();
+    for (const auto& [field, option] : kOptionOf)
+      if (msg.substr(0, field.size()) == field && msg.substr(field.size(), 1) == " ")
+        throw InputError(std::string(option) + std::string(msg.substr(field.size())));
+    throw;
+  }
 }
 
 }  // namespace
@@ -175,10 +207,14 @@ void register_core_commands(CLI::App& app, CommandRegistry& reg) {
 
   CLI::App* run = app.add_subcommand("run", "Run a scenario file");
   run->add_option("scenario", run_args.scenario_path, "Scenario TOML file")->required();
-  run->add_option("--case", run_args.case_key, "Case: 1, 2, 3, a case name, or all");
+  CLI::Option* one_case =
+      run->add_option("--case", run_args.case_key, "Case: 1, 2, 3, a case name, or all");
   add_run_options(run, run_args);
-  run->add_option("--cases", run_args.case_list, "Several cases, comma separated (names or 1, 2, ...)")
-      ->delimiter(',');
+  // Either one --case or one --cases list: both together is an error, not a silent choice.
+  run->add_option("--cases", run_args.case_list,
+                  "Several cases, comma separated (names or 1, 2, ...); not with --case")
+      ->delimiter(',')
+      ->excludes(one_case);
   reg.add(run, [] { return run_scenario(run_args); });
 
   static RunArgs compare_args;
@@ -210,7 +246,7 @@ void register_core_commands(CLI::App& app, CommandRegistry& reg) {
     req.attitude.fixed_K_omega = fix_att;
     req.thrust.fixed_K_omega = fix_thr;
     req.attitude.margin = req.thrust.margin = margin;
-    req.validate();
+    validate_design_request(req);
     const design::GainDesignReport rep = design::design_gains(req);
     std::cout << io::design_text(rep, req.mass_kg);
     io::make_directories(design_out);
@@ -234,15 +270,20 @@ void register_core_commands(CLI::App& app, CommandRegistry& reg) {
 int run_cli(int argc, char** argv) {
   CLI::App app{"awquad: anti-windup guidance and control of quadrotors (Shahbazzadeh & Richards)"};
   app.require_subcommand(1);
+  app.option_defaults()->always_capture_default();  // --help shows every default
   CommandRegistry reg;
   install_signal_handlers();
   register_core_commands(app, reg);
   for (const auto& extra : extra_command_modules()) extra(app, reg);
+  drop_empty_defaults(app);
 
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help
+    const UsageError u = usage_error(app, e);
+    std::cerr << "awquad: error: " << u.message << "\n" << u.hint << "\n";
+    return 2;
   }
   try {
     for (const auto& e : reg.entries)

@@ -27,12 +27,13 @@ void register_report_commands(CLI::App& app, CommandRegistry& reg) {
   cmd->add_option("dir", a.dir, "Output directory of `awquad paper` / `awquad run`")
       ->capture_default_str();
   cmd->add_flag("--figures", a.figures,
-                "Render the gnuplot figures from the traces first (e.g. after --no-figures)");
-  cmd->add_option("--figure-formats", a.formats, "Figure formats with --figures: png, svg, pdf")
+                "Redraw the gnuplot figures from the traces even if DIR/figures has them (without "
+                "--figures they are drawn only when DIR has none and gnuplot is found)");
+  cmd->add_option("--figure-formats", a.formats, "Formats of the figures drawn: png, svg, pdf (default: all three)")
       ->delimiter(',')
       ->check(CLI::IsMember({"png", "svg", "pdf"}));
   cmd->add_option("--buckets", a.buckets,
-                  "With --figures: M4 buckets per time series in the .dat files (0 = every row)")
+                  "M4 buckets per time series in the .dat files of the figures drawn (0 = every row)")
       ->check(CLI::Range(0, 10000000))
       ->capture_default_str();
   cmd->add_option("--plotly", a.plotly, "plotly.min.js to inline (default: $AWQUAD_PLOTLY_JS, else the build's)");

@@ -49,13 +49,19 @@ std::size_t edit_distance(std::string_view a, std::string_view b) {
   return prev[b.size()];
 }
 
-std::string did_you_mean(std::string_view key, const std::vector<std::string>& valid) {
+std::optional<std::string> nearest_match(std::string_view key, const std::vector<std::string>& valid,
+                                         std::size_t max_distance) {
   const std::string* best = nullptr;
   std::size_t best_d = 0;
   for (const std::string& c : valid)
     if (const std::size_t d = edit_distance(key, c); !best || d < best_d) best = &c, best_d = d;
-  if (!best || best_d > std::max<std::size_t>(3, key.size() / 2)) return "";
-  return fmt::format("; did you mean \"{}\"?", *best);
+  if (!best || best_d > max_distance) return std::nullopt;
+  return *best;
+}
+
+std::string did_you_mean(std::string_view key, const std::vector<std::string>& valid) {
+  const auto best = nearest_match(key, valid, std::max<std::size_t>(3, key.size() / 2));
+  return best ? fmt::format("; did you mean \"{}\"?", *best) : std::string();
 }
 
 }  // namespace awquad
