@@ -6,10 +6,16 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
-option(AWQUAD_BUILD_TESTS "Build the GoogleTest suite" ON)
+# Tests, and warnings as errors, only when awquad is the top-level project (not when another
+# project adds it with add_subdirectory or FetchContent).
+option(AWQUAD_BUILD_TESTS "Build the GoogleTest suite" ${PROJECT_IS_TOP_LEVEL})
 option(AWQUAD_BUILD_BENCHMARKS "Build Google Benchmark micro-benchmarks" OFF)
 option(AWQUAD_BUILD_FUZZERS "Build libFuzzer targets (clang)" OFF)
-option(AWQUAD_WERROR "Treat warnings as errors on project code" ON)
+option(AWQUAD_WERROR "Treat warnings as errors on project code" ${PROJECT_IS_TOP_LEVEL})
+
+include(GNUInstallDirs)
+# Run-time data (plotly.min.js, scenarios, studies), found by the binary as ../share/awquad.
+set(AWQUAD_INSTALL_DATADIR ${CMAKE_INSTALL_DATADIR}/awquad)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(tomlplusplus REQUIRED)
@@ -26,13 +32,20 @@ if(AWQUAD_WERROR)
   target_compile_options(awquad_warnings INTERFACE -Werror)
 endif()
 
+# The one version number (project(VERSION) above), as a header every library can include.
+configure_file(src/awquad/version.hpp.in ${PROJECT_BINARY_DIR}/generated/awquad/version.hpp @ONLY)
+
 # awquad_add_library(<name> SOURCES ... DEPS ...) -> target awquad_<name>, alias awquad::<name>
 function(awquad_add_library name)
   cmake_parse_arguments(A "" "" "SOURCES;DEPS" ${ARGN})
   add_library(awquad_${name} STATIC ${A_SOURCES})
   add_library(awquad::${name} ALIAS awquad_${name})
-  target_include_directories(awquad_${name} PUBLIC ${PROJECT_SOURCE_DIR}/src)
-  target_link_libraries(awquad_${name} PUBLIC ${A_DEPS} PRIVATE awquad_warnings)
+  target_include_directories(awquad_${name} PUBLIC
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src> $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated>)
+  target_link_libraries(awquad_${name} PUBLIC ${A_DEPS} PRIVATE $<BUILD_INTERFACE:awquad_warnings>)
+  set_target_properties(awquad_${name} PROPERTIES EXPORT_NAME ${name})
+  install(TARGETS awquad_${name} EXPORT awquadTargets
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 endfunction()
 
 # Dependencies point one way, in this order: each library may use only those before it.  Only io/report know file formats.
@@ -44,6 +57,22 @@ foreach(lib IN LISTS AWQUAD_LIBS)
     add_subdirectory(src/awquad/${lib})
   endif()
 endforeach()
+
+# ---- cmake --install: the binary, the libraries with their headers, the CMake package, the data.
+install(DIRECTORY src/awquad DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.hpp")
+install(FILES ${PROJECT_BINARY_DIR}/generated/awquad/version.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/awquad)
+install(FILES ${AWQUAD_PLOTLY_JS} DESTINATION ${AWQUAD_INSTALL_DATADIR} OPTIONAL)
+install(DIRECTORY scenarios studies DESTINATION ${AWQUAD_INSTALL_DATADIR} FILES_MATCHING PATTERN "*.toml")
+set(AWQUAD_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/awquad)
+install(EXPORT awquadTargets NAMESPACE awquad:: DESTINATION ${AWQUAD_CMAKE_DIR})
+include(CMakePackageConfigHelpers)
+configure_package_config_file(cmake/awquadConfig.cmake.in ${PROJECT_BINARY_DIR}/awquadConfig.cmake
+  INSTALL_DESTINATION ${AWQUAD_CMAKE_DIR} PATH_VARS AWQUAD_INSTALL_DATADIR)
+# 0.x: a minor version may break the API.
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/awquadConfigVersion.cmake
+  VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/awquadConfig.cmake ${PROJECT_BINARY_DIR}/awquadConfigVersion.cmake
+  DESTINATION ${AWQUAD_CMAKE_DIR})
 
 if(AWQUAD_BUILD_TESTS)
   enable_testing()

@@ -13,7 +13,8 @@ if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
 PKGS=(
   build-essential cmake ninja-build pkg-config git
   libeigen3-dev libtomlplusplus-dev libcli11-dev libfmt-dev libtbb-dev
-  libsdpa-dev libmatio-dev zlib1g-dev libgtest-dev libgmock-dev libbenchmark-dev
+  libsdpa-dev libmatio-dev libhdf5-dev zlib1g-dev libgtest-dev libgmock-dev libbenchmark-dev
+  python3 python3-h5py
   gnuplot-nox fonts-dejavu-core fonts-liberation
   chromium
   clang libclang-rt-14-dev

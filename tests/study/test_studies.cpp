@@ -4,13 +4,18 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <chrono>
+#include <csignal>
 #include <cstdlib>
 #include <filesystem>
+#include <thread>
 #include <fstream>
 #include <sstream>
 
 #include "awquad/io/process.hpp"
 #include "awquad/study/outputs.hpp"
+#include "awquad/study/row_journal.hpp"
 #include "awquad/study/sweep.hpp"
 #include "awquad/study/table.hpp"
 #include "support/files.hpp"
@@ -168,5 +173,64 @@ TEST(SweepCommand, BadParamIsRejectedBeforeAnyWork) {
   EXPECT_EQ(run_awquad({"sweep", "--param", "wind.magnitude=0:0:3", "--out", (dir / "o").string()}, dir / "log3.txt"), 2);
   EXPECT_NE(read(dir / "log3.txt").find("STEP is 0"), std::string::npos);
   EXPECT_FALSE(fs::exists(dir / "o"));
+  fs::remove_all(dir);
+}
+
+// A sweep killed with SIGKILL mid-way keeps its finished rows (OUT/results.partial); `--resume`
+// runs the rest and writes a results.csv byte-identical to an uninterrupted run's.
+TEST(SweepCommand, AKilledSweepResumesToTheSameResults) {
+  ASSERT_STRNE(AWQUAD_BIN, "") << "built without the awquad binary";
+  const fs::path dir = temp_dir("resume");
+  const std::vector<std::string> sweep = {"sweep", "--param", "wind.magnitude=0:0.25:3", "--cases", "3",
+                                          "--set", "simulation.duration=4", "-j", "1", "--no-plots",
+                                          "-q"};
+  const auto with_out = [&](const fs::path& out, std::vector<std::string> extra = {}) {
+    std::vector<std::string> a = sweep;
+    a.push_back("--out");
+    a.push_back(out.string());
+    a.insert(a.end(), extra.begin(), extra.end());
+    return a;
+  };
+  ASSERT_EQ(run_awquad(with_out(dir / "whole"), dir / "whole.log"), 0) << read(dir / "whole.log");
+  const std::string want = read(dir / "whole" / "results.csv");
+
+  // The child in its own session, under a deadline; the whole session is killed.
+  const fs::path out = dir / "killed";
+  const fs::path partial = out / kRowJournalName;
+  const std::vector<std::string> args = with_out(out);
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    ::setsid();
+    std::vector<char*> argv;
+    std::string bin = AWQUAD_BIN;
+    argv.push_back(bin.data());
+    std::vector<std::string> copy = args;
+    for (auto& s : copy) argv.push_back(s.data());
+    argv.push_back(nullptr);
+    std::freopen("/dev/null", "w", stderr);
+    ::execv(bin.c_str(), argv.data());
+    ::_exit(127);
+  }
+  // Kill it once it has 3 rows on disk (13 runs in all).
+  const auto records = [&] {
+    const std::string t = fs::exists(partial) ? read(partial) : std::string();
+    return t.empty() ? 0L : static_cast<long>(std::count(t.begin(), t.end(), '\n')) - 1;
+  };
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (records() < 3 && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  ::kill(-pid, SIGKILL);
+  int wstatus = 0;
+  ::waitpid(pid, &wstatus, 0);
+  ASSERT_TRUE(WIFSIGNALED(wstatus)) << "the sweep ended before it was killed";
+  const long kept = records();
+  ASSERT_GE(kept, 3);
+  ASSERT_LT(kept, 13);
+  EXPECT_FALSE(fs::exists(out / "results.csv"));
+
+  ASSERT_EQ(run_awquad(with_out(out, {"--resume"}), dir / "resume.log"), 0) << read(dir / "resume.log");
+  EXPECT_EQ(read(out / "results.csv"), want);
+  EXPECT_FALSE(fs::exists(partial)) << "the journal is removed once the results are complete";
   fs::remove_all(dir);
 }

@@ -17,6 +17,7 @@
 #include "awquad/study/progress.hpp"
 #include "awquad/study/sweep.hpp"
 #include "awquad/study/table.hpp"
+#include "awquad/study/row_journal.hpp"
 #include "support/files.hpp"
 
 using namespace awquad;
@@ -387,4 +388,55 @@ TEST(Sweep, AStopRequestEndsTheSweepWithoutRows) {
   EXPECT_THROW(run_sweep(sw, rs), SweepInterrupted);
   stop = false;
   EXPECT_EQ(run_sweep(sw, rs).size(), 12u);
+}
+
+TEST(Sweep, AShardValidatesOnlyItsOwnSamples) {
+  // Sample 1 (duration -1) is invalid; its first value (sample 0) is valid.
+  StudyDefinition d;
+  d.name = "test";
+  d.params = {"simulation.duration={0.2, -1, 0.3, 0.4}"};
+  expect_input_error([&] { Sweep sw(d, 1); }, {"sample 1", "duration"});
+  expect_input_error([&] { Sweep sw(d, 1, parse_shard("1/2")); }, {"sample 1", "duration"});
+  const Sweep s0(d, 1, parse_shard("0/2"));  // samples 0 and 2 only
+  RunSettings rs;
+  rs.shard = parse_shard("0/2");
+  EXPECT_EQ(run_sweep(s0, rs).size(), 2u * 3u);
+}
+
+TEST(Sweep, AResumedSweepRunsOnlyTheMissingRowsAndGivesTheSameRows) {
+  const Sweep sw(short_def({"wind.magnitude=0:1:3"}), 1);
+  const fs::path dir = temp_dir("journal");
+  fs::create_directories(dir);
+  const std::string path = (dir / kRowJournalName).string();
+  const Shard all;
+  std::vector<std::string> full;
+  {
+    RowJournal j(path, sw.journal_id(all), false);
+    RunSettings rs;
+    rs.journal = &j;
+    full = run_sweep(sw, rs);
+    EXPECT_EQ(j.rows(), 12u);
+  }
+  // Keep the header and 5 records, then a torn 6th (a process killed mid-write).
+  const std::string text = read(dir / kRowJournalName);
+  std::size_t cut = text.find('\n') + 1;
+  for (int i = 0; i < 5; ++i) cut = text.find('\n', text.find(' ', cut)) + 1;
+  // Records end with the row's '\n'; a torn one ends anywhere.
+  {
+    std::ofstream out(path, std::ios::binary | std::ios::trunc);
+    out << text.substr(0, cut + 17);
+  }
+  RowJournal j(path, sw.journal_id(all), true);
+  EXPECT_EQ(j.done().size(), 5u);
+  RunSettings rs;
+  rs.journal = &j;
+  EXPECT_EQ(run_sweep(sw, rs), full);
+  EXPECT_EQ(j.rows(), 12u);
+  // The journal now holds every row once: a second resume runs nothing.
+  RowJournal again(path, sw.journal_id(all), true);
+  EXPECT_EQ(again.done().size(), 12u);
+  // Another sweep's journal is refused with --resume.
+  const Sweep other(short_def({"wind.magnitude=0:1:2"}), 1);
+  expect_input_error([&] { RowJournal k(path, other.journal_id(all), true); }, {"--resume", "another sweep"});
+  fs::remove_all(dir);
 }

@@ -16,9 +16,11 @@
 
 #include "awquad/io/output_stage.hpp"
 #include "awquad/io/outputs.hpp"
+#include "awquad/io/trace_files.hpp"
 #include "awquad/report/report.hpp"
 #include "awquad/io/scenario_file.hpp"
 #include "awquad/math/error.hpp"
+#include "awquad/version.hpp"
 
 namespace awquad::app {
 
@@ -62,6 +64,7 @@ struct RunArgs {
   std::string gains;  // empty, "scenario" or "design"
   bool no_figures = false;       // skip figures and report.html
   std::string format = "csv";    // csv | mat | both
+  std::string trace_format = "csv";  // csv | hdf5 | both: the per-case trace files
   bool quiet = false;
 };
 
@@ -111,17 +114,31 @@ int run_scenario(const RunArgs& a) {
   // summary.json last; on any failure or a stop request nothing of it is kept.
   try {
     io::OutputStage stage(a.out_dir, "summary.json", &g_stop);
+    const std::string scenario_toml = io::write_scenario(sc);
+    const std::string summary = io::summary_json(sc, runs);
     if (!a.no_trace && a.format != "mat") {
-      // Formatting the traces is most of the output time (~40 MB each for 30 s): one thread
-      // per case, as for the runs.
-      std::vector<std::future<std::string>> csv;
+      // Trace files, one thread per case as for the runs, each written in chunks.
+      const io::TraceFormat tf = io::parse_trace_format(a.trace_format);
+      std::vector<std::future<void>> writes;
       for (const auto& r : runs)
-        csv.push_back(std::async(std::launch::async,
-                                 [&r, every = a.trace_every] { return io::trace_csv(r.trace, every); }));
-      for (std::size_t i = 0; i < runs.size(); ++i)
-        stage.write(runs[i].case_spec.name + "/trace.csv", csv[i].get());
+        writes.push_back(std::async(std::launch::async, [&, dir = stage.staging() + "/" + r.case_spec.name] {
+          io::make_directories(dir);
+          std::vector<std::unique_ptr<io::TraceSink>> sinks;
+          if (io::writes_csv(tf))
+            sinks.push_back(std::make_unique<io::CsvTraceWriter>(
+                dir + "/" + io::kTraceCsvName, io::all_trace_columns()));
+          if (io::writes_hdf5(tf))
+            sinks.push_back(io::open_hdf5_trace(dir + "/" + io::kTraceHdf5Name,
+                                                io::all_trace_columns(), r.case_spec.name));
+          std::vector<io::TraceSink*> raw;
+          for (auto& p : sinks) raw.push_back(p.get());
+          io::write_trace(r.trace, raw, a.trace_every);
+          for (auto& p : sinks) p->close(scenario_toml, summary);
+        }));
+      for (auto& w : writes) w.get();
+      stage.check_stop();
     }
-    stage.write("scenario.toml", io::write_scenario(sc));
+    stage.write("scenario.toml", scenario_toml);
     stage.write("table.md", table);
     stage.write("table.csv", io::table_csv(runs));
     // Figures, report.html and .mat (docs/report.md); a missing gnuplot is a warning.
@@ -139,7 +156,7 @@ int run_scenario(const RunArgs& a) {
       req.stop_requested = &g_stop;
       report::write_all(req);
     }
-    stage.write("summary.json", io::summary_json(sc, runs));  // the marker: moved last
+    stage.write("summary.json", summary);  // the marker: moved last
     stage.commit();
   } catch (const io::OutputStage::Interrupted&) {
     return interrupted_exit();
@@ -162,6 +179,9 @@ void add_run_options(CLI::App* cmd, RunArgs& a) {
   cmd->add_flag("--no-figures", a.no_figures, "Skip the figures and report.html");
   cmd->add_option("--format", a.format, "Trace and summary format: csv, mat (MATLAB v5) or both")
       ->check(CLI::IsMember({"csv", "mat", "both"}));
+  cmd->add_option("--trace-format", a.trace_format,
+                  "Per-case trace files: csv (trace.csv), hdf5 (trace.h5) or both")
+      ->check(CLI::IsMember({"csv", "hdf5", "both"}));
   cmd->add_option("--set", a.sets,
                   "Override a scenario key, KEY=VALUE (TOML value), e.g. --set wind.magnitude=2.5")
       ->take_all();
@@ -271,6 +291,7 @@ int run_cli(int argc, char** argv) {
   CLI::App app{"awquad: anti-windup guidance and control of quadrotors (Shahbazzadeh & Richards)"};
   app.require_subcommand(1);
   app.option_defaults()->always_capture_default();  // --help shows every default
+  app.set_version_flag("--version", std::string("awquad ") + kVersion, "Print the version and exit");
   CommandRegistry reg;
   install_signal_handlers();
   register_core_commands(app, reg);

@@ -19,6 +19,7 @@
 #include "awquad/study/merge.hpp"
 #include "awquad/study/outputs.hpp"
 #include "awquad/study/progress.hpp"
+#include "awquad/study/row_journal.hpp"
 #include "awquad/study/sweep.hpp"
 
 namespace awquad::app {
@@ -37,6 +38,7 @@ struct SweepArgs {
   std::string out_dir;
   std::string shard;
   bool no_plots = false;
+  bool resume = false;
   std::string progress = "auto";
   bool quiet = false;
 };
@@ -61,26 +63,49 @@ int run_sweep_command(const SweepArgs& a) {
   const int jobs = a.jobs > 0 ? a.jobs : tbb::info::default_concurrency();
 
   // Everything is validated here, before any run.
-  const study::Sweep sweep(def, jobs);
+  const study::Sweep sweep(def, jobs, shard);
   std::string out = a.out_dir;
   if (out.empty()) {
     out = "out/sweep/" + sweep.definition().name;
     if (shard.count > 1) out += fmt::format("-shard-{}-of-{}", shard.index, shard.count);
   }
-  const std::size_t runs = sweep.run_count(shard);
-  if (!a.quiet)
-    fmt::print(stderr, "awquad sweep: {} sample(s) x {} case(s){}: {} run(s) on {} thread(s) -> {}/\n",
-               sweep.sample_count(), sweep.cases().size(),
-               shard.count > 1 ? fmt::format(", shard {}/{}", shard.index, shard.count) : "", runs,
-               jobs, out);
+  const std::size_t all_runs = sweep.run_count(shard);
   const bool existed = std::filesystem::exists(out);
   io::make_directories(out);  // fail early on an unwritable directory
+  // Finished rows go to OUT/results.partial as they come (docs/scaling.md, --resume).
+  study::RowJournal journal(out + "/" + study::kRowJournalName, sweep.journal_id(shard), a.resume);
+  const std::size_t runs = all_runs - std::min(all_runs, journal.rows());
+  if (!a.quiet) {
+    fmt::print(stderr, "awquad sweep: {} sample(s) x {} case(s){}: {} run(s) on {} thread(s) -> {}/\n",
+               sweep.sample_count(), sweep.cases().size(),
+               shard.count > 1 ? fmt::format(", shard {}/{}", shard.index, shard.count) : "", all_runs,
+               jobs, out);
+    if (a.resume)
+      fmt::print(stderr, "awquad sweep: resuming: {} of {} run(s) taken from {}\n", journal.rows(),
+                 all_runs, journal.path());
+  }
+  const auto interrupted = [&] {
+    std::error_code ec;
+    const std::size_t kept = journal.rows();
+    if (kept == 0) {
+      journal.remove();
+      if (!existed) std::filesystem::remove(out, ec);  // only if still empty
+      fmt::print(stderr, "awquad: interrupted by signal {}: the sweep did not finish and no output "
+                 "was written\n", stop_signal());
+    } else {
+      fmt::print(stderr, "awquad: interrupted by signal {}: the sweep did not finish; its {} finished "
+                 "row(s) are kept in {}: rerun the same command with --resume to continue\n",
+                 stop_signal(), kept, journal.path());
+    }
+    return 1;
+  };
 
   study::ProgressReporter progress(runs, "runs", progress_mode(a.progress, a.quiet));
   study::RunSettings rs;
   rs.jobs = jobs;
   rs.shard = shard;
   rs.progress = &progress;
+  rs.journal = &journal;
   rs.stop_requested = &stop_flag();
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<std::string> rows;
@@ -88,11 +113,7 @@ int run_sweep_command(const SweepArgs& a) {
     rows = study::run_sweep(sweep, rs);
   } catch (const study::SweepInterrupted&) {
     progress.finish();
-    std::error_code ec;
-    if (!existed) std::filesystem::remove(out, ec);  // only if still empty
-    fmt::print(stderr, "awquad: interrupted by signal {}: the sweep did not finish and no output "
-               "was written\n", stop_signal());
-    return 1;
+    return interrupted();
   }
   progress.finish();
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -106,10 +127,10 @@ int run_sweep_command(const SweepArgs& a) {
     if (shard.count == 1 && !a.no_plots)
       plots = study::make_plots(stage.staging(), study::layout_of(sweep), out);
     stage.commit();
+    journal.remove();
     if (!a.quiet)
       fmt::print("Ran {} run(s) in {:.2f} s wall ({:.1f} runs/s, {} thread(s)). Results: {}/results.csv\n",
-                 rows.size(), wall, wall > 0 ? static_cast<double>(rows.size()) / wall : 0.0, jobs,
-                 out);
+                 runs, wall, wall > 0 ? static_cast<double>(runs) / wall : 0.0, jobs, out);
     if (shard.count > 1 && !a.quiet)
       fmt::print("Shard {}/{}: combine the shards with `awquad merge DIR... --out DIR` (plots are "
                  "made there).\n",
@@ -117,11 +138,7 @@ int run_sweep_command(const SweepArgs& a) {
     if (plots && (!a.quiet || !plots->made))
       fmt::print(plots->made ? stdout : stderr, "{}\n", plots->message);
   } catch (const io::OutputStage::Interrupted&) {
-    std::error_code ec;
-    if (!existed) std::filesystem::remove(out, ec);  // only if still empty
-    fmt::print(stderr, "awquad: interrupted by signal {}: the sweep did not finish and no output "
-               "was written\n", stop_signal());
-    return 1;
+    return interrupted();
   }
   return 0;
 }
@@ -152,6 +169,9 @@ void register_study_commands(CLI::App& app, CommandRegistry& reg) {
   sweep->add_option("--shard", sw.shard,
                     "Run only the samples with index % N == I (I/N); combine with awquad merge");
   sweep->add_flag("--no-plots", sw.no_plots, "Do not make the gnuplot plots");
+  sweep->add_flag("--resume", sw.resume,
+                  "Continue a killed or interrupted sweep of the same --out: take the rows of "
+                  "OUT/results.partial and run only the rest");
   sweep->add_option("--progress", sw.progress,
                     "Progress on stderr: auto (a bar on a terminal, lines otherwise), bar, lines, off")
       ->check(CLI::IsMember({"auto", "bar", "lines", "off"}));

@@ -9,6 +9,7 @@
 #include <sstream>
 #include <unistd.h>
 
+#include "awquad/io/trace_files.hpp"
 #include "awquad/math/error.hpp"
 
 namespace awquad::io {
@@ -45,21 +46,24 @@ void write_file_atomic(const std::string& path, const std::string& content) {
 
 std::string trace_csv(const sim::Trace& trace, int every) {
   const auto& cols = sim::trace_columns();
-  fmt::memory_buffer b;
-  for (std::size_t c = 0; c < cols.size(); ++c)
-    fmt::format_to(std::back_inserter(b), "{}{}", c ? "," : "", cols[c].name);
-  b.push_back('\n');
+  std::string s;
+  for (std::size_t c = 0; c < cols.size(); ++c) s += (c ? "," : "") + std::string(cols[c].name);
+  s += '\n';
   const std::size_t step = static_cast<std::size_t>(std::max(every, 1));
+  char line[(kMaxDoubleChars + 1) * 128];
+  static_assert(sizeof(sim::TraceRow) / sizeof(double) <= 128, "the line buffer holds a row");
   for (std::size_t k = 0; k < trace.size(); ++k) {
     if (k % step != 0 && k + 1 != trace.size()) continue;
     const sim::TraceRow& r = trace[k];
+    char* p = line;
     for (std::size_t c = 0; c < cols.size(); ++c) {
-      if (c) b.push_back(',');
-      fmt::format_to(std::back_inserter(b), "{}", r.*(cols[c].member));  // shortest round-trip
+      if (c) *p++ = ',';
+      p = append_double(p, r.*(cols[c].member));
     }
-    b.push_back('\n');
+    *p++ = '\n';
+    s.append(line, p);
   }
-  return fmt::to_string(b);
+  return s;
 }
 
 sim::Trace parse_trace_csv(const std::string& text) {

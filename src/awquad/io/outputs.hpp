@@ -30,7 +30,8 @@ int write_and_close(std::FILE* f, const std::string& content);
 void make_directories(const std::string& dir);
 
 /// The trace as CSV: a header of column names, then one row per control step (every
-/// `every`-th row; the last row is always kept). Doubles in shortest round-trip form.
+/// `every`-th row; the last row is always kept). Doubles in shortest round-trip form
+/// (append_double). The same bytes as CsvTraceWriter (trace_files.hpp), which streams to a file.
 std::string trace_csv(const sim::Trace& trace, int every = 1);
 /// Parses a trace CSV written by trace_csv (for replay and tests). Throws InputError.
 sim::Trace parse_trace_csv(const std::string& text);

@@ -10,6 +10,15 @@ namespace awquad::io {
 /// file named so on $PATH; "" when there is none.
 std::string find_executable(const std::string& name);
 
+/// The directory of the running executable (/proc/self/exe); "" if unknown.
+std::string executable_dir();
+
+/// awquad's run-time data (plotly.min.js, the shipped scenarios and studies): $AWQUAD_DATA_DIR
+/// when set, else `share/awquad` beside the executable's directory, i.e. PREFIX/share/awquad
+/// for PREFIX/bin/awquad after `cmake --install` (the build tree mirrors it). No build path
+/// is compiled in.
+std::string data_dir();
+
 struct ProcessSpec {
   std::string exe;                ///< a path (see find_executable)
   std::vector<std::string> args;  ///< argv[1..]

@@ -1,10 +1,12 @@
 # awquad::report: gnuplot figures, report.html (plotly.js inlined), driven by the CLI.
+# plotly.min.js is read at run time from awquad's data directory (io::data_dir(): share/awquad
+# beside the binary's directory; $AWQUAD_PLOTLY_JS or $AWQUAD_DATA_DIR override it). It is
+# installed there by `cmake --install`, and copied there in the build tree (the build mirrors
+# the installed layout) by the awquad executable's target (src/awquad/app/CMakeLists.txt).
 set(AWQUAD_PLOTLY_JS "${PROJECT_SOURCE_DIR}/third_party/node_modules/plotly.js-dist-min/plotly.min.js"
-    CACHE FILEPATH "plotly.min.js (npm plotly.js-dist-min) inlined into report.html; $AWQUAD_PLOTLY_JS overrides it at run time")
+    CACHE FILEPATH "plotly.min.js (npm plotly.js-dist-min), installed into share/awquad and inlined into report.html")
 if(NOT EXISTS "${AWQUAD_PLOTLY_JS}")
   message(STATUS "awquad: ${AWQUAD_PLOTLY_JS} not found: report.html needs it at run time "
                  "(./scripts/install-deps.sh runs npm ci in third_party/)")
 endif()
 awquad_add_library(report SOURCES report.cpp figures.cpp html.cpp geometry.cpp DEPS awquad::io)
-target_compile_definitions(awquad_report PRIVATE
-  AWQUAD_VERSION="${PROJECT_VERSION}" AWQUAD_PLOTLY_JS="${AWQUAD_PLOTLY_JS}")

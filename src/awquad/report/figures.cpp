@@ -17,9 +17,7 @@
 #include "awquad/report/geometry.hpp"
 #include "awquad/io/process.hpp"
 
-#ifndef AWQUAD_VERSION
-#define AWQUAD_VERSION "unknown"
-#endif
+#include "awquad/version.hpp"
 
 namespace awquad::report {
 

@@ -10,9 +10,7 @@
 #include "awquad/io/outputs.hpp"
 #include "awquad/report/geometry.hpp"
 
-#ifndef AWQUAD_VERSION
-#define AWQUAD_VERSION "unknown"
-#endif
+#include "awquad/version.hpp"
 
 namespace awquad::report {
 

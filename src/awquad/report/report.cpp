@@ -17,9 +17,6 @@
 #include "awquad/report/html.hpp"
 #include "awquad/io/process.hpp"
 
-#ifndef AWQUAD_PLOTLY_JS
-#define AWQUAD_PLOTLY_JS ""
-#endif
 
 namespace awquad::report {
 
@@ -226,7 +223,7 @@ const char* extension(FigureFormat f) {
 std::string plotly_js_path(const ReportOptions& options) {
   if (!options.plotly_js.empty()) return options.plotly_js;
   if (const char* e = std::getenv("AWQUAD_PLOTLY_JS"); e && *e) return e;
-  return AWQUAD_PLOTLY_JS;
+  return io::data_dir() + "/plotly.min.js";
 }
 
 std::string find_gnuplot(const ReportOptions& options) {

@@ -27,8 +27,8 @@ struct ReportOptions {
   /// gnuplot executable: a name looked up on PATH or a path. Empty: $AWQUAD_GNUPLOT, else
   /// "gnuplot".
   std::string gnuplot;
-  /// plotly.min.js to inline. Empty: $AWQUAD_PLOTLY_JS, else the path configured at build
-  /// time (CMake cache variable AWQUAD_PLOTLY_JS).
+  /// plotly.min.js to inline. Empty: $AWQUAD_PLOTLY_JS, else plotly.min.js in awquad's data
+  /// directory (io::data_dir(): share/awquad beside the binary, or $AWQUAD_DATA_DIR).
   std::string plotly_js;
   /// Time-series data files keep, per series and per bucket of consecutive rows, the first,
   /// last, minimum and maximum row (M4 decimation: a line plot up to this many pixels wide looks

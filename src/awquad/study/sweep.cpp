@@ -18,13 +18,13 @@
 #include <tuple>
 
 #include "awquad/actuation/allocator.hpp"
+#include "awquad/math/assert.hpp"
 #include "awquad/math/error.hpp"
 #include "awquad/study/progress.hpp"
+#include "awquad/study/row_journal.hpp"
 #include "awquad/study/table.hpp"
+#include "awquad/version.hpp"
 
-#ifndef AWQUAD_VERSION
-#define AWQUAD_VERSION "unknown"
-#endif
 
 namespace awquad::study {
 
@@ -311,7 +311,7 @@ struct Sweep::Group {
   }
 };
 
-Sweep::Sweep(StudyDefinition def, int jobs) : def_(std::move(def)) {
+Sweep::Sweep(StudyDefinition def, int jobs, const Shard& validate) : def_(std::move(def)) {
   // The scenario text and the --set overrides.
   if (def_.scenario.empty()) {
     scenario_text_ = std::string(io::paper_scenario_toml());
@@ -452,14 +452,18 @@ Sweep::Sweep(StudyDefinition def, int jobs) : def_(std::move(def)) {
     }
   }
 
-  // Every sample (in parallel; the first failing sample is reported).
-  const std::size_t n = plan_.size();
+  // Every sample of the shard (in parallel; the first failing sample is reported).
+  AWQUAD_ASSERT(validate.count > 0 && validate.index < validate.count, "a valid shard");
+  const std::size_t n = plan_.size() > validate.index
+                            ? (plan_.size() - validate.index + validate.count - 1) / validate.count
+                            : 0;
   std::mutex mu;
   std::optional<std::pair<std::size_t, std::string>> first_error;
   tbb::task_arena arena(jobs > 0 ? jobs : tbb::info::default_concurrency());
   arena.execute([&] {
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 16), [&](const auto& r) {
-      for (std::size_t i = r.begin(); i != r.end(); ++i) {
+      for (std::size_t j = r.begin(); j != r.end(); ++j) {
+        const std::size_t i = validate.index + j * validate.count;
         try {
           sample_scenario(i);
         } catch (const std::exception& e) {
@@ -562,6 +566,8 @@ std::string Sweep::csv_row(std::size_t sample, std::size_t case_index,
 
 std::string Sweep::base_scenario_toml() const { return io::write_scenario(base_); }
 
+std::string Sweep::journal_id(const Shard& shard) const { return fnv1a64_hex(sweep_toml(shard, 0)); }
+
 std::string Sweep::sweep_toml(const Shard& shard, std::size_t rows) const {
   const auto q = [](const std::string& s) { return toml_quoted(s); };
   const auto list = [&](const std::vector<std::string>& v) {
@@ -608,14 +614,26 @@ std::vector<std::string> run_sweep(const Sweep& sweep, const RunSettings& rs) {
   for (std::size_t s = rs.shard.index; s < sweep.sample_count(); s += rs.shard.count)
     for (std::size_t c = 0; c < sweep.cases().size(); ++c) items.push_back({s, c});
   std::vector<std::string> rows(items.size());
+  std::vector<std::size_t> todo;  // indices into items of the runs still to do
+  for (std::size_t k = 0; k < items.size(); ++k) {
+    if (rs.journal) {
+      const auto it = rs.journal->done().find({items[k].sample, items[k].c});
+      if (it != rs.journal->done().end()) {
+        rows[k] = it->second;
+        continue;
+      }
+    }
+    todo.push_back(k);
+  }
   sim::RunOptions opt;
   opt.record_trace = false;
   opt.stop_requested = rs.stop_requested;
   const auto stopped = [&] { return rs.stop_requested && rs.stop_requested->load(); };
   tbb::task_arena arena(rs.jobs > 0 ? rs.jobs : tbb::info::default_concurrency());
   arena.execute([&] {
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, items.size(), 1), [&](const auto& r) {
-      for (std::size_t k = r.begin(); k != r.end(); ++k) {
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, todo.size(), 1), [&](const auto& r) {
+      for (std::size_t j = r.begin(); j != r.end(); ++j) {
+        const std::size_t k = todo[j];
         const Item& it = items[k];
         if (stopped()) throw SweepInterrupted();  // cancels the other tasks too
         try {
@@ -624,6 +642,7 @@ std::vector<std::string> run_sweep(const Sweep& sweep, const RunSettings& rs) {
               sim::run_case(sc, sc.cases[sweep.case_index(it.c)], opt);
           if (res.metrics.outcome == sim::Outcome::Interrupted) throw SweepInterrupted();
           rows[k] = sweep.csv_row(it.sample, it.c, sweep.sample_values(it.sample), res.metrics);
+          if (rs.journal) rs.journal->append(it.sample, it.c, rows[k]);
         } catch (const SweepInterrupted&) {
           throw;
         } catch (const std::exception& e) {

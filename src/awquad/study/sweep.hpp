@@ -56,8 +56,10 @@ Shard parse_shard(const std::string& text);
 /// nearest valid key), and the scenario of every sample (values in range, cross-checks).
 class Sweep {
  public:
-  /// jobs: threads used to validate the samples (0: all cores). Throws InputError.
-  explicit Sweep(StudyDefinition def, int jobs = 0);
+  /// jobs: threads used to validate the samples (0: all cores). Only the samples of
+  /// `validate` are checked one by one (a shard validates its own samples, not the whole
+  /// sweep's); the rest of the checks apply to all. Throws InputError.
+  explicit Sweep(StudyDefinition def, int jobs = 0, const Shard& validate = {});
 
   const StudyDefinition& definition() const { return def_; }
   const std::vector<ParamSpec>& params() const { return params_; }
@@ -86,6 +88,8 @@ class Sweep {
   std::string sweep_toml(const Shard& shard, std::size_t rows) const;
   /// The (sample, case) runs of a shard, in output order.
   std::size_t run_count(const Shard& shard) const;
+  /// Identifies the sweep and shard (a hash of sweep_toml(shard, 0)), for its RowJournal.
+  std::string journal_id(const Shard& shard) const;
 
  private:
   struct Group;  // one top-level override key and the parameters that write into it
@@ -102,12 +106,16 @@ class Sweep {
 };
 
 class ProgressReporter;
+class RowJournal;
 
 /// How to run a sweep.
 struct RunSettings {
   int jobs = 0;   ///< threads (a oneTBB task arena); 0: all cores
   Shard shard;
   ProgressReporter* progress = nullptr;  ///< ticked once per finished run
+  /// When set: the runs it holds are not run again (their rows are taken from it), and every
+  /// finished row is appended to it at once (a killed sweep resumes from it).
+  RowJournal* journal = nullptr;
   /// When set and true (SIGINT/SIGTERM), the runs stop: run_sweep throws SweepInterrupted.
   const std::atomic<bool>* stop_requested = nullptr;
 };
