@@ -36,7 +36,7 @@ void register_report_commands(CLI::App& app, CommandRegistry& reg) {
                   "M4 buckets per time series in the .dat files of the figures drawn (0 = every row)")
       ->check(CLI::Range(0, 10000000))
       ->capture_default_str();
-  cmd->add_option("--plotly", a.plotly, "plotly.min.js to inline (default: $AWQUAD_PLOTLY_JS, else the build's)");
+  cmd->add_option("--plotly", a.plotly, "plotly.min.js to inline (default: $AWQUAD_PLOTLY_JS, else share/awquad/plotly.min.js beside the binary)");
   cmd->add_option("--gnuplot", a.gnuplot, "gnuplot executable (default: $AWQUAD_GNUPLOT, else gnuplot on PATH)");
   cmd->add_flag("-q,--quiet", a.quiet, "Print warnings only");
   reg.add(cmd, [] {
