@@ -15,7 +15,7 @@ PKGS=(
   libeigen3-dev libtomlplusplus-dev libcli11-dev libfmt-dev libtbb-dev
   libsdpa-dev libmatio-dev libhdf5-dev zlib1g-dev libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-h5py
-  gnuplot-nox fonts-dejavu-core fonts-liberation
+  gnuplot-nox fonts-dejavu-core fonts-liberation ffmpeg
   chromium
   clang libclang-rt-14-dev
 )

@@ -66,6 +66,35 @@ function out(key, value) {
     await page.mouse.up();
     await page.waitForTimeout(300);
     out('rotated', before !== (await eye()));
+    // Playback: the slider moves the vehicle (the glyph trace and the data-vehicle position),
+    // and Play advances the frame.
+    await page.locator('#pb-scene').scrollIntoViewIfNeeded();
+    const pbState = () => page.evaluate(() => {
+      const el = document.getElementById('pb-scene');
+      const glyph = el && el.data ? el.data.find((t) => t.name === 'vehicle') : null;
+      return JSON.stringify({ pos: el.getAttribute('data-vehicle'), frame: el.getAttribute('data-frame'),
+        glyph: glyph ? [glyph.x[0], glyph.y[0], glyph.z[0]] : null,
+        max: document.getElementById('pb-slider').max });
+    });
+    const pb0 = JSON.parse(await pbState());
+    out('playback_frames', Number(pb0.max) + 1);
+    out('playback_glyph', pb0.glyph !== null);
+    await page.evaluate(() => {
+      const s = document.getElementById('pb-slider');
+      s.value = String(Math.floor(Number(s.max) / 2));
+      s.dispatchEvent(new Event('input'));
+    });
+    await page.waitForTimeout(300);
+    const pb1 = JSON.parse(await pbState());
+    out('playback_slider_frame', pb1.frame);
+    out('playback_moved', pb1.pos !== pb0.pos && pb1.pos !== null);
+    out('playback_glyph_moved', JSON.stringify(pb1.glyph) !== JSON.stringify(pb0.glyph));
+    await page.click('#pb-play');
+    await page.waitForTimeout(1200);
+    await page.click('#pb-play');
+    const pb2 = JSON.parse(await pbState());
+    out('playback_played', Number(pb2.frame) > Number(pb1.frame));
+    await page.locator('#playback').screenshot({ path: screenshot.replace(/\.png$/, '_playback.png') });
     await page.evaluate(() => window.scrollTo(0, 0));
     await page.screenshot({ path: screenshot });
     out('screenshot', screenshot);

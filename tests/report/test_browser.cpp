@@ -1,6 +1,7 @@
 // report.html in headless Chromium (Debian's, driven by playwright-core from the npm registry):
 // no console errors, nothing loaded from the network, Table I and the WebGL 3D plot in the page,
-// the plot rotates on a drag, and a screenshot is kept in the build tree
+// the plot rotates on a drag, the playback's slider moves the vehicle and Play advances it, and
+// a screenshot is kept in the build tree
 // (tests/report/out/browser/report_screenshot.png).
 #include <gtest/gtest.h>
 
@@ -74,6 +75,12 @@ TEST(Browser, ReportOpensInHeadlessChromiumWithoutErrors) {
   EXPECT_EQ(kv["webgl_canvas"], "true") << "no WebGL: the 3D view fell back";
   EXPECT_EQ(kv["traces3d"], "6");  // 1 obstacle, 3 cases, start, goal
   EXPECT_EQ(kv["rotated"], "true");
+  // The playback: frames of the whole run, a vehicle glyph, the slider moves it, Play plays.
+  EXPECT_GE(std::stoi(kv["playback_frames"].empty() ? "0" : kv["playback_frames"]), 40);
+  EXPECT_EQ(kv["playback_glyph"], "true");
+  EXPECT_EQ(kv["playback_moved"], "true") << "the slider did not move the vehicle";
+  EXPECT_EQ(kv["playback_glyph_moved"], "true");
+  EXPECT_EQ(kv["playback_played"], "true");
   EXPECT_GE(std::stoi(kv["images"].empty() ? "0" : kv["images"]), 6);
   EXPECT_EQ(kv["images_decoded"], kv["images"]);
   test::PngInfo info;

@@ -7,6 +7,8 @@
 #include <filesystem>
 #include <map>
 #include <set>
+#include <sstream>
+#include <cmath>
 
 #include "awquad/io/figure_style.hpp"
 #include "awquad/io/mat_file.hpp"
@@ -18,6 +20,7 @@
 #include "awquad/report/html.hpp"
 #include "awquad/io/process.hpp"
 #include "awquad/report/report.hpp"
+#include "awquad/report/video.hpp"
 #include "test_support.hpp"
 
 namespace awquad::report {
@@ -496,6 +499,58 @@ TEST(FigureStyle, TheViewBoxFitsThePathsVertically) {
   // Horizontally the column near the path is in the box.
   EXPECT_LE(vb.lo.x(), 0.7);
   EXPECT_FALSE(wireframe(tall, vb).empty());
+}
+
+// ---- --video ----------------------------------------------------------------------------------
+
+TEST(Video, AShortRunGivesAnMp4WithOneFramePerFrameTime) {
+  const std::string ffmpeg = find_executable("ffmpeg"), ffprobe = find_executable("ffprobe");
+  if (ffmpeg.empty() || ffprobe.empty() || !gnuplot_present())
+    GTEST_SKIP() << "ffmpeg, ffprobe or gnuplot missing: install them (sudo apt-get install ffmpeg "
+                    "gnuplot-nox, or ./scripts/install-deps.sh) to run this test";
+  const std::string dir = test::fresh_dir("video");
+  VideoRequest vr;
+  vr.work_dir = dir;
+  vr.mp4_path = dir + "/flight.mp4";
+  vr.gnuplot = find_gnuplot(ReportOptions{});
+  vr.ffmpeg = ffmpeg;
+  vr.width_px = 480;  // smaller frames: faster
+  vr.height_px = 270;
+  const auto& runs = test::short_runs();
+  const VideoOutcome v = write_video(vr, test::short_scenario(), runs);
+  ASSERT_TRUE(v.written) << v.message;
+  // The 2 s flight at real time: a frame every 1/25 s from 0 to 2 s.
+  const double t_end = runs[static_cast<std::size_t>(focus_case(runs))].trace.back().t;
+  const int expected = static_cast<int>(std::floor(t_end * 25 + 1e-9)) + 1;
+  EXPECT_EQ(v.frames, expected);
+  EXPECT_DOUBLE_EQ(v.speedup, 1.0);
+  EXPECT_FALSE(fs::exists(dir + "/.video-frames")) << "the scratch frames are removed";
+  const int rc = run_processes({{ffprobe,
+                                 {"-v", "error", "-count_frames", "-select_streams", "v:0",
+                                  "-show_entries", "stream=codec_name,width,height,nb_read_frames,avg_frame_rate",
+                                  "-show_entries", "format=duration", "-of", "default=nw=1", vr.mp4_path},
+                                 dir,
+                                 dir + "/ffprobe.txt"}},
+                               1)[0];
+  ASSERT_EQ(rc, 0) << read_file(dir + "/ffprobe.txt");
+  std::map<std::string, std::string> kv;
+  std::istringstream in(read_file(dir + "/ffprobe.txt"));
+  for (std::string line; std::getline(in, line);)
+    if (const auto eq = line.find('='); eq != std::string::npos) kv[line.substr(0, eq)] = line.substr(eq + 1);
+  EXPECT_EQ(kv["codec_name"], "h264");
+  EXPECT_EQ(kv["width"], "480");
+  EXPECT_EQ(kv["height"], "270");
+  EXPECT_EQ(kv["avg_frame_rate"], "25/1");
+  EXPECT_EQ(kv["nb_read_frames"], std::to_string(expected));
+  EXPECT_NEAR(std::stod(kv["duration"].empty() ? "0" : kv["duration"]), expected / 25.0, 0.05);
+}
+
+TEST(Video, AMissingFfmpegIsNamedWithHowToInstallIt) {
+  ReportOptions opt;
+  opt.ffmpeg = "/no/such/ffmpeg";
+  const std::string why = video_unavailable(opt);
+  EXPECT_NE(why.find("ffmpeg"), std::string::npos);
+  EXPECT_NE(why.find("apt-get install ffmpeg"), std::string::npos);
 }
 
 }  // namespace

@@ -63,6 +63,7 @@ struct RunArgs {
   std::vector<std::string> sets;
   std::string gains;  // empty, "scenario" or "design"
   bool no_figures = false;       // skip figures and report.html
+  std::string video;             // --video FILE.mp4 ("" = none)
   std::string format = "csv";    // csv | mat | both
   std::string trace_format = "csv";  // csv | hdf5 | both: the per-case trace files
   bool quiet = false;
@@ -80,6 +81,11 @@ int run_scenario(const RunArgs& a) {
   if (a.no_trace && a.format != "csv")
     throw InputError(fmt::format("--format {} writes the traces: it cannot be combined with --no-trace",
                                  a.format));
+  if (!a.video.empty()) {  // before any work: what --video needs
+    if (a.no_trace) throw InputError("--video needs the traces: drop --no-trace");
+    if (const std::string why = report::video_unavailable(report::ReportOptions{}); !why.empty())
+      throw InputError(why);
+  }
   const auto ov = overrides_of(a);
   sim::Scenario sc =
       a.scenario_path.empty() ? io::paper_scenario(ov) : io::load_scenario(a.scenario_path, ov);
@@ -142,7 +148,7 @@ int run_scenario(const RunArgs& a) {
     stage.write("table.md", table);
     stage.write("table.csv", io::table_csv(runs));
     // Figures, report.html and .mat (docs/report.md); a missing gnuplot is a warning.
-    if (!a.no_figures || a.format != "csv") {
+    if (!a.no_figures || a.format != "csv" || !a.video.empty()) {
       report::ReportRequest req;
       req.out_dir = stage.staging();
       req.shown_dir = a.out_dir;
@@ -152,6 +158,7 @@ int run_scenario(const RunArgs& a) {
       req.options.html = !a.no_figures && !a.no_trace;
       req.options.mat = a.format != "csv" && !a.no_trace;
       req.options.trace_every = a.trace_every;
+      req.options.video = a.video;
       req.messages = &std::cerr;
       req.stop_requested = &g_stop;
       report::write_all(req);
@@ -177,6 +184,8 @@ void add_run_options(CLI::App* cmd, RunArgs& a) {
                 "Do not record or write traces (so no figures and no report.html; not with "
                 "--format mat|both)");
   cmd->add_flag("--no-figures", a.no_figures, "Skip the figures and report.html");
+  cmd->add_option("--video", a.video,
+                  "Also write an MP4 of the flight's playback to FILE (needs ffmpeg and gnuplot)");
   cmd->add_option("--format", a.format, "Trace and summary format: csv, mat (MATLAB v5) or both")
       ->check(CLI::IsMember({"csv", "mat", "both"}));
   cmd->add_option("--trace-format", a.trace_format,

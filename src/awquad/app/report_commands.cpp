@@ -19,6 +19,7 @@ void register_report_commands(CLI::App& app, CommandRegistry& reg) {
     std::string plotly;
     std::string gnuplot;
     int buckets = report::ReportOptions{}.buckets;
+    std::string video;
     bool quiet = false;
   };
   static Args a;
@@ -38,9 +39,14 @@ void register_report_commands(CLI::App& app, CommandRegistry& reg) {
       ->capture_default_str();
   cmd->add_option("--plotly", a.plotly, "plotly.min.js to inline (default: $AWQUAD_PLOTLY_JS, else share/awquad/plotly.min.js beside the binary)");
   cmd->add_option("--gnuplot", a.gnuplot, "gnuplot executable (default: $AWQUAD_GNUPLOT, else gnuplot on PATH)");
+  cmd->add_option("--video", a.video,
+                  "Also write an MP4 of the flight's playback to FILE (needs ffmpeg and gnuplot)");
   cmd->add_flag("-q,--quiet", a.quiet, "Print warnings only");
   reg.add(cmd, [] {
     report::ReportOptions opt;
+    opt.video = a.video;
+    if (!a.video.empty())
+      if (const std::string why = report::video_unavailable(opt); !why.empty()) throw InputError(why);
     opt.plotly_js = a.plotly;
     opt.gnuplot = a.gnuplot;
     opt.buckets = a.buckets;

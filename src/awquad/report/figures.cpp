@@ -557,7 +557,7 @@ void rotors(std::vector<Job>& jobs, const sim::Scenario& sc, const std::vector<s
       return p + "\n";
     };
     std::string p;
-    const std::string key = "set key inside " + kp.corner + " horizontal maxrows 2\n";
+    const std::string key = "set key inside " + kp.corner + " horizontal maxrows 2 width 1.5\n";
     if (zoom) {
       p += "set multiplot layout 2,1 margins 0.47/width_in, 1 - 0.08/width_in, 0.36/height_in, "
            "1 - 0.06/height_in spacing 0, 0.46/height_in\n";

@@ -9,6 +9,7 @@
 
 #include "awquad/io/outputs.hpp"
 #include "awquad/report/geometry.hpp"
+#include "awquad/report/playback.hpp"
 
 #include "awquad/version.hpp"
 
@@ -53,6 +54,9 @@ std::string jarray(std::size_t n, F f) {
   return s + "]";
 }
 
+/// Playback numbers: 5 significant digits (a tenth of a millimetre over metres).
+std::string jnum5(double v) { return std::isfinite(v) ? fmt::format("{:.5g}", v) : "null"; }
+
 std::string jvec(const Vec3& v) { return fmt::format("[{},{},{}]", jnum(v.x()), jnum(v.y()), jnum(v.z())); }
 
 /// The data the page's script draws: cases (paths), obstacles (meshes), start, goal, view box,
@@ -82,6 +86,36 @@ std::string data_json(const HtmlInput& in) {
          c += ",\"z\":" + jarray(rows.size(), [&](std::size_t k) { return jnum(t[rows[k]].z); });
          return c + "}";
        });
+  // The playback: frames at 25 per second of flight (at most 1500), per case the position,
+  // the rotor offsets (X frame turned by the attitude), rotor speeds and clearance.
+  {
+    const PlaybackFrames pf = playback_frames(runs, sc.vehicle.arm_length_m, 0.04, 1500);
+    const double l = std::max(sc.vehicle.arm_length_m, 1e-3);
+    s += fmt::format(",\"playback\":{{\"dt\":{},\"n\":{},\"wmax\":{},\"glyph_scale\":{}", jnum(pf.frame_dt_s),
+                     pf.t.size(), jnum(sc.vehicle.rotor_speed_max),
+                     jnum(std::max(1.0, 0.045 * (vb.hi - vb.lo).norm() / l)));
+    s += ",\"cases\":" + jarray(pf.cases.size(), [&](std::size_t i) {
+           const auto& c = pf.cases[i];
+           const std::size_t n = c.p_W.size();
+           std::string o = "{\"p\":" + jarray(n, [&](std::size_t k) {
+             return fmt::format("[{},{},{}]", jnum5(c.p_W[k].x()), jnum5(c.p_W[k].y()), jnum5(c.p_W[k].z()));
+           });
+           o += ",\"r\":" + jarray(n, [&](std::size_t k) {
+             std::string q = "[";
+             for (int m = 0; m < 4; ++m)
+               q += fmt::format("{}{},{},{}", m ? "," : "", jnum5(c.rotors_W[k][m].x()),
+                                jnum5(c.rotors_W[k][m].y()), jnum5(c.rotors_W[k][m].z()));
+             return q + "]";
+           });
+           o += ",\"w\":" + jarray(n, [&](std::size_t k) {
+             return fmt::format("[{},{},{},{}]", jnum5(c.w[k][0]), jnum5(c.w[k][1]), jnum5(c.w[k][2]),
+                                jnum5(c.w[k][3]));
+           });
+           o += ",\"clearance\":" + jarray(n, [&](std::size_t k) { return jnum5(c.clearance_m[k]); });
+           return o + "}";
+         });
+    s += "}";
+  }
   s += ",\"obstacles\":" + jarray(sc.obstacles.size(), [&](std::size_t i) {
          const Mesh m = mesh(sc.obstacles[i], vb);
          std::string o = "{\"label\":" + jstr(world::describe(sc.obstacles[i]));
@@ -131,6 +165,13 @@ details summary { cursor: pointer; color: var(--accent); }
 dl.kv { display: grid; grid-template-columns: max-content 1fr; gap: 2px 16px; }
 dl.kv dt { color: var(--muted); }
 dl.kv dd { margin: 0; }
+.pb-controls { display: flex; flex-wrap: wrap; align-items: center; gap: 10px; margin: 8px 0; }
+.pb-controls input[type=range] { flex: 1 1 360px; }
+.pb-controls button { min-width: 5em; }
+#pb-time { font-variant-numeric: tabular-nums; min-width: 7em; }
+.pb-grid { display: grid; grid-template-columns: minmax(0, 2fr) minmax(260px, 1fr); gap: 16px; }
+.pb-scene { width: 100%; height: 560px; border: 1px solid var(--line); border-radius: 4px; }
+.pb-rotors { width: 100%; height: 300px; }
 )CSS";
 
 // Runs before anything else: collects errors so the page (and the browser test) can tell.
@@ -222,6 +263,140 @@ const char* kPageScript = R"JS(
       title: { text: 'Distance travelled [m]', font: { size: 14 } }, yaxis: { title: { text: 'm' } } },
       { responsive: true, displaylogo: false }));
   }
+  // ---- Playback ----
+  (function () {
+    var pb = data.playback, sel = document.getElementById('pb-case');
+    var slider = document.getElementById('pb-slider'), play = document.getElementById('pb-play');
+    var speed = document.getElementById('pb-speed'), timeEl = document.getElementById('pb-time');
+    var info = document.getElementById('pb-info'), scene = document.getElementById('pb-scene');
+    var bars = document.getElementById('pb-rotors');
+    if (!pb || !pb.n || !sel) return;
+    var usable = [];
+    data.cases.forEach(function (c, i) {
+      if (pb.cases[i] && pb.cases[i].p.length) {
+        usable.push(i);
+        var o = document.createElement('option');
+        o.value = String(i);
+        o.textContent = c.name;  // textContent: the name is never parsed as HTML
+        sel.appendChild(o);
+      }
+    });
+    if (!usable.length) return;
+    slider.max = String(pb.n - 1);
+    var ci = usable[usable.length - 1], frame = 0, playing = false, last = null, simT = 0;
+    sel.value = String(ci);
+    var hasScene = webgl() && typeof Plotly !== 'undefined';
+    var iTrail = 0, iArms = 0, iRotors = 0;
+    function glyph(k) {
+      var c = pb.cases[ci], f = Math.min(k, c.p.length - 1), p = c.p[f], r = c.r[f], g = pb.glyph_scale;
+      var pt = function (m) { return [p[0] + g * r[3 * m], p[1] + g * r[3 * m + 1], p[2] + g * r[3 * m + 2]]; };
+      var q = [pt(0), pt(1), pt(2), pt(3)];
+      // Arms: rotor 1 to 3 and 2 to 4 through the centre. Plot axes: (y, x, -z).
+      var seq = [q[0], p, q[2], null, q[1], p, q[3]];
+      return {
+        arms: { x: seq.map(function (v) { return v ? v[1] : null; }), y: seq.map(function (v) { return v ? v[0] : null; }),
+          z: seq.map(function (v) { return v ? -v[2] : null; }) },
+        rotors: { x: q.map(function (v) { return v[1]; }), y: q.map(function (v) { return v[0]; }), z: q.map(function (v) { return -v[2]; }) },
+        p: p, w: c.w[f], clearance: c.clearance[f]
+      };
+    }
+    function trail(k) {
+      var c = pb.cases[ci], f = Math.min(k, c.p.length - 1), xs = [], ys = [], zs = [];
+      for (var i = 0; i <= f; ++i) { xs.push(c.p[i][1]); ys.push(c.p[i][0]); zs.push(-c.p[i][2]); }
+      return { x: xs, y: ys, z: zs };
+    }
+    function render() {
+      var g = glyph(frame), tr = trail(frame);
+      timeEl.textContent = 't = ' + (frame * pb.dt).toFixed(2) + ' s';
+      scene.setAttribute('data-vehicle', g.p.map(function (v) { return v.toFixed(4); }).join(','));
+      scene.setAttribute('data-frame', String(frame));
+      info.textContent = 'position (x, y, z) = (' + g.p.map(function (v) { return v.toFixed(3); }).join(', ') +
+        ') m; clearance to the nearest obstacle ' + (g.clearance === null ? '–' : g.clearance.toFixed(3) + ' m') +
+        '; rotor speeds ' + g.w.map(function (v) { return v.toFixed(0); }).join(', ') + ' rad/s.';
+      if (hasScene && scene.data) {
+        Plotly.restyle(scene, { x: [tr.x, g.arms.x, g.rotors.x], y: [tr.y, g.arms.y, g.rotors.y],
+          z: [tr.z, g.arms.z, g.rotors.z] }, [iTrail, iArms, iRotors]);
+      }
+      if (bars.data) Plotly.restyle(bars, { y: [g.w] }, [0]);
+    }
+    function setFrame(k) {
+      frame = Math.max(0, Math.min(pb.n - 1, k | 0));
+      slider.value = String(frame);
+      simT = frame * pb.dt;
+      render();
+    }
+    function tick(now) {
+      if (!playing) return;
+      if (last !== null) simT += (now - last) / 1000 * Number(speed.value);
+      last = now;
+      var k = Math.floor(simT / pb.dt + 1e-9);
+      if (k >= pb.n - 1) { setFrame(pb.n - 1); setPlaying(false); return; }
+      if (k !== frame) setFrame(k);
+      requestAnimationFrame(tick);
+    }
+    function setPlaying(on) {
+      playing = on;
+      play.textContent = on ? 'Pause' : 'Play';
+      last = null;
+      if (on) {
+        if (frame >= pb.n - 1) setFrame(0);
+        simT = frame * pb.dt;
+        requestAnimationFrame(tick);
+      }
+    }
+    slider.addEventListener('input', function () { setPlaying(false); setFrame(Number(slider.value)); });
+    play.addEventListener('click', function () { setPlaying(!playing); });
+    sel.addEventListener('change', function () {
+      ci = Number(sel.value);
+      if (hasScene) Plotly.restyle(scene, { 'line.color': [data.cases[ci].colour] }, [iTrail]);
+      render();
+    });
+    window.awquadPlayback = { setFrame: setFrame, frame: function () { return frame; } };
+    if (typeof Plotly === 'undefined') return;
+    var rotorColours = ['#0b3c8c', '#c0392b', '#1e7b34', '#7a4a00'];
+    var g0 = glyph(0), t0 = trail(0);
+    if (hasScene) {
+      var traces = [];
+      data.obstacles.forEach(function (o, n) {
+        traces.push({ type: 'mesh3d', x: o.y, y: o.x, z: alt(o.z), i: o.i, j: o.j, k: o.k, color: '#8a9099',
+          opacity: 0.3, flatshading: true, name: 'obstacles', showlegend: n === 0, hoverinfo: 'skip' });
+      });
+      data.cases.forEach(function (c) {
+        if (!c.t.length) return;
+        traces.push({ type: 'scatter3d', mode: 'lines', name: c.name, x: c.y, y: c.x, z: alt(c.z),
+          line: { color: '#c8c8c8', width: 2 }, hoverinfo: 'skip', showlegend: false });
+      });
+      iTrail = traces.length;
+      traces.push({ type: 'scatter3d', mode: 'lines', name: 'flown so far', x: t0.x, y: t0.y, z: t0.z,
+        line: { color: data.cases[ci].colour, width: 5 }, hoverinfo: 'skip' });
+      iArms = traces.length;
+      traces.push({ type: 'scatter3d', mode: 'lines', name: 'vehicle', x: g0.arms.x, y: g0.arms.y, z: g0.arms.z,
+        line: { color: 'black', width: 6 }, hoverinfo: 'skip' });
+      iRotors = traces.length;
+      traces.push({ type: 'scatter3d', mode: 'markers', name: 'rotors 1-4', x: g0.rotors.x, y: g0.rotors.y,
+        z: g0.rotors.z, marker: { size: 5, color: rotorColours }, hoverinfo: 'skip', showlegend: false });
+      var lo = data.view.lo, hi = data.view.hi;
+      jobs.push(Plotly.newPlot(scene, traces, {
+        margin: { l: 0, r: 0, t: 10, b: 0 }, uirevision: 'keep', showlegend: true,
+        legend: { x: 0.01, y: 0.98, bgcolor: 'rgba(255,255,255,0.8)' },
+        scene: { aspectmode: 'data', uirevision: 'keep',
+          xaxis: { title: { text: 'y [m]' }, range: [lo[1], hi[1]] },
+          yaxis: { title: { text: 'x [m]' }, range: [lo[0], hi[0]] },
+          zaxis: { title: { text: 'altitude -z [m]' }, range: [-hi[2], -lo[2]] },
+          camera: { eye: { x: 1.45, y: -1.45, z: 0.95 } } }
+      }, { responsive: true, displaylogo: false }));
+    } else {
+      scene.innerHTML = '<p class="warn">This browser has no WebGL: the playback shows the rotor speeds and the numbers only.</p>';
+      scene.style.height = 'auto';
+    }
+    jobs.push(Plotly.newPlot(bars, [{ type: 'bar', x: ['ω1', 'ω2', 'ω3', 'ω4'], y: g0.w, marker: { color: rotorColours } }], {
+      margin: { l: 50, r: 10, t: 30, b: 30 }, title: { text: 'Rotor speeds [rad/s]', font: { size: 14 } },
+      yaxis: { range: [0, 1.15 * pb.wmax], title: { text: 'rad/s' } },
+      shapes: [{ type: 'line', xref: 'paper', x0: 0, x1: 1, y0: pb.wmax, y1: pb.wmax, line: { dash: 'dash', color: 'black', width: 1 } }],
+      annotations: [{ xref: 'paper', x: 1, y: pb.wmax, text: 'ω_max', showarrow: false, xanchor: 'right', yanchor: 'bottom' }]
+    }, { responsive: true, displaylogo: false }));
+    Promise.all(jobs.slice()).then(function () { render(); });
+  })();
   Promise.all(jobs).then(finish, function (e) {
     window.awquadErrors.push('plot failed: ' + (e && e.message ? e.message : String(e)));
     finish();
@@ -401,7 +576,7 @@ std::string build_html(const HtmlInput& in) {
   for (const auto& n : in.notes) h += "<p class=\"warn\">" + html_escape(n) + "</p>\n";
   h += "<p id=\"report-status\"></p>\n</header>\n";
   h += "<nav><a href=\"#table\">Table I</a><a href=\"#settings\">Settings</a>"
-       "<a href=\"#view3d\">3D view</a><a href=\"#figures\">Figures</a></nav>\n<main>\n";
+       "<a href=\"#view3d\">3D view</a><a href=\"#playback\">Playback</a><a href=\"#figures\">Figures</a></nav>\n<main>\n";
 
   // Table I
   h += "<section id=\"table\"><h2>Results</h2>\n";
@@ -450,6 +625,23 @@ std::string build_html(const HtmlInput& in) {
        "right). Drag to rotate, scroll to zoom, click a legend entry to hide a case; hover a path "
        "for the time.</p>\n"
        "<div id=\"plot3d\" class=\"plot3d\"></div>\n</section>\n";
+
+  // Playback
+  h += "<section id=\"playback\"><h2>Playback</h2>\n"
+       "<p class=\"note\">The flight replayed: drag the slider or press Play. The black cross is the "
+       "vehicle (its arms turned by the attitude, drawn larger than life; rotors 1-4 coloured as "
+       "the bars), the coloured line the path flown so far. The trace holds no sensed points, so "
+       "the obstacles are shown with the distance to the nearest one (the clearance).</p>\n"
+       "<div class=\"pb-controls\"><label>case <select id=\"pb-case\"></select></label>"
+       "<button id=\"pb-play\" type=\"button\">Play</button>"
+       "<input id=\"pb-slider\" type=\"range\" min=\"0\" max=\"0\" step=\"1\" value=\"0\" "
+       "aria-label=\"time\"><span id=\"pb-time\">t = 0.00 s</span>"
+       "<label>speed <select id=\"pb-speed\"><option value=\"0.5\">0.5×</option>"
+       "<option value=\"1\" selected>1×</option><option value=\"2\">2×</option>"
+       "<option value=\"5\">5×</option></select></label></div>\n"
+       "<div class=\"pb-grid\"><div id=\"pb-scene\" class=\"pb-scene\"></div>"
+       "<div><div id=\"pb-rotors\" class=\"pb-rotors\"></div><p id=\"pb-info\" class=\"note\"></p></div></div>\n"
+       "</section>\n";
 
   // Figures
   h += "<section id=\"figures\"><h2>Figures</h2>\n";

@@ -15,6 +15,7 @@
 #include "awquad/math/error.hpp"
 #include "awquad/report/figures.hpp"
 #include "awquad/report/html.hpp"
+#include "awquad/report/video.hpp"
 #include "awquad/io/process.hpp"
 
 
@@ -226,14 +227,59 @@ std::string plotly_js_path(const ReportOptions& options) {
   return io::data_dir() + "/plotly.min.js";
 }
 
-std::string find_gnuplot(const ReportOptions& options) {
-  std::string name = options.gnuplot;
+namespace {
+/// A tool: the option's name or path, else $env, else `fallback`, resolved on PATH.
+std::string find_tool(const std::string& option, const char* env, const char* fallback) {
+  std::string name = option;
   if (name.empty()) {
-    const char* e = std::getenv("AWQUAD_GNUPLOT");
-    name = e && *e ? e : "gnuplot";
+    const char* e = std::getenv(env);
+    name = e && *e ? e : fallback;
   }
   return io::find_executable(name);
 }
+}  // namespace
+
+std::string find_gnuplot(const ReportOptions& options) {
+  return find_tool(options.gnuplot, "AWQUAD_GNUPLOT", "gnuplot");
+}
+
+std::string find_ffmpeg(const ReportOptions& options) {
+  return find_tool(options.ffmpeg, "AWQUAD_FFMPEG", "ffmpeg");
+}
+
+std::string video_unavailable(const ReportOptions& options) {
+  if (find_ffmpeg(options).empty())
+    return "--video needs ffmpeg, which is not installed: install it with `sudo apt-get install "
+           "ffmpeg` (or ./scripts/install-deps.sh), or point $AWQUAD_FFMPEG at it";
+  if (find_gnuplot(options).empty())
+    return std::string("--video needs gnuplot to draw the frames: ") + kInstallGnuplot;
+  return "";
+}
+
+namespace {
+
+bool video_step(const std::string& dir, const sim::Scenario& sc,
+                const std::vector<sim::RunResult>& runs, const ReportOptions& opt, Messages& msg) {
+  if (const std::string why = video_unavailable(opt); !why.empty()) {
+    msg.warn("video skipped: " + why);
+    return false;
+  }
+  if (!any_trace(runs)) {
+    msg.warn("video skipped: the runs have no traces (--no-trace)");
+    return false;
+  }
+  VideoRequest vr;
+  vr.work_dir = dir;
+  vr.mp4_path = opt.video;
+  vr.gnuplot = find_gnuplot(opt);
+  vr.ffmpeg = find_ffmpeg(opt);
+  const VideoOutcome v = write_video(vr, sc, runs);
+  if (v.written) msg.note(v.message);
+  else msg.warn("video skipped: " + v.message);
+  return v.written;
+}
+
+}  // namespace
 
 ReportResult write_all(const ReportRequest& req) {
   if (!req.scenario || !req.runs) throw std::invalid_argument("report::write_all: scenario and runs are required");
@@ -259,6 +305,8 @@ ReportResult write_all(const ReportRequest& req) {
   if (opt.html && !stopped("report.html"))
     res.html_written = html_step(req.out_dir, shown, sc, runs, io::write_scenario(sc),
                                  io::table_markdown(sc, runs), {}, opt, false, res, msg);
+  if (!opt.video.empty() && !stopped("video"))
+    res.video_written = video_step(req.out_dir, sc, runs, opt, msg);
   return res;
 }
 
@@ -315,6 +363,7 @@ ReportResult write_report_from_dir(const std::string& dir, const ReportOptions& 
   if (table_md.empty()) table_md = io::table_markdown(sc, runs);
   res.html_written =
       html_step(dir, dir, sc, runs, read_text(toml_path), table_md, notes, options, true, res, msg);
+  if (!options.video.empty()) res.video_written = video_step(dir, sc, runs, options, msg);
   return res;
 }
 

@@ -36,6 +36,10 @@ struct ReportOptions {
   int buckets = 1000;
   /// gnuplot processes run at once (0: the number of cores, at most 4).
   int jobs = 0;
+  /// Write an MP4 of the playback here (`--video`; report/video.hpp); "" = none.
+  std::string video;
+  /// ffmpeg executable: a name looked up on PATH or a path. Empty: $AWQUAD_FFMPEG, else "ffmpeg".
+  std::string ffmpeg;
 };
 
 struct ReportRequest {
@@ -59,6 +63,7 @@ struct ReportResult {
   std::vector<std::string> warnings;  ///< what was skipped and why (never fatal)
   bool figures_written = false;       ///< every requested figure was rendered
   bool html_written = false;
+  bool video_written = false;
 };
 
 /// Writes results.mat (options.mat), the figures (options.figures) and report.html
@@ -79,5 +84,10 @@ ReportResult write_report_from_dir(const std::string& dir, const ReportOptions& 
 std::string plotly_js_path(const ReportOptions& options);
 /// The gnuplot executable resolved on PATH, or "" when absent.
 std::string find_gnuplot(const ReportOptions& options);
+/// The ffmpeg executable resolved on PATH, or "" when absent.
+std::string find_ffmpeg(const ReportOptions& options);
+/// Why `--video` cannot be made here ("" when it can): ffmpeg or gnuplot missing, with how to
+/// install them. The CLI checks this before any work and exits 2.
+std::string video_unavailable(const ReportOptions& options);
 
 }  // namespace awquad::report

@@ -1,0 +1,48 @@
+#include "awquad/report/playback.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "awquad/math/rotation.hpp"
+
+namespace awquad::report {
+
+std::array<Vec3, 4> rotor_offsets_W(const Vec3& Phi, double arm_m) {
+  const Mat3 R_WB = rotation_from_euler(Phi);
+  // Rotor order and sides as in the mixer: tau1 (roll) has +, -, -, + (rotors 1 and 4 on the
+  // left, y < 0); tau2 (pitch) has +, +, -, - (rotors 1 and 2 in front, x > 0).
+  const double sx[4] = {1, 1, -1, -1}, sy[4] = {-1, 1, 1, -1};
+  std::array<Vec3, 4> out;
+  for (int i = 0; i < 4; ++i) out[i] = R_WB * Vec3(sx[i] * arm_m, sy[i] * arm_m, 0.0);
+  return out;
+}
+
+PlaybackFrames playback_frames(const std::vector<sim::RunResult>& runs, double arm_m,
+                               double frame_dt_s, std::size_t max_frames) {
+  PlaybackFrames f;
+  double t_end = 0.0;
+  for (const auto& r : runs)
+    if (!r.trace.empty()) t_end = std::max(t_end, r.trace.back().t);
+  f.frame_dt_s = std::max(frame_dt_s, max_frames > 1 ? t_end / static_cast<double>(max_frames - 1) : t_end);
+  if (!(f.frame_dt_s > 0.0)) f.frame_dt_s = 1.0;
+  const auto n = static_cast<std::size_t>(std::floor(t_end / f.frame_dt_s + 1e-9)) + 1;
+  for (std::size_t k = 0; k < n; ++k) f.t.push_back(static_cast<double>(k) * f.frame_dt_s);
+  for (const auto& r : runs) {
+    PlaybackCase c;
+    const auto& tr = r.trace;
+    std::size_t row = 0;
+    for (std::size_t k = 0; k < n && !tr.empty(); ++k) {
+      // The last row at or before the frame time (times are increasing).
+      while (row + 1 < tr.size() && tr[row + 1].t <= f.t[k] + 1e-9) ++row;
+      const auto& q = tr[row];
+      c.p_W.emplace_back(q.x, q.y, q.z);
+      c.rotors_W.push_back(rotor_offsets_W(Vec3(q.phi, q.theta, q.psi), arm_m));
+      c.w.emplace_back(q.w1, q.w2, q.w3, q.w4);
+      c.clearance_m.push_back(q.clearance);
+    }
+    f.cases.push_back(std::move(c));
+  }
+  return f;
+}
+
+}  // namespace awquad::report
