@@ -90,7 +90,9 @@ function out(key, value) {
     out('playback_moved', pb1.pos !== pb0.pos && pb1.pos !== null);
     out('playback_glyph_moved', JSON.stringify(pb1.glyph) !== JSON.stringify(pb0.glyph));
     await page.click('#pb-play');
-    await page.waitForTimeout(1200);
+    // Software WebGL on a loaded machine can take long per frame: wait for the frame to move.
+    await page.waitForFunction((f) => Number(document.getElementById('pb-scene').getAttribute('data-frame')) > f,
+      Number(pb1.frame), { timeout: 20000 }).catch(() => {});
     await page.click('#pb-play');
     const pb2 = JSON.parse(await pbState());
     out('playback_played', Number(pb2.frame) > Number(pb1.frame));
