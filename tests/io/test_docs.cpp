@@ -32,7 +32,10 @@ TEST(Docs, ScenarioMdStatesTheDefaultGust) {
 }
 
 TEST(Docs, ReadmeTableHasTheColumnsAwquadPaperPrints) {
-  const std::string table = table_markdown(paper_scenario(), {});
+  const sim::Scenario sc = paper_scenario();
+  std::vector<sim::RunResult> runs(sc.cases.size());
+  for (std::size_t i = 0; i < runs.size(); ++i) runs[i].case_spec = sc.cases[i];
+  const std::string table = table_markdown(sc, runs);
   const std::string header = first_line_with(table, "| case |");
   ASSERT_FALSE(header.empty()) << table;
   EXPECT_EQ(first_line_with(source_file("README.md"), "| case |"), header);

@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -140,12 +142,20 @@ std::string json_str(const std::string& s) {
 }
 }  // namespace
 
+bool compares_with_paper(const std::vector<sim::RunResult>& runs) {
+  return std::any_of(runs.begin(), runs.end(),
+                     [](const sim::RunResult& r) { return r.case_spec.paper_distance_m.has_value(); });
+}
+
 std::string table_markdown(const sim::Scenario& sc, const std::vector<sim::RunResult>& runs) {
-  std::string s = fmt::format("## Table I: distance travelled ({})\n\n", sc.name);
-  s += "| case | saturation | allocation | AWC | distance [m] | paper [m] | outcome | arrival [s] | "
-       "min clearance [m] | peak rotor [rad/s] | rotor saturated [% time] | Remark 1/2 [% time] | "
-       "online cond. failed |\n";
-  s += "|---|---|---|---|---:|---:|---|---:|---:|---:|---:|---:|---|\n";
+  const bool paper = compares_with_paper(runs);
+  std::string s = paper ? fmt::format("## Table I: distance travelled ({})\n\n", sc.name)
+                        : fmt::format("## {}: distance travelled\n\n", sc.name);
+  s += fmt::format("| case | saturation | allocation | AWC | distance [m] | {}outcome | arrival [s] | "
+                   "min clearance [m] | peak rotor [rad/s] | rotor saturated [% time] | Remark 1/2 "
+                   "[% time] | online cond. failed |\n",
+                   paper ? "paper [m] | " : "");
+  s += fmt::format("|---|---|---|---|---:|{}---|---:|---:|---:|---:|---:|---|\n", paper ? "---:|" : "");
   for (const auto& r : runs) {
     const auto& m = r.metrics;
     const auto& rg = m.regimes;
@@ -154,13 +164,13 @@ std::string table_markdown(const sim::Scenario& sc, const std::vector<sim::RunRe
         rg.online_ever_failed()
             ? fmt::format("yes, from {:.3f} s", *rg.first_online_failure_s)
             : std::string("no");
-    s += fmt::format("| {} | {} | {} | {} | {:.4f} | {} | {} | {} | {:.3f} | {:.1f} | {:.1f} | {:.2f} | {} |\n",
+    s += fmt::format("| {} | {} | {} | {} | {:.4f} | {}{} | {} | {:.3f} | {:.1f} | {:.1f} | {:.2f} | {} |\n",
                      r.case_spec.name, r.case_spec.saturation ? "yes" : "no",
                      r.case_spec.saturation
                          ? std::string(actuation::allocation_strategy_name(r.case_spec.allocation))
                          : std::string("-"),
                      r.case_spec.awc ? "yes" : "no", m.distance_m,
-                     opt_num(r.case_spec.paper_distance_m, "{:.4f}"),
+                     paper ? opt_num(r.case_spec.paper_distance_m, "{:.4f}") + " | " : std::string(),
                      std::string(sim::to_string(m.outcome)) +
                          (m.outcome == sim::Outcome::Arrived || m.outcome == sim::Outcome::Timeout
                               ? ""

@@ -39,7 +39,11 @@ sim::Trace parse_trace_csv(const std::string& text);
 /// Describes the run settings shown beside the table.
 std::string settings_line(const sim::Scenario& sc);
 
-/// Table I, ours beside the paper's, as Markdown.
+/// Whether the results are compared with the paper's Table I: some case gives a
+/// paper_distance (the paper scenario's cases do; a scenario's own cases only if they say so).
+bool compares_with_paper(const std::vector<sim::RunResult>& runs);
+/// The results table as Markdown: with the paper's column (titled "Table I") only when
+/// compares_with_paper(runs), else titled with the scenario's name.
 std::string table_markdown(const sim::Scenario& sc, const std::vector<sim::RunResult>& runs);
 /// The same as CSV.
 std::string table_csv(const std::vector<sim::RunResult>& runs);

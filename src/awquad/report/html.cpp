@@ -575,13 +575,15 @@ std::string build_html(const HtmlInput& in) {
        "simulated by awquad " AWQUAD_VERSION ". This file is self-contained and works offline.</p>\n";
   for (const auto& n : in.notes) h += "<p class=\"warn\">" + html_escape(n) + "</p>\n";
   h += "<p id=\"report-status\"></p>\n</header>\n";
-  h += "<nav><a href=\"#table\">Table I</a><a href=\"#settings\">Settings</a>"
+  const bool paper = io::compares_with_paper(runs);  // else no "Table I", no paper column
+  h += std::string("<nav><a href=\"#table\">") + (paper ? "Table I" : "Results") +
+       "</a><a href=\"#settings\">Settings</a>"
        "<a href=\"#view3d\">3D view</a><a href=\"#playback\">Playback</a><a href=\"#figures\">Figures</a></nav>\n<main>\n";
 
   // Table I
   h += "<section id=\"table\"><h2>Results</h2>\n";
   h += markdown_to_html(in.table_md);
-  h += "<h3>awquad beside the paper</h3>\n" + comparison_table(runs);
+  if (paper) h += "<h3>awquad beside the paper</h3>\n" + comparison_table(runs);
   h += "<div id=\"plotbar\" class=\"plotbar\"></div>\n</section>\n";
 
   // Settings

@@ -31,9 +31,9 @@ long SimulationSettings::control_steps() const {
 }
 
 std::vector<CaseSpec> paper_cases() {
-  return {{"case1_no_saturation", false, false, 6.4576},
-          {"case2_saturation_no_awc", true, false, 15.0744},
-          {"case3_saturation_awc", true, true, 11.1839}};
+  return {{"case1_no_saturation", false, false, std::nullopt},
+          {"case2_saturation_no_awc", true, false, std::nullopt},
+          {"case3_saturation_awc", true, true, std::nullopt}};
 }
 
 void Scenario::validate() const {

@@ -53,7 +53,9 @@ struct CaseSpec {
   actuation::AllocationStrategy allocation = actuation::AllocationStrategy::Clip;
 };
 
-/// The paper's three cases with their Table I distances.
+/// The paper's three cases (the default list), without their Table I distances: only the
+/// paper scenario (scenarios/paper.toml) gives those, so a scenario that keeps the default
+/// cases is not shown beside the paper's numbers.
 std::vector<CaseSpec> paper_cases();
 
 /// Where the controller and AWC gains come from (docs/design.md).
