@@ -33,8 +33,9 @@ std::string temp_dir(const std::string& tag) {
   return p.string();
 }
 
-// Runs awquad with args (no shell), capturing stderr, stdout and the exit status.
-Result run(const std::vector<std::string>& args) {
+// Runs awquad with args (no shell) in cwd (default: this process's), capturing stderr, stdout
+// and the exit status.
+Result run(const std::vector<std::string>& args, const std::string& cwd = "") {
   const std::string err_path = temp_dir("stderr") + ".txt";
   const std::string out_path = temp_dir("stdout") + ".txt";
   const pid_t pid = ::fork();
@@ -43,6 +44,7 @@ Result run(const std::vector<std::string>& args) {
     std::FILE* o = std::freopen(out_path.c_str(), "w", stdout);
     (void)e;
     (void)o;
+    if (!cwd.empty() && ::chdir(cwd.c_str()) != 0) ::_exit(126);
     std::vector<char*> argv;
     std::string bin = AWQUAD_BIN;
     argv.push_back(bin.data());
@@ -286,6 +288,29 @@ TEST(Cli, NoTraceSaysWhatItDrops) {
   EXPECT_EQ(r.status, 2);
   EXPECT_TRUE(has(r.err, "awquad: error: --format mat writes the traces")) << r.err;
   fs::remove_all(out);
+}
+
+TEST(Cli, RunsOfDifferentScenariosDoNotShareTheDefaultOut) {
+  // `awquad run A.toml` then `awquad run B.toml`, both without --out: B does not replace A's
+  // outputs (the default is out/<scenario name>/); `awquad paper` keeps out/paper/.
+  const std::string dir = temp_dir("default_out");
+  fs::create_directories(dir);
+  for (const std::string name : {"alpha", "beta"})
+    std::ofstream(dir + "/" + name + ".toml")
+        << "[scenario]\nname = \"" << name << "\"\n[simulation]\nduration = 0.2\n";
+  for (const std::string name : {"alpha", "beta"}) {
+    const Result r = run({"run", name + ".toml", "--case", "1", "--no-figures", "-q"}, dir);
+    ASSERT_EQ(r.status, 0) << r.err;
+  }
+  EXPECT_TRUE(fs::exists(dir + "/out/alpha/summary.json"));
+  EXPECT_TRUE(fs::exists(dir + "/out/alpha/case1_no_saturation/trace.csv"));
+  EXPECT_TRUE(fs::exists(dir + "/out/beta/summary.json"));
+  const Result p = run({"paper", "--set", "simulation.duration=0.2", "--set", "scenario.name=gamma",
+                        "--no-trace", "--no-figures", "-q"},
+                       dir);
+  ASSERT_EQ(p.status, 0) << p.err;
+  EXPECT_TRUE(fs::exists(dir + "/out/paper/summary.json"));
+  fs::remove_all(dir);
 }
 
 }  // namespace

@@ -5,7 +5,9 @@
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <atomic>
+#include <cctype>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -76,7 +78,19 @@ std::vector<io::Override> overrides_of(const RunArgs& a) {
   return ov;
 }
 
-int run_scenario(const RunArgs& a) {
+// The default --out of `run` and `compare`: out/<scenario name>/, so that runs of different
+// scenarios do not replace each other's outputs. A name that is not a plain file name
+// ([A-Za-z0-9._-], not starting with '.' or '-') falls back to out/run.
+std::string default_out_dir(const std::string& scenario_name) {
+  const bool plain =
+      !scenario_name.empty() && scenario_name.size() <= 64 && scenario_name[0] != '.' &&
+      scenario_name[0] != '-' && std::all_of(scenario_name.begin(), scenario_name.end(), [](char ch) {
+        return std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '-' || ch == '.';
+      });
+  return plain ? "out/" + scenario_name : std::string("out/run");
+}
+
+int run_scenario(RunArgs a) {
   // The figures, report.html and results.mat are made from the traces.
   if (a.no_trace && a.format != "csv")
     throw InputError(fmt::format("--format {} writes the traces: it cannot be combined with --no-trace",
@@ -89,6 +103,7 @@ int run_scenario(const RunArgs& a) {
   const auto ov = overrides_of(a);
   sim::Scenario sc =
       a.scenario_path.empty() ? io::paper_scenario(ov) : io::load_scenario(a.scenario_path, ov);
+  if (a.out_dir.empty()) a.out_dir = default_out_dir(sc.name);
   if (const auto rep = sim::resolve_gains(sc); rep && !a.quiet)
     std::cout << "Gains from the LMI design: " << rep->message << "\n\n";
   std::vector<sim::CaseSpec> cases;
@@ -177,7 +192,9 @@ int run_scenario(const RunArgs& a) {
 }
 
 void add_run_options(CLI::App* cmd, RunArgs& a) {
-  cmd->add_option("--out", a.out_dir, "Output directory");
+  cmd->add_option("--out", a.out_dir,
+                  a.out_dir.empty() ? "Output directory (default: out/<scenario name>)"
+                                    : "Output directory");
   cmd->add_option("--trace-every", a.trace_every, "Write every N-th trace row (thins long runs)")
       ->check(CLI::Range(1, 1000000));
   cmd->add_flag("--no-trace", a.no_trace,
@@ -227,8 +244,7 @@ int stop_signal() { return g_signal.load(); }
 
 void register_core_commands(CLI::App& app, CommandRegistry& reg) {
   static RunArgs paper_args, run_args;
-  paper_args.out_dir = "out/paper";
-  run_args.out_dir = "out/run";
+  paper_args.out_dir = "out/paper";  // run and compare: out/<scenario name> (default_out_dir)
 
   CLI::App* paper = app.add_subcommand("paper", "Reproduce the paper: the three cases and Table I");
   add_run_options(paper, paper_args);
@@ -247,7 +263,6 @@ void register_core_commands(CLI::App& app, CommandRegistry& reg) {
   reg.add(run, [] { return run_scenario(run_args); });
 
   static RunArgs compare_args;
-  compare_args.out_dir = "out/compare";
   CLI::App* compare = app.add_subcommand(
       "compare", "Run a set of cases (saturation, allocation, AWC) side by side into one table");
   compare->add_option("scenario", compare_args.scenario_path, "Scenario TOML file (its [[cases]])")
