@@ -15,6 +15,7 @@
 #include <thread>
 #include <vector>
 
+#include "support/exec.hpp"
 #include "support/files.hpp"
 
 namespace {
@@ -40,19 +41,8 @@ Result run(const std::vector<std::string>& args, const std::string& cwd = "") {
   const std::string out_path = temp_dir("stdout") + ".txt";
   const pid_t pid = ::fork();
   if (pid == 0) {
-    std::FILE* e = std::freopen(err_path.c_str(), "w", stderr);
-    std::FILE* o = std::freopen(out_path.c_str(), "w", stdout);
-    (void)e;
-    (void)o;
     if (!cwd.empty() && ::chdir(cwd.c_str()) != 0) ::_exit(126);
-    std::vector<char*> argv;
-    std::string bin = AWQUAD_BIN;
-    argv.push_back(bin.data());
-    std::vector<std::string> copy = args;
-    for (auto& a : copy) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    ::execv(bin.c_str(), argv.data());
-    ::_exit(127);
+    awquad::test::exec_with_stderr(AWQUAD_BIN, args, err_path, out_path);
   }
   int wstatus = 0;
   ::waitpid(pid, &wstatus, 0);
@@ -133,8 +123,9 @@ int interrupted_paper_run(const std::string& out, int sig) {
     std::FILE* e = std::freopen("/dev/null", "w", stderr);
     (void)o;
     (void)e;
-    ::execl(AWQUAD_BIN, AWQUAD_BIN, "paper", "--set", "simulation.duration=100000", "--out",
-            out.c_str(), static_cast<char*>(nullptr));
+    // --no-trace: with traces, 1e5 s is refused up front by the memory budget.
+    ::execl(AWQUAD_BIN, AWQUAD_BIN, "paper", "--set", "simulation.duration=100000", "--no-trace",
+            "--out", out.c_str(), static_cast<char*>(nullptr));
     ::_exit(127);
   }
   // Wait until awquad has installed its handler for `sig` (bit sig-1 of SigCgt in

@@ -595,4 +595,29 @@ TEST(OnlineSdp, AgreesWithTheClosedFormOnRandomSamples) {
   EXPECT_GT(opposing_feasible, 20);
 }
 
+// Issue 11, item 6: a solver that diverges (non-finite x, e.g. with K_omega fixed at 1e6 or a
+// margin of 1e10) is a SolverFailure, not an abort in the eigenvalue check.
+TEST(LmiLayer, ANonFinitePointIsASolverFailureNotAnAbort) {
+  const LmiProblem p = lmi21_attitude();
+  SolverOutput out;
+  out.x = Eigen::VectorXd::Constant(3, std::numeric_limits<double>::quiet_NaN());
+  out.claim = SolverClaim::Unknown;
+  const LmiResult r = assess_solution(p, out, LmiTolerances{});
+  EXPECT_EQ(r.status, Status::SolverFailure);
+  EXPECT_NE(r.message.find("non-finite"), std::string::npos) << r.message;
+  out.x = Eigen::Vector3d(1e308, 1e308, 1e308);  // finite, but F(x) overflows to inf
+  EXPECT_EQ(assess_solution(p, out, LmiTolerances{}).status, Status::SolverFailure);
+}
+
+TEST(PaperLmis, AFixedKomegaOutsideItsBoundsOrAHugeMarginIsAnInputError) {
+  GainDesignRequest req;
+  req.thrust.fixed_K_omega = 1e6;
+  EXPECT_THROW(req.validate(), InputError);
+  req.thrust.fixed_K_omega = 0.9019;
+  req.attitude.margin = 1e10;
+  EXPECT_THROW(req.validate(), InputError);
+  req.attitude.margin = 0.0;
+  EXPECT_NO_THROW(req.validate());
+}
+
 }  // namespace

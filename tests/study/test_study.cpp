@@ -48,6 +48,17 @@ void expect_input_error(F f, std::initializer_list<const char*> fragments) {
   }
 }
 
+/// Rewrites the results_hash of a shard's sweep.toml to match its (edited) results.csv, as an
+/// editor who knows the format would.
+void rehash(const fs::path& dir) {
+  std::string toml = read(dir / "sweep.toml");
+  const auto at = toml.find("results_hash = \"");
+  ASSERT_NE(at, std::string::npos) << toml;
+  const auto start = at + 16;
+  toml.replace(start, toml.find('"', start) - start, shard_results_hash(read(dir / "results.csv")));
+  std::ofstream(dir / "sweep.toml", std::ios::binary) << toml;
+}
+
 StudyDefinition short_def(std::vector<std::string> params, double duration = 0.3) {
   StudyDefinition d;
   d.name = "test";
@@ -210,7 +221,7 @@ TEST(Sweep, MergedShardsAreByteIdenticalToTheUnshardedRun) {
     rs.shard = s;
     const auto rows = run_sweep(sw, rs);
     EXPECT_EQ(rows.size(), sw.run_count(s));
-    write_sweep_files(dir.string(), sw.csv_header(), rows, sw.sweep_toml(s, rows.size()),
+    write_sweep_files(dir.string(), sw.csv_header(), rows, sw.sweep_toml(s, rows),
                       sw.base_scenario_toml());
   };
   write({0, 1}, root / "full");
@@ -239,7 +250,7 @@ TEST(Sweep, MergedShardsAreByteIdenticalToTheUnshardedRun) {
     rs.shard = {0, 3};
     const auto rows = run_sweep(sw2, rs);
     write_sweep_files((root / "other0").string(), sw2.csv_header(), rows,
-                      sw2.sweep_toml(rs.shard, rows.size()), sw2.base_scenario_toml());
+                      sw2.sweep_toml(rs.shard, rows), sw2.base_scenario_toml());
     expect_input_error([&] { merge_shards({dirs[2], dirs[1], (root / "other0").string()}); },
                        {"not a shard of the same sweep", "study.params"});
   }
@@ -249,8 +260,56 @@ TEST(Sweep, MergedShardsAreByteIdenticalToTheUnshardedRun) {
     std::string csv = read(broken / "results.csv");
     csv = csv.substr(0, csv.rfind('\n', csv.size() - 2) + 1);  // drop the last row
     std::ofstream(broken / "results.csv", std::ios::binary) << csv;
+    // The checksum in sweep.toml catches it first; with the checksum rewritten, the count.
+    expect_input_error([&] { merge_shards({dirs[0], broken.string(), dirs[2]}); },
+                       {"broken/results.csv: its checksum", "changed after the sweep"});
+    rehash(broken);
     expect_input_error([&] { merge_shards({dirs[0], broken.string(), dirs[2]}); },
                        {"rows", "incomplete or damaged shard"});
+  }
+  // Edited values (issue 11, item 13): each is refused naming the file, line and column, even
+  // when the editor also rewrote the checksum.
+  // Line 2 of shard 1's results.csv with `column` set to `value`.
+  const auto tampered = [&](const std::string& column, const std::string& value) {
+    const fs::path t = root / ("tampered_" + column);
+    fs::remove_all(t);
+    fs::copy(dirs[1], t);
+    const auto recs = csv_records(read(t / "results.csv"));
+    const auto header = split_csv_line(recs[0]);
+    auto row = split_csv_line(recs[1]);
+    const auto col = std::find(header.begin(), header.end(), column) - header.begin();
+    row[static_cast<std::size_t>(col)] = value;
+    std::string csv = recs[0] + "\n" + csv_line(row);
+    for (std::size_t r = 2; r < recs.size(); ++r) csv += recs[r] + "\n";
+    std::ofstream(t / "results.csv", std::ios::binary) << csv;
+    return t.string();
+  };
+  {
+    // A plausible edit: only the checksum can tell.
+    const std::string t = tampered("distance_m", "1.5");
+    expect_input_error([&] { merge_shards({dirs[0], t, dirs[2]}); }, {"its checksum"});
+    rehash(t);
+    EXPECT_NO_THROW(merge_shards({dirs[0], t, dirs[2]}));
+  }
+  {
+    const std::string t = tampered("outcome", "Landed");
+    rehash(t);
+    expect_input_error([&] { merge_shards({dirs[0], t, dirs[2]}); },
+                       {"tampered_outcome/results.csv: line 2, column outcome", "\"Landed\""});
+  }
+  {
+    // Sample 1 of wind.magnitude=0:0.5:3 is 0.5: a row claiming 0.75 is not in the plan.
+    const std::string t = tampered("wind.magnitude", "0.75");
+    rehash(t);
+    expect_input_error([&] { merge_shards({dirs[0], t, dirs[2]}); },
+                       {"line 2, column wind.magnitude", "\"0.75\" is not the value of sample 1",
+                        "(0.5)"});
+  }
+  {
+    const std::string t = tampered("distance_m", "nan");
+    rehash(t);
+    expect_input_error([&] { merge_shards({dirs[0], t, dirs[2]}); },
+                       {"line 2, column distance_m", "\"nan\"", "expected a finite number"});
   }
   expect_input_error([&] { merge_shards({(root / "nothing").string()}); }, {"no sweep.toml"});
   fs::remove_all(root);
@@ -325,10 +384,10 @@ TEST(Sweep, SweepTomlIsAStudyFileThatReproducesTheSweep) {
   d.cases = {"case2_saturation_no_awc"};
   const Sweep sw(d, 1);
   fs::create_directories(root);
-  std::ofstream(root / "sweep.toml") << sw.sweep_toml({}, 2);
+  std::ofstream(root / "sweep.toml") << sw.sweep_toml({}, std::vector<std::string>(2));
   const StudyDefinition back = read_study_file((root / "sweep.toml").string());
   const Sweep again(back, 1);
-  EXPECT_EQ(again.sweep_toml({}, 2), sw.sweep_toml({}, 2));
+  EXPECT_EQ(again.sweep_toml({}, std::vector<std::string>(2)), sw.sweep_toml({}, std::vector<std::string>(2)));
   EXPECT_EQ(run_sweep(again, {}), run_sweep(sw, {}));
   fs::remove_all(root);
 }

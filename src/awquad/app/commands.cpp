@@ -11,17 +11,22 @@
 #include <chrono>
 #include <csignal>
 #include <cstdio>
-#include <future>
 #include <iostream>
 #include <string_view>
+#include <oneapi/tbb/info.h>
+#include <oneapi/tbb/parallel_for.h>
+#include <oneapi/tbb/task_arena.h>
+#include <unistd.h>
 #include <utility>
 
+#include "awquad/io/memory_budget.hpp"
 #include "awquad/io/output_stage.hpp"
 #include "awquad/io/outputs.hpp"
 #include "awquad/io/trace_files.hpp"
 #include "awquad/report/report.hpp"
 #include "awquad/io/scenario_file.hpp"
 #include "awquad/math/error.hpp"
+#include "awquad/math/user_text.hpp"
 #include "awquad/version.hpp"
 
 namespace awquad::app {
@@ -31,7 +36,21 @@ namespace {
 // Set by SIGINT/SIGTERM; runs stop at their next control steps and no output is kept.
 std::atomic<bool> g_stop{false};
 std::atomic<int> g_signal{0};
+// > 0 while a command only reads and checks its input (InputPhase): a signal ends the process
+// at once, since nothing is written yet and a parse or a sample plan has no stop points.
+std::atomic<int> g_input_phase{0};
 extern "C" void on_stop_signal(int sig) {
+  if (g_input_phase.load() > 0) {
+    // Async-signal-safe: write(2) and _exit(2) only.
+    static const char head[] = "awquad: interrupted by signal ";
+    static const char tail[] = " while reading the input: nothing was written\n";
+    char num[2] = {static_cast<char>('0' + (sig / 10) % 10), static_cast<char>('0' + sig % 10)};
+    ssize_t n = ::write(2, head, sizeof head - 1);
+    n = sig >= 10 ? ::write(2, num, 2) : ::write(2, num + 1, 1);
+    n = ::write(2, tail, sizeof tail - 1);
+    (void)n;
+    ::_exit(1);
+  }
   if (g_stop.exchange(true)) {  // a second signal: stop at once
     std::signal(sig, SIG_DFL);
     std::raise(sig);
@@ -69,6 +88,7 @@ struct RunArgs {
   std::string format = "csv";    // csv | mat | both
   std::string trace_format = "csv";  // csv | hdf5 | both: the per-case trace files
   bool quiet = false;
+  int jobs = 0;  // threads running cases and formatting traces; 0: all cores
 };
 
 std::vector<io::Override> overrides_of(const RunArgs& a) {
@@ -91,6 +111,7 @@ std::string default_out_dir(const std::string& scenario_name) {
 }
 
 int run_scenario(RunArgs a) {
+  InputPhase input;  // until the runs start, SIGINT ends at once (nothing written yet)
   // The figures, report.html and results.mat are made from the traces.
   if (a.no_trace && a.format != "csv")
     throw InputError(fmt::format("--format {} writes the traces: it cannot be combined with --no-trace",
@@ -104,45 +125,64 @@ int run_scenario(RunArgs a) {
   sim::Scenario sc =
       a.scenario_path.empty() ? io::paper_scenario(ov) : io::load_scenario(a.scenario_path, ov);
   if (a.out_dir.empty()) a.out_dir = default_out_dir(sc.name);
-  if (const auto rep = sim::resolve_gains(sc); rep && !a.quiet)
-    std::cout << "Gains from the LMI design: " << rep->message << "\n\n";
   std::vector<sim::CaseSpec> cases;
   if (!a.case_list.empty())
-    for (const auto& key : a.case_list) cases.push_back(sc.find_case(key));
+    for (const auto& key : a.case_list) {
+      cases.push_back(sc.find_case(key));
+      for (std::size_t j = 0; j + 1 < cases.size(); ++j)
+        if (cases[j].name == cases.back().name)
+          throw InputError(fmt::format("--cases: case \"{}\" is given twice", user_text(cases.back().name)));
+    }
   else if (a.case_key == "all")
     cases = sc.cases;
   else
     cases.push_back(sc.find_case(a.case_key));
-
-  const auto t0 = std::chrono::steady_clock::now();
-  std::vector<std::future<sim::RunResult>> futures;
+  const std::size_t jobs = static_cast<std::size_t>(a.jobs > 0 ? a.jobs : tbb::info::default_concurrency());
+  io::RunMemoryPlan mem;
+  mem.cases = cases.size();
+  mem.record_trace = !a.no_trace;
+  mem.trace_every = a.trace_every;
+  mem.csv = a.format != "mat";
+  mem.mat = a.format != "csv";
+  mem.jobs = jobs;
+  io::check_run_memory(sc, mem);
+  if (const auto rep = sim::resolve_gains(sc); rep && !a.quiet)
+    std::cout << "Gains from the LMI design: " << rep->message << "\n\n";
   for (const std::string& w : sc.warnings()) std::cerr << "awquad: warning: " << w << "\n";
   if (a.no_trace && !a.no_figures)
     std::cerr << "awquad: warning: --no-trace: no figures and no report.html (they are drawn from "
                  "the traces); add --no-figures to say so\n";
-  sim::RunOptions opt;
-  opt.record_trace = !a.no_trace;
-  opt.stop_requested = &g_stop;
-  for (const auto& cs : cases)
-    futures.push_back(std::async(std::launch::async, [&sc, cs, opt] { return sim::run_case(sc, cs, opt); }));
-  std::vector<sim::RunResult> runs;
-  for (auto& f : futures) runs.push_back(f.get());
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
-  if (g_stop.load()) return interrupted_exit();
-  const std::string table = io::table_markdown(sc, runs);
-  // One all-or-nothing set (io/output_stage.hpp): staged, then moved into a.out_dir with
-  // summary.json last; on any failure or a stop request nothing of it is kept.
   try {
+    // One all-or-nothing set (io/output_stage.hpp): staged, then moved into a.out_dir with
+    // summary.json last; on any failure or a stop request nothing of it is kept. Made before
+    // the runs, so an --out that cannot be written fails now, not after the simulation.
     io::OutputStage stage(a.out_dir, "summary.json", &g_stop);
+    input.end();
+    const auto t0 = std::chrono::steady_clock::now();
+    sim::RunOptions opt;
+    opt.record_trace = !a.no_trace;
+    opt.stop_requested = &g_stop;
+    // At most `jobs` threads (--jobs), whatever the number of cases.
+    tbb::task_arena arena(static_cast<int>(jobs));
+    std::vector<sim::RunResult> runs(cases.size());
+    arena.execute([&] {
+      tbb::parallel_for(std::size_t{0}, cases.size(),
+                        [&](std::size_t i) { runs[i] = sim::run_case(sc, cases[i], opt); });
+    });
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+    if (g_stop.load()) return interrupted_exit();
+    const std::string table = io::table_markdown(sc, runs);
     const std::string scenario_toml = io::write_scenario(sc);
     const std::string summary = io::summary_json(sc, runs);
     if (!a.no_trace && a.format != "mat") {
-      // Trace files, one thread per case as for the runs, each written in chunks.
+      // Trace files, written in chunks, on at most `jobs` threads (as the runs).
       const io::TraceFormat tf = io::parse_trace_format(a.trace_format);
-      std::vector<std::future<void>> writes;
-      for (const auto& r : runs)
-        writes.push_back(std::async(std::launch::async, [&, dir = stage.staging() + "/" + r.case_spec.name] {
+      arena.execute([&] {
+        tbb::parallel_for(std::size_t{0}, runs.size(), [&](std::size_t i) {
+          const auto& r = runs[i];
+          const std::string dir = stage.staging() + "/" + r.case_spec.name;
           io::make_directories(dir);
           std::vector<std::unique_ptr<io::TraceSink>> sinks;
           if (io::writes_csv(tf))
@@ -155,8 +195,8 @@ int run_scenario(RunArgs a) {
           for (auto& p : sinks) raw.push_back(p.get());
           io::write_trace(r.trace, raw, a.trace_every);
           for (auto& p : sinks) p->close(scenario_toml, summary);
-        }));
-      for (auto& w : writes) w.get();
+        });
+      });
       stage.check_stop();
     }
     stage.write("scenario.toml", scenario_toml);
@@ -180,13 +220,13 @@ int run_scenario(RunArgs a) {
     }
     stage.write("summary.json", summary);  // the marker: moved last
     stage.commit();
+    if (!a.quiet) {
+      std::cout << table << "\n";
+      std::cout << fmt::format("Simulated {} case(s) in {:.2f} s wall. Outputs in {}/\n", runs.size(),
+                               wall, a.out_dir);
+    }
   } catch (const io::OutputStage::Interrupted&) {
     return interrupted_exit();
-  }
-  if (!a.quiet) {
-    std::cout << table << "\n";
-    std::cout << fmt::format("Simulated {} case(s) in {:.2f} s wall. Outputs in {}/\n", runs.size(),
-                             wall, a.out_dir);
   }
   return 0;
 }
@@ -194,7 +234,10 @@ int run_scenario(RunArgs a) {
 void add_run_options(CLI::App* cmd, RunArgs& a) {
   cmd->add_option("--out", a.out_dir,
                   a.out_dir.empty() ? "Output directory (default: out/<scenario name>)"
-                                    : "Output directory");
+                                    : "Output directory")
+      ->check(non_empty_dir());
+  cmd->add_option("-j,--jobs", a.jobs, "Threads running cases and formatting traces (default: all cores)")
+      ->check(CLI::Range(1, 4096));
   cmd->add_option("--trace-every", a.trace_every, "Write every N-th trace row (thins long runs)")
       ->check(CLI::Range(1, 1000000));
   cmd->add_flag("--no-trace", a.no_trace,
@@ -239,6 +282,14 @@ void validate_design_request(const design::GainDesignRequest& req) {
 
 }  // namespace
 
+InputPhase::InputPhase() { g_input_phase.fetch_add(1); }
+InputPhase::~InputPhase() { end(); }
+void InputPhase::end() {
+  if (!ended_) g_input_phase.fetch_sub(1);
+  ended_ = true;
+  // A signal that came just before the end was caught as a stop request: honoured by the caller.
+}
+
 const std::atomic<bool>& stop_flag() { return g_stop; }
 int stop_signal() { return g_signal.load(); }
 
@@ -278,11 +329,17 @@ void register_core_commands(CLI::App& app, CommandRegistry& reg) {
   static double margin = 0.0;
   CLI::App* des = app.add_subcommand("design", "Solve the paper's LMIs (21) and (40) for the gains");
   des->add_option("scenario", design_scenario, "Scenario TOML (vehicle mass); default: the paper's");
-  des->add_option("--out", design_out, "Output directory (design.json)");
-  des->add_option("--fix-K-omega-attitude", fix_att, "Fix K_omega_i in (21), e.g. 0.9605");
-  des->add_option("--fix-K-omega-thrust", fix_thr, "Fix K_omega of the z loop in (40), e.g. 0.9019");
-  des->add_option("--margin", margin, "Require LMI <= -eps I (reported infeasible for eps > 0)");
+  des->add_option("--out", design_out, "Output directory (design.json)")->check(non_empty_dir());
+  // Ranges: the design's bounds on K_omega (design::VariableBounds) and kMaxDesignMargin.
+  const design::VariableBounds kb;
+  des->add_option("--fix-K-omega-attitude", fix_att, "Fix K_omega_i in (21), e.g. 0.9605")
+      ->check(CLI::Range(*kb.lower, *kb.upper));
+  des->add_option("--fix-K-omega-thrust", fix_thr, "Fix K_omega of the z loop in (40), e.g. 0.9019")
+      ->check(CLI::Range(*kb.lower, *kb.upper));
+  des->add_option("--margin", margin, "Require LMI <= -eps I (reported infeasible for eps > 0)")
+      ->check(CLI::Range(0.0, design::kMaxDesignMargin));
   reg.add(des, [] {
+    InputPhase input;  // reading and the LMI design: SIGINT ends at once
     const sim::Scenario sc =
         design_scenario.empty() ? io::paper_scenario() : io::load_scenario(design_scenario);
     design::GainDesignRequest req;
@@ -293,6 +350,7 @@ void register_core_commands(CLI::App& app, CommandRegistry& reg) {
     validate_design_request(req);
     const design::GainDesignReport rep = design::design_gains(req);
     std::cout << io::design_text(rep, req.mass_kg);
+    input.end();
     io::make_directories(design_out);
     io::write_file_atomic(design_out + "/design.json", io::design_json(rep, req.mass_kg));
     std::cout << "Wrote " << design_out << "/design.json\n";
@@ -310,6 +368,15 @@ void register_core_commands(CLI::App& app, CommandRegistry& reg) {
     return 0;
   });
 }
+
+namespace {
+// The last guard on a message's length (user text in it is already shortened by user_text()).
+std::string capped(std::string_view msg) {
+  constexpr std::size_t kMax = 4000;
+  if (msg.size() <= kMax) return std::string(msg);
+  return fmt::format("{}... ({} bytes)", msg.substr(0, kMax), msg.size());
+}
+}  // namespace
 
 int run_cli(int argc, char** argv) {
   CLI::App app{"awquad: anti-windup guidance and control of quadrotors (Shahbazzadeh & Richards)"};
@@ -334,13 +401,13 @@ int run_cli(int argc, char** argv) {
     for (const auto& e : reg.entries)
       if (e.command->parsed()) return e.handler();
   } catch (const InputError& e) {
-    std::cerr << "awquad: error: " << e.what() << "\n";
+    std::cerr << "awquad: error: " << capped(e.what()) << "\n";
     return 2;
   } catch (const io::OutputError& e) {
-    std::cerr << "awquad: output error: " << e.what() << "\n";
+    std::cerr << "awquad: output error: " << capped(e.what()) << "\n";
     return 1;
   } catch (const std::exception& e) {
-    std::cerr << "awquad: failed: " << e.what() << "\n";
+    std::cerr << "awquad: failed: " << capped(e.what()) << "\n";
     return 1;
   }
   return 2;

@@ -8,6 +8,7 @@
 #include <CLI/CLI.hpp>
 #include <atomic>
 #include <functional>
+#include <string>
 #include <vector>
 
 namespace awquad::app {
@@ -28,6 +29,31 @@ struct CommandRegistry {
 const std::atomic<bool>& stop_flag();
 /// The signal that set stop_flag() (0 if none).
 int stop_signal();
+
+/// While one is alive the command only reads and checks its input (a parse, a sample plan,
+/// the validation of every sample, an LMI design): SIGINT/SIGTERM end the process at once with
+/// status 1 and a message, since nothing is written yet and that work has no stop points.
+/// end() (or the destructor) marks the start of the work that polls stop_flag().
+class InputPhase {
+ public:
+  InputPhase();
+  ~InputPhase();
+  InputPhase(const InputPhase&) = delete;
+  InputPhase& operator=(const InputPhase&) = delete;
+  void end();
+
+ private:
+  bool ended_ = false;
+};
+
+/// CLI11 check of a directory option (--out): a non-empty path.
+inline CLI::Validator non_empty_dir() {
+  return CLI::Validator(
+      [](std::string& s) {
+        return s.empty() ? std::string("expected a directory, found an empty string") : std::string();
+      },
+      "DIR");
+}
 
 /// paper, run, scenario, design (commands.cpp).
 void register_core_commands(CLI::App& app, CommandRegistry& reg);

@@ -51,6 +51,7 @@ study::ProgressReporter::Mode progress_mode(const std::string& s, bool quiet) {
 }
 
 int run_sweep_command(const SweepArgs& a) {
+  InputPhase input;  // until the runs start, SIGINT ends at once (nothing written yet)
   study::StudyDefinition def;
   if (!a.study_file.empty()) def = study::read_study_file(a.study_file);
   if (!a.scenario.empty()) def.scenario = a.scenario;
@@ -71,6 +72,7 @@ int run_sweep_command(const SweepArgs& a) {
   }
   const std::size_t all_runs = sweep.run_count(shard);
   const bool existed = std::filesystem::exists(out);
+  input.end();
   io::make_directories(out);  // fail early on an unwritable directory
   // Finished rows go to OUT/results.partial as they come (docs/scaling.md, --resume).
   study::RowJournal journal(out + "/" + study::kRowJournalName, sweep.journal_id(shard), a.resume);
@@ -122,7 +124,7 @@ int run_sweep_command(const SweepArgs& a) {
   try {
     io::OutputStage stage(out, "sweep.toml", &stop_flag());
     study::write_sweep_files(stage.staging(), sweep.csv_header(), rows,
-                             sweep.sweep_toml(shard, rows.size()), sweep.base_scenario_toml());
+                             sweep.sweep_toml(shard, rows), sweep.base_scenario_toml());
     std::optional<study::PlotOutcome> plots;
     if (shard.count == 1 && !a.no_plots)
       plots = study::make_plots(stage.staging(), study::layout_of(sweep), out);
@@ -165,7 +167,8 @@ void register_study_commands(CLI::App& app, CommandRegistry& reg) {
   sweep->add_option("--seed", sw.seed, "Seed of the random samples (std::mt19937_64; default 1)");
   sweep->add_option("--cases", sw.cases, "Cases, e.g. 1,3 or names (default: all)")->delimiter(',');
   sweep->add_option("-j,--jobs", sw.jobs, "Threads (default: all cores)")->check(CLI::Range(1, 4096));
-  sweep->add_option("--out", sw.out_dir, "Output directory (default: out/sweep/NAME)");
+  sweep->add_option("--out", sw.out_dir, "Output directory (default: out/sweep/NAME)")
+      ->check(non_empty_dir());
   sweep->add_option("--shard", sw.shard,
                     "Run only the samples with index % N == I (I/N); combine with awquad merge");
   sweep->add_flag("--no-plots", sw.no_plots, "Do not make the gnuplot plots");
@@ -184,15 +187,17 @@ void register_study_commands(CLI::App& app, CommandRegistry& reg) {
   CLI::App* merge = app.add_subcommand(
       "merge", "Combine the shard directories of one sweep into the unsharded result");
   merge->add_option("dirs", merge_dirs, "Shard directories (from awquad sweep --shard I/N)")->required();
-  merge->add_option("--out", merge_out, "Output directory")->required();
+  merge->add_option("--out", merge_out, "Output directory")->required()->check(non_empty_dir());
   merge->add_flag("--no-plots", merge_no_plots, "Do not make the gnuplot plots");
   merge->add_flag("-q,--quiet", merge_quiet, "No summary");
   reg.add(merge, [] {
+    InputPhase input;  // reading and checking the shards: SIGINT ends at once
     for (const auto& d : merge_dirs)
       if (std::filesystem::exists(merge_out) && std::filesystem::exists(d) &&
           std::filesystem::equivalent(d, merge_out))
         throw InputError(fmt::format("--out {}: is one of the shard directories", merge_out));
     const study::MergedSweep m = study::merge_shards(merge_dirs);
+    input.end();
     try {
       io::OutputStage stage(merge_out, "sweep.toml", &stop_flag());
       study::write_sweep_files(stage.staging(), m.header, m.rows, m.sweep_toml, m.scenario_toml);

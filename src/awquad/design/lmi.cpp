@@ -5,6 +5,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <utility>
 
 #include "awquad/math/assert.hpp"
@@ -207,6 +208,7 @@ LmiResult assess_solution(const LmiProblem& problem, const SolverOutput& out,
   }
 
   bool any = false;
+  bool eigen_failed = false;  // an F_j(x) without eigenvalues (non-finite entries)
   double worst = 0.0;
   auto account = [&](double g) {
     worst = any ? std::max(worst, g) : g;
@@ -216,14 +218,23 @@ LmiResult assess_solution(const LmiProblem& problem, const SolverOutput& out,
   for (std::size_t j = 0; j < problem.lmi_count(); ++j) {
     const LmiConstraint& c = problem.lmis()[j];
     const Eigen::MatrixXd f = problem.evaluate(LmiId{j}, r.x);
-    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(f, Eigen::EigenvaluesOnly);
-    AWQUAD_ASSERT(es.info() == Eigen::Success, "assess_solution: eigenvalue solver failed");
     LmiEvaluation e;
     e.name = c.name;
-    e.eigenvalues = es.eigenvalues();
-    e.max_eigenvalue = e.eigenvalues.maxCoeff();
     e.margin = c.margin;
-    account(e.violation());
+    // A non-finite point (a solver that diverged) gives a non-finite F, whose eigenvalues are
+    // undefined (Eigen's iteration does not converge): the point is classified below from
+    // x_finite, not from eigenvalues.
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es;
+    if (f.allFinite()) es.compute(f, Eigen::EigenvaluesOnly);
+    if (f.allFinite() && es.info() == Eigen::Success) {
+      e.eigenvalues = es.eigenvalues();
+      e.max_eigenvalue = e.eigenvalues.maxCoeff();
+      account(e.violation());
+    } else {
+      e.eigenvalues = Eigen::VectorXd::Constant(f.rows(), std::numeric_limits<double>::quiet_NaN());
+      e.max_eigenvalue = std::numeric_limits<double>::quiet_NaN();
+      eigen_failed = true;
+    }
     r.lmis.push_back(std::move(e));
   }
 
@@ -256,14 +267,14 @@ LmiResult assess_solution(const LmiProblem& problem, const SolverOutput& out,
   r.primal_error = out.primal_error;
   r.dual_error = out.dual_error;
 
-  const bool x_finite = r.x.allFinite();
+  const bool x_finite = r.x.allFinite() && !eigen_failed;
   const bool claims_point = out.claim == SolverClaim::Optimal ||
                             out.claim == SolverClaim::Feasible;
   std::string why;
   if (!x_finite) {
     r.status = out.claim == SolverClaim::PrimalInfeasible ? LmiResult::Status::Infeasible
                                                           : LmiResult::Status::SolverFailure;
-    why = "the solver returned non-finite values";
+    why = "the solver returned non-finite values (or an LMI matrix with non-finite entries)";
   } else if (!any) {
     r.status = LmiResult::Status::Feasible;
     why = "the problem has no LMI and no bound";

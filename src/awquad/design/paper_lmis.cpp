@@ -4,6 +4,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <limits>
 
 #include "awquad/math/assert.hpp"
 #include "awquad/math/error.hpp"
@@ -127,9 +128,14 @@ LmiProblem build_design_problem(const PaperLmiOptions& o, const std::string& lmi
 void PaperLmiOptions::validate(const std::string& prefix) const {
   if (fixed_K_omega) require_greater(prefix + ".fixed_K_omega", *fixed_K_omega, 0.0);
   validate_bounds(prefix + ".K_omega", K_omega);
+  // A fixed K_omega outside its own bounds cannot be designed (and far outside, e.g. 1e6, the
+  // LMI entries are so large that the solver diverges): say so before solving.
+  if (fixed_K_omega)
+    require_in_range(prefix + ".fixed_K_omega", *fixed_K_omega, K_omega.lower.value_or(0.0),
+                     K_omega.upper.value_or(std::numeric_limits<double>::max()));
+  require_in_range(prefix + ".margin", margin, 0.0, kMaxDesignMargin);
   validate_bounds(prefix + ".Y", Y);
   validate_bounds(prefix + ".V", V);
-  require_at_least(prefix + ".margin", margin, 0.0);
 }
 
 LmiProblem lmi21_attitude(const PaperLmiOptions& options) {

@@ -62,6 +62,9 @@ enum class DesignObjective {
   MaximiseKomega,  ///< maximise K_omega (drives it to its upper bound or to the bounds on Y, V)
 };
 
+/// Largest margin eps accepted (the LMIs' entries are of order one; any eps > 0 is infeasible).
+inline constexpr double kMaxDesignMargin = 100.0;
+
 /// Options of lmi21_attitude() / lmi40_thrust().
 struct PaperLmiOptions {
   /// Fix K_omega (e.g. the paper's 0.9605 for (21), 0.9019 for (40)) or leave it free.
@@ -71,8 +74,8 @@ struct PaperLmiOptions {
   VariableBounds V;        ///< bounds of V (21) resp. Vhat (40)
   double margin = 0.0;     ///< eps >= 0: LMI <= -eps I (any eps > 0 is infeasible)
   DesignObjective objective = DesignObjective::Feasibility;
-  /// Throws InputError on non-finite or inverted bounds, a negative margin, a non-positive
-  /// fixed K_omega.
+  /// Throws InputError on non-finite or inverted bounds, a margin outside [0, kMaxDesignMargin],
+  /// a non-positive fixed K_omega or one outside the K_omega bounds.
   void validate(const std::string& prefix) const;
 };
 

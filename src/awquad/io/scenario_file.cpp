@@ -9,7 +9,10 @@
 #include <sstream>
 #include <toml++/toml.h>
 
+#include "awquad/io/input_file.hpp"
+#include "awquad/io/key_path.hpp"
 #include "awquad/io/paper_toml.hpp"  // generated from scenarios/paper.toml
+#include "awquad/math/user_text.hpp"
 #include "awquad/math/error.hpp"
 
 namespace awquad::io {
@@ -20,6 +23,30 @@ std::string where(const std::string& source, const toml::source_region& r) {
   if (r.begin.line == 0) return source;
   return fmt::format("{}:{}:{}", source, r.begin.line, r.begin.column);
 }
+
+/// "--set KEY=VALUE", as messages name an override.
+std::string set_text(const Override& ov) { return "--set " + user_text(ov.key + "=" + ov.value); }
+
+/// Where a value came from: the file (with line and column), or the --set override that wrote
+/// it (the last one whose key is the value's key path or encloses it).
+struct Origin {
+  const std::string& file;
+  const std::vector<Override>& overrides;
+
+  const Override* override_of(const std::string& key_path) const {
+    for (auto it = overrides.rbegin(); it != overrides.rend(); ++it) {
+      const std::string& k = it->key;
+      if (key_path == k || (key_path.size() > k.size() && key_path.compare(0, k.size(), k) == 0 &&
+                            (key_path[k.size()] == '.' || key_path[k.size()] == '[')))
+        return &*it;
+    }
+    return nullptr;
+  }
+  std::string of(const toml::node& n, const std::string& key_path) const {
+    if (const Override* ov = override_of(key_path)) return set_text(*ov);
+    return where(file, n.source());
+  }
+};
 
 const char* type_name(const toml::node& n) {
   switch (n.type()) {
@@ -39,13 +66,13 @@ using EnumNames = std::vector<std::pair<const char*, E>>;
 /// Reads a TOML table into structs; one instance per table. Keys not consumed are errors.
 class Reader {
  public:
-  Reader(const toml::table& t, std::string path, const std::string& source)
-      : t_(t), path_(std::move(path)), source_(source) {}
+  Reader(const toml::table& t, std::string path, const Origin& origin)
+      : t_(t), path_(std::move(path)), origin_(origin) {}
 
   std::string key_path(const char* key) const { return path_.empty() ? key : path_ + "." + key; }
 
   [[noreturn]] void fail(const toml::node& n, const char* key, const std::string& what) const {
-    throw InputError(fmt::format("{}: {}: {}", where(source_, n.source()), key_path(key), what));
+    throw InputError(fmt::format("{}: {}: {}", origin_.of(n, key_path(key)), key_path(key), what));
   }
 
   const toml::node* get(const char* key) {
@@ -127,7 +154,7 @@ class Reader {
           v = val;
           return;
         }
-      fail(*n, key, fmt::format("expected one of {}, found \"{}\"", allowed, s->get()));
+      fail(*n, key, fmt::format("expected one of {}, found \"{}\"", allowed, user_text(s->get())));
     }
   }
   template <class F>
@@ -135,7 +162,7 @@ class Reader {
     if (const toml::node* n = get(key)) {
       auto t = n->as_table();
       if (!t) fail(*n, key, fmt::format("expected a table [{}], found {}", key_path(key), type_name(*n)));
-      Reader sub(*t, key_path(key), source_);
+      Reader sub(*t, key_path(key), origin_);
       body(sub);
       sub.finish();
     }
@@ -149,7 +176,7 @@ class Reader {
       for (std::size_t i = 0; i < a->size(); ++i) {
         auto t = a->get(i)->as_table();
         if (!t) fail(*a->get(i), key, "expected each element to be a table");
-        Reader sub(*t, fmt::format("{}[{}]", key_path(key), i), source_);
+        Reader sub(*t, fmt::format("{}[{}]", key_path(key), i), origin_);
         body(sub, i);
         sub.finish();
       }
@@ -164,19 +191,22 @@ class Reader {
           did_you_mean(key, std::vector<std::string>(known_.begin(), known_.end()));
       std::string valid;
       for (const std::string& c : known_) valid += (valid.empty() ? "" : ", ") + c;
+      const std::string path = key_path(key.c_str());
+      const Override* ov = origin_.override_of(path);
       throw InputError(fmt::format("{}: unknown key \"{}\"{} (valid keys here: {})",
-                                   where(source_, k.source()), key_path(key.c_str()), hint, valid));
+                                   ov ? set_text(*ov) : where(origin_.file, k.source()),
+                                   user_text(path), hint, valid));
     }
   }
   // Lets a visitor register a key it handles itself (so finish() does not reject it).
   void mark_known(const char* key) { known_.insert(key); }
   const toml::table& table() const { return t_; }
-  const std::string& source() const { return source_; }
+  const Origin& origin() const { return origin_; }
 
  private:
   const toml::table& t_;
   std::string path_;
-  const std::string& source_;
+  const Origin& origin_;
   std::set<std::string> known_;
 };
 
@@ -409,9 +439,9 @@ world::Obstacle read_obstacle(Reader& r) {
   Vec3 center = Vec3::Zero();
   r("center", center);
   if (!r.table().get("type")) throw InputError(fmt::format("{}: {}: expected a key type = \"box\", \"cylinder\" or \"sphere\"",
-                                                           where(r.source(), r.table().source()), r.key_path("type")));
+                                                           r.origin().of(r.table(), r.key_path("type")), r.key_path("type")));
   if (!r.table().get("center")) throw InputError(fmt::format("{}: {}: expected a key center = [x, y, z]",
-                                                             where(r.source(), r.table().source()), r.key_path("center")));
+                                                             r.origin().of(r.table(), r.key_path("center")), r.key_path("center")));
   if (type == "box") {
     world::Box b{center, Vec3::Zero()};
     r("size", b.size_m);
@@ -429,7 +459,7 @@ world::Obstacle read_obstacle(Reader& r) {
     return s;
   }
   r.fail(*r.table().get("type"), "type",
-         fmt::format("expected \"box\", \"cylinder\" or \"sphere\", found \"{}\"", type));
+         fmt::format("expected \"box\", \"cylinder\" or \"sphere\", found \"{}\"", user_text(type)));
 }
 
 toml::table write_obstacle(const world::Obstacle& o) {
@@ -457,18 +487,29 @@ toml::table write_obstacle(const world::Obstacle& o) {
   return t;
 }
 
-// Finds the source location of a dotted key path such as "gains.K_omega[1]" in the tree.
-std::string locate(const toml::table& root, const std::string& source, const std::string& path) {
-  toml::node_view<const toml::node> n = root.at_path(path);
+// The source location of a dotted key path such as "gains.K_omega[1]": the --set override that
+// wrote it, else its line in the file; failing that the first of `also` (other key paths the
+// message names, e.g. the obstacle a start point is inside) that is in the file, else the
+// nearest enclosing key of path that is, else the file.
+std::string locate(const toml::table& root, const Origin& origin, const std::string& path,
+                   const std::vector<std::string>& also = {}) {
+  if (const Override* ov = origin.override_of(path)) return set_text(*ov);
+  const auto at = [&](const std::string& p) { return root.at_path(p); };
+  if (auto n = at(path); n && n.node()->source().begin.line != 0) return where(origin.file, n.node()->source());
+  for (const std::string& a : also) {
+    if (const Override* ov = origin.override_of(a)) return set_text(*ov);
+    if (auto n = at(a); n && n.node()->source().begin.line != 0) return where(origin.file, n.node()->source());
+  }
   std::string p = path;
+  toml::node_view<const toml::node> n = at(p);
   while (!n && !p.empty()) {  // fall back to the nearest enclosing key that exists
     const auto cut = p.find_last_of(".[");
     if (cut == std::string::npos) break;
     p = p.substr(0, cut);
-    n = root.at_path(p);
+    n = at(p);
   }
-  if (n) return where(source, n.node()->source());
-  return source;
+  if (n) return where(origin.file, n.node()->source());
+  return origin.file;
 }
 
 toml::table parse_toml(std::string_view text, const std::string& source) {
@@ -485,56 +526,140 @@ toml::table parse_toml(std::string_view text, const std::string& source) {
 Override parse_override(const std::string& text) {
   const auto eq = text.find('=');
   if (eq == std::string::npos || eq == 0 || eq + 1 == text.size())
-    throw InputError(fmt::format("--set \"{}\": expected KEY=VALUE, e.g. wind.magnitude=2.5", text));
+    throw InputError(fmt::format("--set \"{}\": expected KEY=VALUE, e.g. wind.magnitude=2.5",
+                                 user_text(text)));
   return {text.substr(0, eq), text.substr(eq + 1)};
 }
 
 namespace {
-void apply_override(toml::table& root, const Override& ov) {
-  // Parse the value as TOML by wrapping it in a one-key document.
-  toml::table val;
+
+/// The override's value as a TOML node: VALUE parsed as TOML, or, when it is not valid TOML and
+/// is a bare word of [A-Za-z0-9_-], that word as a string (controller.derivatives=command_filter).
+toml::table override_value(const Override& ov) {
   try {
-    val = toml::parse("v = " + ov.value, std::string_view("--set"));
+    return toml::parse("v = " + ov.value, std::string_view("--set"));
   } catch (const toml::parse_error& e) {
-    // Bare words are strings: controller.derivatives=command_filter. Anything else that is
-    // not valid TOML (e.g. "[4, 0, 1") is an error.
     const bool bare_word = std::all_of(ov.value.begin(), ov.value.end(), [](char ch) {
       return std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '-';
     });
     if (!bare_word)
-      throw InputError(fmt::format("--set {}={}: the value is not valid TOML ({})", ov.key,
-                                   ov.value, e.description()));
-    val = toml::parse("v = \"" + ov.value + "\"", std::string_view("--set"));
-  }
-  toml::table* t = &root;
-  std::string_view rest = ov.key;
-  while (true) {
-    const auto dot = rest.find('.');
-    const std::string part(rest.substr(0, dot));
-    if (part.empty()) throw InputError(fmt::format("--set {}: malformed key", ov.key));
-    if (dot == std::string_view::npos) {
-      t->insert_or_assign(part, *val.get("v"));
-      return;
-    }
-    toml::node* n = t->get(part);
-    if (!n) {
-      t->insert(part, toml::table{});
-      n = t->get(part);
-    }
-    if (!n->is_table())
-      throw InputError(fmt::format("--set {}: \"{}\" is not a table", ov.key, part));
-    t = n->as_table();
-    rest = rest.substr(dot + 1);
+      throw InputError(fmt::format("{}: the value is not valid TOML ({}), and only a bare word of "
+                                   "letters, digits, '_' and '-' is taken as a string; quote "
+                                   "other strings, e.g. --set 'scenario.name=\"my run\"'",
+                                   set_text(ov), e.description()));
+    toml::table t;
+    t.insert("v", ov.value);
+    return t;
   }
 }
-}  // namespace
 
-sim::Scenario read_scenario(std::string_view text, const std::string& source,
-                            const std::vector<Override>& overrides) {
-  toml::table root = parse_toml(text, source);
-  for (const Override& ov : overrides) apply_override(root, ov);
+bool is_number(const toml::node& n) { return n.is_integer() || n.is_floating_point(); }
+
+/// The table at the dotted path `names`, created where missing; throws if a step is a value.
+toml::table& table_at(toml::table& root, const std::vector<PathStep>& names, std::size_t n,
+                      const Override& ov) {
+  toml::table* t = &root;
+  for (std::size_t i = 0; i < n; ++i) {
+    toml::node* node = t->get(names[i].name);
+    if (!node) {
+      t->insert(names[i].name, toml::table{});
+      node = t->get(names[i].name);
+    }
+    if (!node->is_table())
+      throw InputError(fmt::format("{}: \"{}\" is not a table", set_text(ov), names[i].name));
+    t = node->as_table();
+  }
+  return *t;
+}
+
+/// Applies one --set to the parsed file. The key syntax is that of `sweep --param`
+/// (io/key_path.hpp): a dotted path writes the value there (missing tables are created; a
+/// number on a key whose value is an array of numbers is written to every element);
+/// a path with indices, e.g. obstacles[0].radius or gains.K_a[1], replaces one element of the
+/// resolved value (`resolved(root)`: the scenario read so far, defaults included, as TOML) and
+/// keeps the others.
+void apply_override(toml::table& root, const Override& ov,
+                    const std::function<toml::table(const toml::table&)>& resolved) {
+  toml::table val = override_value(ov);
+  const toml::node& v = *val.get("v");
+  std::vector<PathStep> steps;
+  try {
+    steps = parse_key_path(ov.key);
+  } catch (const InputError& e) {
+    throw InputError(fmt::format("{}: {}", set_text(ov), e.what()));
+  }
+  std::size_t n_names = 0;
+  while (n_names < steps.size() && !steps[n_names].is_index()) ++n_names;
+  const auto resolved_at = [&](const toml::table& res) -> const toml::node* {
+    const toml::node* node = &res;
+    for (std::size_t i = 0; i < n_names && node; ++i)
+      node = node->is_table() ? node->as_table()->get(steps[i].name) : nullptr;
+    return node;
+  };
+  toml::table& parent = table_at(root, steps, n_names - 1, ov);
+  const std::string& last = steps[n_names - 1].name;
+  if (n_names == steps.size()) {  // a dotted path
+    if (is_number(v)) {
+      // Which keys hold arrays of numbers is a property of the schema (the Vec3 fields).
+      static const toml::table schema = toml::parse(write_scenario(sim::Scenario{}));
+      const toml::node* cur = resolved_at(schema);
+      if (cur && cur->is_array() && cur->as_array()->size() > 0 &&
+          std::all_of(cur->as_array()->begin(), cur->as_array()->end(),
+                      [](const toml::node& x) { return is_number(x); })) {
+        toml::array arr;
+        for (std::size_t i = 0; i < cur->as_array()->size(); ++i) arr.push_back(v);
+        parent.insert_or_assign(last, std::move(arr));
+        return;
+      }
+    }
+    parent.insert_or_assign(last, v);
+    return;
+  }
+  // An indexed path: edit a copy of the resolved value and write it back whole.
+  const toml::table res = resolved(root);
+  const toml::node* base = resolved_at(res);
+  const std::string head = ov.key.substr(0, ov.key.find('['));
+  if (!base || !base->is_array())
+    throw InputError(fmt::format("{}: \"{}\" is not an array of the scenario, so it cannot be "
+                                 "indexed (docs/scenario.md)",
+                                 set_text(ov), user_text(head)));
+  toml::table work;
+  work.insert("v", *base);
+  toml::node* cur = work.get("v");
+  std::string at = head;
+  for (std::size_t i = n_names; i < steps.size(); ++i) {
+    const PathStep& s = steps[i];
+    const bool final_step = i + 1 == steps.size();
+    if (s.is_index()) {
+      toml::array* a = cur->as_array();
+      if (!a) throw InputError(fmt::format("{}: \"{}\" is not an array", set_text(ov), user_text(at)));
+      if (s.index >= a->size())
+        throw InputError(fmt::format("{}: \"{}\" has {} element(s); index {} is out of range",
+                                     set_text(ov), user_text(at), a->size(), s.index));
+      at += fmt::format("[{}]", s.index);
+      if (final_step) a->replace(a->cbegin() + static_cast<std::ptrdiff_t>(s.index), v);
+      else cur = a->get(s.index);
+    } else {
+      toml::table* t = cur->as_table();
+      if (!t) throw InputError(fmt::format("{}: \"{}\" is not a table", set_text(ov), user_text(at)));
+      at += "." + s.name;
+      if (final_step) {
+        t->insert_or_assign(s.name, v);  // a new key: the reader says whether it is valid
+      } else {
+        cur = t->get(s.name);
+        if (!cur)
+          throw InputError(fmt::format("{}: \"{}\" is not a key of the scenario", set_text(ov),
+                                       user_text(at)));
+      }
+    }
+  }
+  parent.insert_or_assign(last, *work.get("v"));
+}
+
+/// Reads the scenario from the (overridden) tree, without validating the values.
+sim::Scenario read_tree(const toml::table& root, const Origin& origin) {
   sim::Scenario sc;
-  Reader r(root, "", source);
+  Reader r(root, "", origin);
   visit_common(r, sc);
   if (root.get("obstacles")) sc.obstacles.clear();
   r.array_of_tables("obstacles", [&](Reader& o, std::size_t) { sc.obstacles.push_back(read_obstacle(o)); });
@@ -545,23 +670,48 @@ sim::Scenario read_scenario(std::string_view text, const std::string& source,
     sc.cases.push_back(cs);
   });
   r.finish();
+  return sc;
+}
+
+/// "obstacles[N]" named in a message, if any.
+std::vector<std::string> obstacles_named(const std::string& msg) {
+  std::vector<std::string> out;
+  for (auto p = msg.find("obstacles["); p != std::string::npos; p = msg.find("obstacles[", p + 1)) {
+    const auto close = msg.find(']', p);
+    if (close != std::string::npos) out.push_back(msg.substr(p, close - p + 1));
+  }
+  return out;
+}
+
+}  // namespace
+
+sim::Scenario read_scenario(std::string_view text, const std::string& source,
+                            const std::vector<Override>& overrides) {
+  toml::table root = parse_toml(text, source);
+  for (std::size_t i = 0; i < overrides.size(); ++i) {
+    // The overrides so far name the source of the values they wrote.
+    const std::vector<Override> before(overrides.begin(), overrides.begin() + static_cast<std::ptrdiff_t>(i));
+    const auto resolved = [&](const toml::table& r) {
+      const Origin o{source, before};
+      return toml::parse(write_scenario(read_tree(r, o)), std::string_view("<resolved scenario>"));
+    };
+    apply_override(root, overrides[i], resolved);
+  }
+  const Origin origin{source, overrides};
+  sim::Scenario sc = read_tree(root, origin);
   try {
     sc.validate();
   } catch (const InputError& e) {
-    // Messages start with the key path ("vehicle.mass = ..."): prefix its file location.
+    // Messages start with the key path ("vehicle.mass = ..."): prefix its location.
     const std::string msg = e.what();
     const auto end = msg.find_first_of(" :=,");
-    throw InputError(fmt::format("{}: {}", locate(root, source, msg.substr(0, end)), msg));
+    throw InputError(fmt::format("{}: {}", locate(root, origin, msg.substr(0, end), obstacles_named(msg)), msg));
   }
   return sc;
 }
 
 sim::Scenario load_scenario(const std::string& path, const std::vector<Override>& overrides) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(fmt::format("{}: cannot open the scenario file", path));
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return read_scenario(ss.str(), path, overrides);
+  return read_scenario(read_input_file(path, "scenario file"), path, overrides);
 }
 
 std::string_view paper_scenario_toml() { return kPaperScenarioToml; }

@@ -1,4 +1,5 @@
 #include "awquad/math/error.hpp"
+#include "awquad/math/user_text.hpp"
 
 #include <fmt/format.h>
 
@@ -8,6 +9,27 @@
 namespace awquad {
 
 std::string format_value(double v) { return fmt::format("{}", v); }
+
+std::string user_text(std::string_view text) {
+  const std::string_view kept = text.substr(0, kShownTextBytes);
+  std::string out;
+  out.reserve(kept.size() + 24);
+  for (const char c : kept) {
+    switch (c) {
+      case '\n': out += "\\n"; break;
+      case '\t': out += "\\t"; break;
+      case '\r': out += "\\r"; break;
+      case '\0': out += "\\0"; break;
+      default:
+        if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f)
+          out += fmt::format("\\x{:02x}", static_cast<unsigned>(static_cast<unsigned char>(c)));
+        else
+          out += c;
+    }
+  }
+  if (text.size() > kept.size()) out += fmt::format("... ({} bytes)", text.size());
+  return out;
+}
 
 void require_finite(std::string_view field, double value) {
   if (!std::isfinite(value))

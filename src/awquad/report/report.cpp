@@ -9,7 +9,9 @@
 #include <ostream>
 #include <sstream>
 
+#include "awquad/io/input_file.hpp"
 #include "awquad/io/mat_file.hpp"
+#include "awquad/io/memory_budget.hpp"
 #include "awquad/io/outputs.hpp"
 #include "awquad/io/scenario_file.hpp"
 #include "awquad/math/error.hpp"
@@ -154,7 +156,9 @@ sim::Outcome parse_outcome(const std::string& s, const std::string& where) {
 
 /// The runs (case specs and metrics) from table.csv, matched to the scenario's cases.
 std::vector<sim::RunResult> read_table_csv(const std::string& path, const sim::Scenario& sc) {
-  const std::string text = read_text(path);
+  if (!std::filesystem::exists(path))
+    throw InputError(fmt::format("{}: missing or empty (not a run directory?)", path));
+  const std::string text = io::read_input_file(path, "table", io::memory_budget_bytes());
   if (text.empty()) throw InputError(fmt::format("{}: missing or empty (not a run directory?)", path));
   std::istringstream in(text);
   std::string line;
@@ -337,7 +341,7 @@ ReportResult write_report_from_dir(const std::string& dir, const ReportOptions& 
   for (auto& r : runs) {
     const std::string csv = dir + "/" + r.case_spec.name + "/trace.csv";
     if (fs::exists(csv)) {
-      r.trace = io::parse_trace_csv(read_text(csv));
+      r.trace = io::parse_trace_csv(io::read_input_file(csv, "trace", io::memory_budget_bytes()));
       continue;
     }
     bool done = false;

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "awquad/math/error.hpp"
+#include "awquad/math/user_text.hpp"
 
 namespace awquad::sim {
 
@@ -13,8 +14,11 @@ void SimulationSettings::validate(const std::string& p) const {
   require_in_range(p + ".arrival_radius", arrival_radius_m, 0.0, 1e3);
   require_in_range(p + ".collision_radius", collision_radius_m, 0.0, 1e3);
   require_greater(p + ".max_speed", max_speed_m_s, 0.0);
+  require_in_range(p + ".max_speed", max_speed_m_s, 0.0, 1e6);
   require_greater(p + ".max_rate", max_rate_rad_s, 0.0);
+  require_in_range(p + ".max_rate", max_rate_rad_s, 0.0, 1e6);
   require_greater(p + ".max_distance", max_distance_m, 0.0);
+  require_in_range(p + ".max_distance", max_distance_m, 0.0, 10.0 * world::kMaxCoordinate_m);
   const double ratio = control_dt() / dt_s;
   if (std::abs(ratio - std::round(ratio)) > 1e-9 * ratio || std::round(ratio) < 1.0)
     throw InputError(p + ".control_rate_hz = " + format_value(control_rate_hz) +
@@ -50,37 +54,49 @@ void Scenario::validate() const {
   gust_1cos.validate("gust_1cos");
   range_noise.validate("noise.range");
   state_noise.validate("noise.state");
+  // The design's own bounds on K_omega (design::VariableBounds): a value outside them has no
+  // solution (and far outside it, e.g. 1e6, the solver diverges).
+  const design::VariableBounds k_bounds;
   if (gain_design.fixed_K_omega_attitude)
-    require_in_range("design.fixed_K_omega_attitude", *gain_design.fixed_K_omega_attitude, 1e-6, 1e6);
+    require_in_range("design.fixed_K_omega_attitude", *gain_design.fixed_K_omega_attitude,
+                     *k_bounds.lower, *k_bounds.upper);
   if (gain_design.fixed_K_omega_thrust)
-    require_in_range("design.fixed_K_omega_thrust", *gain_design.fixed_K_omega_thrust, 1e-6, 1e6);
+    require_in_range("design.fixed_K_omega_thrust", *gain_design.fixed_K_omega_thrust,
+                     *k_bounds.lower, *k_bounds.upper);
   for (int i = 0; i < 3; ++i) {
-    require_finite("mission.start[" + std::to_string(i) + "]", start_W[i]);
-    require_finite("mission.goal[" + std::to_string(i) + "]", goal_W[i]);
+    require_in_range("mission.start[" + std::to_string(i) + "]", start_W[i],
+                     -world::kMaxCoordinate_m, world::kMaxCoordinate_m);
+    require_in_range("mission.goal[" + std::to_string(i) + "]", goal_W[i],
+                     -world::kMaxCoordinate_m, world::kMaxCoordinate_m);
     require_in_range("mission.start_euler[" + std::to_string(i) + "]", start_euler[i], -M_PI / 2 + 1e-6,
                      M_PI / 2 - 1e-6);
   }
   for (std::size_t i = 0; i < obstacles.size(); ++i)
     world::validate(obstacles[i], "obstacles[" + std::to_string(i) + "]");
-  const world::World w(obstacles);
+  // Start and goal clear of every obstacle; the message names the first one too near (its
+  // index and type), so the reader can point at either line.
   const double rc = simulation.collision_radius_m;
-  if (w.signed_distance(start_W) < rc)
-    throw InputError("mission.start = (" + format_value(start_W.x()) + ", " + format_value(start_W.y()) +
-                     ", " + format_value(start_W.z()) + "): expected a point at least "
-                     "simulation.collision_radius = " + format_value(rc) +
-                     " m from every obstacle");
-  if (w.signed_distance(goal_W) < rc)
-    throw InputError("mission.goal = (" + format_value(goal_W.x()) + ", " + format_value(goal_W.y()) +
-                     ", " + format_value(goal_W.z()) + "): expected a point at least "
-                     "simulation.collision_radius = " + format_value(rc) +
-                     " m from every obstacle");
+  const auto require_clear = [&](const char* key, const Vec3& p_W) {
+    for (std::size_t i = 0; i < obstacles.size(); ++i) {
+      const double d = world::signed_distance(obstacles[i], p_W);
+      if (d >= rc) continue;
+      throw InputError(std::string(key) + " = (" + format_value(p_W.x()) + ", " +
+                       format_value(p_W.y()) + ", " + format_value(p_W.z()) + "): " +
+                       (d < 0 ? "inside" : "within " + format_value(d) + " m of") + " obstacles[" +
+                       std::to_string(i) + "] (" + world::describe(obstacles[i]) +
+                       "); expected a point at least simulation.collision_radius = " +
+                       format_value(rc) + " m from every obstacle");
+    }
+  };
+  require_clear("mission.start", start_W);
+  require_clear("mission.goal", goal_W);
   if (cases.empty()) throw InputError("cases: expected at least one case");
   for (std::size_t i = 0; i < cases.size(); ++i) {
     if (cases[i].name.empty())
       throw InputError("cases[" + std::to_string(i) + "].name: expected a non-empty name");
     for (std::size_t j = 0; j < i; ++j)
       if (cases[j].name == cases[i].name)
-        throw InputError("cases[" + std::to_string(i) + "].name = \"" + cases[i].name +
+        throw InputError("cases[" + std::to_string(i) + "].name = \"" + user_text(cases[i].name) +
                          "\": expected a unique name (also cases[" + std::to_string(j) + "])");
   }
 }
@@ -134,7 +150,7 @@ const CaseSpec& Scenario::find_case(const std::string& key) const {
   std::string names;
   for (std::size_t i = 0; i < cases.size(); ++i)
     names += (i ? ", " : "") + std::to_string(i + 1) + " (" + cases[i].name + ")";
-  throw InputError("case \"" + key + "\": expected one of " + names + " or all");
+  throw InputError("case \"" + user_text(key) + "\": expected one of " + names + " or all");
 }
 
 }  // namespace awquad::sim

@@ -3,27 +3,34 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <charconv>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
 #include <toml++/toml.h>
 
+#include "awquad/actuation/allocator.hpp"
+#include "awquad/io/input_file.hpp"
+#include "awquad/io/memory_budget.hpp"
 #include "awquad/math/error.hpp"
+#include "awquad/math/user_text.hpp"
 #include "awquad/study/table.hpp"
 
 namespace awquad::study {
 
 namespace {
 
-std::string read_file(const std::string& dir, const char* name) {
+/// A shard's file: a readable regular file of at most max_bytes (io/input_file.hpp).
+std::string read_file(const std::string& dir, const char* name,
+                      std::uint64_t max_bytes = io::kMaxTextInputBytes) {
   const std::string path = dir + "/" + name;
-  std::ifstream in(path, std::ios::binary);
-  if (!in)
-    throw InputError(fmt::format("{}: no {} (not a finished awquad sweep directory?)", dir, name));
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec))
+    throw InputError(fmt::format("{}: no {} (not a finished awquad sweep directory?)",
+                                 user_text(dir), name));
+  return io::read_input_file(path, name, max_bytes);
 }
 
 struct Shard_ {
@@ -76,7 +83,45 @@ std::string first_difference(const toml::table& a, const toml::table& b) {
   return {};
 }
 
+/// Checks one results.csv field against what awquad sweep writes in its column; returns what
+/// is wrong ("" when it is fine).
+std::string check_metric_field(const std::string& column, const std::string& v) {
+  const auto finite = [&] {
+    if (v.empty()) return false;
+    double d = 0.0;
+    const auto r = std::from_chars(v.data(), v.data() + v.size(), d);
+    return r.ec == std::errc() && r.ptr == v.data() + v.size() && std::isfinite(d);
+  };
+  if (column == "saturation" || column == "awc" || column == "online_ever_failed")
+    return v == "0" || v == "1" ? "" : "expected 0 or 1";
+  if (column == "allocation") {
+    for (const auto a : {actuation::AllocationStrategy::Clip, actuation::AllocationStrategy::Px4,
+                         actuation::AllocationStrategy::Px4Airmode,
+                         actuation::AllocationStrategy::Uniform})
+      if (v == actuation::allocation_strategy_name(a)) return "";
+    return "expected clip, px4, px4_airmode or uniform";
+  }
+  if (column == "outcome") {
+    for (const auto o : {sim::Outcome::Arrived, sim::Outcome::Timeout, sim::Outcome::Collision,
+                         sim::Outcome::Diverged, sim::Outcome::Flipped})
+      if (v == sim::to_string(o)) return "";
+    return "expected Arrived, Timeout, Collision, Diverged or Flipped";
+  }
+  if (column == "arrival_time_s" || column == "distance_at_arrival_m" ||
+      column == "first_remark_s" || column == "first_online_failure_s")
+    return v.empty() || finite() ? "" : "expected a finite number or nothing";
+  if (column == "control_steps")
+    return !v.empty() && std::all_of(v.begin(), v.end(), [](char c) { return c >= '0' && c <= '9'; })
+               ? ""
+               : "expected a whole number";
+  return finite() ? "" : "expected a finite number";
+}
+
 }  // namespace
+
+std::string shard_results_hash(std::string_view results_csv) {
+  return "fnv1a64:" + fnv1a64_hex(results_csv);
+}
 
 MergedSweep merge_shards(const std::vector<std::string>& dirs) {
   if (dirs.empty()) throw InputError("merge: no shard directories given");
@@ -102,7 +147,18 @@ MergedSweep merge_shards(const std::vector<std::string>& dirs) {
     s.rows = static_cast<std::size_t>(get_int(s, "shard", "rows"));
     if (s.count == 0 || s.index >= s.count)
       throw InputError(fmt::format("{}/sweep.toml: shard {}/{} is not valid", dir, s.index, s.count));
-    s.csv = read_file(dir, "results.csv");
+    s.csv = read_file(dir, "results.csv", io::memory_budget_bytes());
+    // The checksum written with the shard (sweep.toml [shard] results_hash): any edit of
+    // results.csv after the sweep is refused.
+    const auto hash = s.root["shard"]["results_hash"].value<std::string>();
+    if (s.count > 1 && !hash)
+      throw InputError(fmt::format("{}/sweep.toml: [shard] has no results_hash (written by awquad "
+                                   "sweep --shard); cannot check results.csv",
+                                   user_text(dir)));
+    if (hash && *hash != shard_results_hash(s.csv))
+      throw InputError(fmt::format("{}/results.csv: its checksum {} differs from results_hash = {} "
+                                   "in sweep.toml: the file was changed after the sweep",
+                                   user_text(dir), shard_results_hash(s.csv), user_text(*hash)));
     s.scenario = read_file(dir, "scenario.toml");
     shards.push_back(std::move(s));
   }
@@ -161,6 +217,16 @@ MergedSweep merge_shards(const std::vector<std::string>& dirs) {
       if (e.is_string()) columns.push_back(e.as_string()->get());
   m.header = csv_line(columns);
   const std::size_t col_case = 1 + m.definition.params.size();
+  // The plan: a sample's index determines its parameter values (param.hpp).
+  std::vector<ParamSpec> specs;
+  for (const std::string& t : m.definition.params) specs.push_back(parse_param(t));
+  const SamplePlan plan = m.definition.random > 0
+                              ? SamplePlan::random(specs, m.definition.random, m.definition.seed)
+                              : SamplePlan::grid(specs);
+  if (plan.size() != samples || columns.size() != col_case + 1 + metric_columns().size())
+    throw InputError(fmt::format("{}/sweep.toml: record.samples = {} and record.columns do not "
+                                 "match the plan of [study] ({} samples)",
+                                 user_text(first.dir), samples, plan.size()));
   std::map<std::string, std::size_t> case_order;
   for (std::size_t c = 0; c < ncases; ++c) case_order[m.definition.cases[c]] = c;
 
@@ -192,6 +258,17 @@ MergedSweep merge_shards(const std::vector<std::string>& dirs) {
       if (!ok || co == case_order.end() || sample >= samples || sample % N != s->index)
         throw InputError(fmt::format("{}: line {} is not a row of shard {}/{}", where, r + 1,
                                      s->index, N));
+      const std::vector<Value> values = plan.values(sample);
+      for (std::size_t j = 0; j < values.size(); ++j)
+        if (f[1 + j] != value_text(values[j]))
+          throw InputError(fmt::format("{}: line {}, column {}: \"{}\" is not the value of sample "
+                                       "{} in the plan ({})",
+                                       where, r + 1, user_text(columns[1 + j]), user_text(f[1 + j]),
+                                       sample, value_text(values[j])));
+      for (std::size_t c = col_case + 1; c < f.size(); ++c)
+        if (const std::string why = check_metric_field(columns[c], f[c]); !why.empty())
+          throw InputError(fmt::format("{}: line {}, column {}: \"{}\": {}", where, r + 1,
+                                       user_text(columns[c]), user_text(f[c]), why));
       rows.push_back({sample, co->second, recs[r] + "\n"});
     }
   }

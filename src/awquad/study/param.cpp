@@ -10,6 +10,7 @@
 #include <toml++/toml.h>
 
 #include "awquad/math/error.hpp"
+#include "awquad/math/user_text.hpp"
 
 namespace awquad::study {
 
@@ -28,7 +29,7 @@ std::string trim(std::string_view s) {
 }
 
 [[noreturn]] void bad(const std::string& text, const std::string& what) {
-  throw InputError(fmt::format("--param \"{}\": {}", text, what));
+  throw InputError(fmt::format("--param \"{}\": {}", user_text(text), what));
 }
 
 bool parse_double(const std::string& s, double& out) {
@@ -180,39 +181,6 @@ std::string value_text(const Value& v) {
   if (const auto* i = std::get_if<std::int64_t>(&v)) return fmt::format("{}", *i);
   if (const bool* b = std::get_if<bool>(&v)) return *b ? "true" : "false";
   return std::get<std::string>(v);
-}
-
-std::vector<PathStep> parse_key_path(const std::string& key) {
-  std::vector<PathStep> steps;
-  std::size_t i = 0;
-  auto name_char = [](char c) {
-    return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-';
-  };
-  const auto fail = [&](const std::string& what) -> void {
-    throw InputError(fmt::format("key \"{}\": {}; expected a dotted path such as wind.magnitude, "
-                                 "gains.K_a[0] or obstacles[0].radius",
-                                 key, what));
-  };
-  if (key.empty()) fail("empty");
-  while (i < key.size()) {
-    std::size_t j = i;
-    while (j < key.size() && name_char(key[j])) ++j;
-    if (j == i) fail(fmt::format("a key name is missing at character {}", i + 1));
-    steps.push_back({key.substr(i, j - i), 0});
-    i = j;
-    while (i < key.size() && key[i] == '[') {
-      std::size_t k = i + 1;
-      while (k < key.size() && key[k] >= '0' && key[k] <= '9') ++k;
-      if (k == i + 1 || k >= key.size() || key[k] != ']') fail("malformed index");
-      steps.push_back({"", static_cast<std::size_t>(std::stoul(key.substr(i + 1, k - i - 1)))});
-      i = k + 1;
-    }
-    if (i < key.size()) {
-      if (key[i] != '.' || i + 1 == key.size()) fail(fmt::format("unexpected \"{}\"", key.substr(i)));
-      ++i;
-    }
-  }
-  return steps;
 }
 
 ParamSpec parse_param(const std::string& text) {

@@ -16,6 +16,8 @@
 #include <variant>
 #include <vector>
 
+#include "awquad/io/key_path.hpp"
+
 namespace awquad::study {
 
 /// One parameter value: a float, an integer, a boolean or a string.
@@ -40,14 +42,9 @@ struct ParamSpec {
 /// KEY exists: Sweep::prepare does that against the scenario.
 ParamSpec parse_param(const std::string& text);
 
-/// One step of a key path: a table key or an array index.
-struct PathStep {
-  std::string name;  ///< empty for an index
-  std::size_t index = 0;
-  bool is_index() const { return name.empty(); }
-};
-/// Splits "a.b[2].c" into steps; throws InputError if malformed.
-std::vector<PathStep> parse_key_path(const std::string& key);
+/// Key paths: the one syntax of --set and --param (io/key_path.hpp).
+using io::PathStep;
+using io::parse_key_path;
 
 /// The sample plan of a sweep: grid (cartesian product, the last parameter varying fastest)
 /// or random (every parameter uniform, drawn from std::mt19937_64 seeded with `seed`; sample i

@@ -6,6 +6,7 @@
 #include <atomic>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <oneapi/tbb/blocked_range.h>
@@ -18,8 +19,12 @@
 #include <tuple>
 
 #include "awquad/actuation/allocator.hpp"
+#include "awquad/io/input_file.hpp"
+#include "awquad/io/memory_budget.hpp"
 #include "awquad/math/assert.hpp"
 #include "awquad/math/error.hpp"
+#include "awquad/math/user_text.hpp"
+#include "awquad/study/merge.hpp"
 #include "awquad/study/progress.hpp"
 #include "awquad/study/row_journal.hpp"
 #include "awquad/study/table.hpp"
@@ -40,14 +45,6 @@ std::string fnv1a64_hex(std::string_view text) {
 }
 
 namespace {
-
-std::string read_text_file(const std::string& path, const char* what) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(fmt::format("{}: cannot open the {}", path, what));
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 std::string where(const std::string& source, const toml::node& n) {
   const auto& r = n.source();
@@ -157,7 +154,7 @@ sim::Scenario& resolve_gains_cached(sim::Scenario& sc) {
 // ---- study files ----
 
 StudyDefinition read_study_file(const std::string& path) {
-  const std::string text = read_text_file(path, "study file");
+  const std::string text = io::read_input_file(path, "study file");
   toml::table root;
   try {
     root = toml::parse(text, std::string_view(path));
@@ -183,7 +180,7 @@ StudyDefinition read_study_file(const std::string& path) {
     if (std::find(known.begin(), known.end(), key) != known.end()) continue;
     throw InputError(fmt::format("{}: unknown key \"study.{}\"{}; valid keys: name, description, "
                                  "scenario, sets, params, cases, random, seed",
-                                 where(path, v), key, did_you_mean(key, known)));
+                                 where(path, v), user_text(key), did_you_mean(key, known)));
   }
   const auto fail = [&](const toml::node& n, const char* key, const char* what) {
     throw InputError(fmt::format("{}: study.{}: expected {}", where(path, n), key, what));
@@ -254,7 +251,7 @@ std::vector<std::string> combine_params(const std::vector<std::string>& study,
 Shard parse_shard(const std::string& text) {
   const auto slash = text.find('/');
   const auto fail = [&] {
-    throw InputError(fmt::format("--shard \"{}\": expected I/N with 0 <= I < N, e.g. 0/4", text));
+    throw InputError(fmt::format("--shard \"{}\": expected I/N with 0 <= I < N, e.g. 0/4", user_text(text)));
   };
   if (slash == std::string::npos) fail();
   const std::string a = text.substr(0, slash), b = text.substr(slash + 1);
@@ -269,6 +266,29 @@ Shard parse_shard(const std::string& text) {
 }
 
 // ---- the sweep ----
+
+std::uint64_t sweep_memory_estimate(std::uint64_t samples, bool random, std::size_t params,
+                                    std::size_t cases) {
+  // A results.csv row: ~20 bytes per field plus the string's own size; a random plan keeps
+  // every draw (8 bytes per sample and parameter).
+  const std::uint64_t row = (2 + params + metric_columns().size()) * 20 + 32;
+  const long double total = static_cast<long double>(samples) * static_cast<long double>(cases) *
+                                static_cast<long double>(row) +
+                            (random ? static_cast<long double>(samples) * static_cast<long double>(params) * 8.0L : 0.0L);
+  return total >= 1.8e19L ? std::numeric_limits<std::uint64_t>::max() : static_cast<std::uint64_t>(total);
+}
+
+void check_sweep_memory(std::uint64_t samples, bool random, std::size_t params, std::size_t cases) {
+  const std::uint64_t need = sweep_memory_estimate(samples, random, params, cases);
+  const std::uint64_t budget = io::memory_budget_bytes();
+  if (need <= budget) return;
+  throw InputError(fmt::format(
+      "{} sample(s) x {} case(s): the sweep would hold about {} of results in memory, more than "
+      "the memory budget of {}; use fewer samples (a smaller --random N or coarser --param "
+      "ranges) or fewer --cases, or raise the budget with AWQUAD_MEMORY_BUDGET (e.g. "
+      "AWQUAD_MEMORY_BUDGET=16G)",
+      samples, cases, io::bytes_text(need), io::bytes_text(budget)));
+}
 
 struct Sweep::Group {
   std::string key;                 ///< the override key (dotted table path)
@@ -318,7 +338,7 @@ Sweep::Sweep(StudyDefinition def, int jobs, const Shard& validate) : def_(std::m
     scenario_source_ = "<builtin scenarios/paper.toml>";
   } else {
     def_.scenario = std::filesystem::absolute(def_.scenario).lexically_normal().string();
-    scenario_text_ = read_text_file(def_.scenario, "scenario file");
+    scenario_text_ = io::read_input_file(def_.scenario, "scenario file");
     scenario_source_ = def_.scenario;
   }
   for (const std::string& s : def_.sets) sets_.push_back(io::parse_override(s));
@@ -332,7 +352,7 @@ Sweep::Sweep(StudyDefinition def, int jobs, const Shard& validate) : def_(std::m
     for (std::size_t i = 0; i < base_.cases.size(); ++i)
       if (base_.cases[i].name == key || std::to_string(i + 1) == key) idx = i;
     if (idx == base_.cases.size())
-      throw InputError(fmt::format("--cases: no case \"{}\" in the scenario; its cases are {}", key,
+      throw InputError(fmt::format("--cases: no case \"{}\" in the scenario; its cases are {}", user_text(key),
                                    case_list(base_)));
     if (std::find(case_indices_.begin(), case_indices_.end(), idx) != case_indices_.end())
       throw InputError(fmt::format("--cases: case \"{}\" is given twice", base_.cases[idx].name));
@@ -359,6 +379,8 @@ Sweep::Sweep(StudyDefinition def, int jobs, const Shard& validate) : def_(std::m
             "--param \"{}\" and --param \"{}\" set the same value{}", params_[j].text,
             params_[i].text, a.size() == b.size() ? " (a key may be swept once)" : ""));
     }
+  check_sweep_memory(def_.random > 0 ? def_.random : SamplePlan::grid(params_).size(),
+                     def_.random > 0, params_.size(), cases_.size());
   plan_ = def_.random > 0 ? SamplePlan::random(params_, def_.random, def_.seed)
                           : SamplePlan::grid(params_);
 
@@ -566,9 +588,9 @@ std::string Sweep::csv_row(std::size_t sample, std::size_t case_index,
 
 std::string Sweep::base_scenario_toml() const { return io::write_scenario(base_); }
 
-std::string Sweep::journal_id(const Shard& shard) const { return fnv1a64_hex(sweep_toml(shard, 0)); }
+std::string Sweep::journal_id(const Shard& shard) const { return fnv1a64_hex(sweep_toml(shard, {})); }
 
-std::string Sweep::sweep_toml(const Shard& shard, std::size_t rows) const {
+std::string Sweep::sweep_toml(const Shard& shard, const std::vector<std::string>& rows) const {
   const auto q = [](const std::string& s) { return toml_quoted(s); };
   const auto list = [&](const std::vector<std::string>& v) {
     std::string s = "[";
@@ -599,7 +621,13 @@ std::string Sweep::sweep_toml(const Shard& shard, std::size_t rows) const {
   s += fmt::format("samples = {}\n", plan_.size());
   s += fmt::format("columns = {}\n", list(columns));
   s += "\n[shard]\n";
-  s += fmt::format("index = {}\ncount = {}\nrows = {}\n", shard.index, shard.count, rows);
+  s += fmt::format("index = {}\ncount = {}\nrows = {}\n", shard.index, shard.count, rows.size());
+  if (shard.count > 1) {  // the checksum awquad merge verifies (merge.hpp)
+    std::string csv = csv_header();
+    for (const auto& r : rows) csv += r;
+    s += fmt::format("results_hash = {}  # of results.csv, checked by awquad merge\n",
+                     q(shard_results_hash(csv)));
+  }
   return s;
 }
 

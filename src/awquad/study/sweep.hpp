@@ -53,7 +53,8 @@ Shard parse_shard(const std::string& text);
 
 /// A validated sweep. The constructor checks everything before any run: the --set and
 /// --param syntax, every key against the scenario reader (unknown keys are rejected with the
-/// nearest valid key), and the scenario of every sample (values in range, cross-checks).
+/// nearest valid key), the memory the sweep would hold (check_sweep_memory), and the scenario
+/// of every sample (values in range, cross-checks).
 class Sweep {
  public:
   /// jobs: threads used to validate the samples (0: all cores). Only the samples of
@@ -84,8 +85,9 @@ class Sweep {
                       const sim::RunMetrics& m) const;
   /// The resolved base scenario (io::write_scenario of the scenario with the --set overrides).
   std::string base_scenario_toml() const;
-  /// sweep.toml: the definition, a [record] of what the rows depend on, and the shard.
-  std::string sweep_toml(const Shard& shard, std::size_t rows) const;
+  /// sweep.toml: the definition, a [record] of what the rows depend on, and the shard (of a
+  /// real shard, count > 1, also the checksum of its results.csv: header and `rows`).
+  std::string sweep_toml(const Shard& shard, const std::vector<std::string>& rows) const;
   /// The (sample, case) runs of a shard, in output order.
   std::size_t run_count(const Shard& shard) const;
   /// Identifies the sweep and shard (a hash of sweep_toml(shard, 0)), for its RowJournal.
@@ -104,6 +106,14 @@ class Sweep {
   std::vector<std::shared_ptr<const Group>> groups_;
   bool design_gains_ = false;
 };
+
+/// Estimated bytes a sweep holds at once: every results.csv row until it is written (samples x
+/// cases), and the draws of a random plan.
+std::uint64_t sweep_memory_estimate(std::uint64_t samples, bool random, std::size_t params,
+                                    std::size_t cases);
+/// Throws InputError when sweep_memory_estimate() exceeds io::memory_budget_bytes(), naming
+/// the sample and case counts, the estimate, the budget and the knobs.
+void check_sweep_memory(std::uint64_t samples, bool random, std::size_t params, std::size_t cases);
 
 class ProgressReporter;
 class RowJournal;

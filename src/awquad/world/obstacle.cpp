@@ -23,7 +23,15 @@ template <class... Ts>
 Overloaded(Ts...) -> Overloaded<Ts...>;
 
 void validate_center(const Vec3& center_W, const std::string& prefix) {
-  for (int i = 0; i < 3; ++i) require_finite(fmt::format("{}.center[{}]", prefix, i), center_W[i]);
+  for (int i = 0; i < 3; ++i)
+    require_in_range(fmt::format("{}.center[{}]", prefix, i), center_W[i], -kMaxCoordinate_m,
+                     kMaxCoordinate_m);
+}
+
+/// A size, radius or height: in (0, kMaxCoordinate_m].
+void validate_extent(const std::string& field, double v) {
+  require_greater(field, v, 0.0);
+  require_in_range(field, v, 0.0, kMaxCoordinate_m);
 }
 
 std::string format_vec(const Vec3& v) {
@@ -84,19 +92,26 @@ void validate(const Obstacle& obstacle, const std::string& field_prefix) {
                  [&](const Box& b) {
                    validate_center(b.center_W, field_prefix);
                    for (int i = 0; i < 3; ++i)
-                     require_greater(fmt::format("{}.size[{}]", field_prefix, i), b.size_m[i], 0.0);
+                     validate_extent(fmt::format("{}.size[{}]", field_prefix, i), b.size_m[i]);
                  },
                  [&](const Cylinder& c) {
                    validate_center(c.center_W, field_prefix);
-                   require_greater(field_prefix + ".radius", c.radius_m, 0.0);
-                   require_greater(field_prefix + ".height", c.height_m, 0.0);
+                   validate_extent(field_prefix + ".radius", c.radius_m);
+                   validate_extent(field_prefix + ".height", c.height_m);
                  },
                  [&](const Sphere& s) {
                    validate_center(s.center_W, field_prefix);
-                   require_greater(field_prefix + ".radius", s.radius_m, 0.0);
+                   validate_extent(field_prefix + ".radius", s.radius_m);
                  },
              },
              obstacle);
+}
+
+const char* type_name(const Obstacle& obstacle) {
+  return std::visit(Overloaded{[](const Box&) { return "box"; },
+                               [](const Cylinder&) { return "cylinder"; },
+                               [](const Sphere&) { return "sphere"; }},
+                    obstacle);
 }
 
 std::string describe(const Obstacle& obstacle) {

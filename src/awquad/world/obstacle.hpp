@@ -34,10 +34,18 @@ struct Sphere {
 
 using Obstacle = std::variant<Box, Cylinder, Sphere>;
 
-/// Throws awquad::InputError unless every coordinate is finite and every size, radius and height
-/// is finite and > 0. Field names are prefixed with field_prefix, e.g. "obstacles[2].radius",
-/// "obstacles[0].size[1]", "obstacles[1].center[2]".
+/// The largest |coordinate| of a point of a scenario (obstacle centres, mission start and goal)
+/// and the largest size, radius and height of an obstacle [m]. Far beyond any flight, and small
+/// enough that distances and their squares stay finite (1e300 made clearances inf).
+inline constexpr double kMaxCoordinate_m = 1e6;
+
+/// Throws awquad::InputError unless every coordinate is in [-kMaxCoordinate_m, kMaxCoordinate_m]
+/// and every size, radius and height in (0, kMaxCoordinate_m]. Field names are prefixed with
+/// field_prefix, e.g. "obstacles[2].radius", "obstacles[0].size[1]", "obstacles[1].center[2]".
 void validate(const Obstacle& obstacle, const std::string& field_prefix);
+
+/// "box", "cylinder" or "sphere".
+const char* type_name(const Obstacle& obstacle);
 
 /// Short human-readable description, e.g. "cylinder at (2, 0.8, 2) r=0.4 h=4",
 /// "box at (0, 0, -1) size (1, 2, 2)", "sphere at (3, 0, 0) r=1".
