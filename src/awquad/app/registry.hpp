@@ -52,7 +52,7 @@ inline CLI::Validator non_empty_dir() {
       [](std::string& s) {
         return s.empty() ? std::string("expected a directory, found an empty string") : std::string();
       },
-      "DIR");
+      "");
 }
 
 /// paper, run, scenario, design (commands.cpp).
