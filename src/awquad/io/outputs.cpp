@@ -11,6 +11,7 @@
 #include <sstream>
 #include <unistd.h>
 
+#include "awquad/io/escape.hpp"
 #include "awquad/io/trace_files.hpp"
 #include "awquad/math/error.hpp"
 
@@ -130,16 +131,6 @@ std::string opt_num(const std::optional<double>& v, const char* fmtspec = "{:.3f
 }
 std::string json_num(double v) { return std::isfinite(v) ? fmt::format("{}", v) : "null"; }
 std::string json_opt(const std::optional<double>& v) { return v ? json_num(*v) : "null"; }
-std::string json_str(const std::string& s) {
-  std::string o = "\"";
-  for (char ch : s) {
-    if (ch == '"' || ch == '\\') o += '\\', o += ch;
-    else if (ch == '\n') o += "\\n";
-    else if (static_cast<unsigned char>(ch) < 0x20) o += fmt::format("\\u{:04x}", ch);
-    else o += ch;
-  }
-  return o + "\"";
-}
 }  // namespace
 
 bool compares_with_paper(const std::vector<sim::RunResult>& runs) {
@@ -149,8 +140,8 @@ bool compares_with_paper(const std::vector<sim::RunResult>& runs) {
 
 std::string table_markdown(const sim::Scenario& sc, const std::vector<sim::RunResult>& runs) {
   const bool paper = compares_with_paper(runs);
-  std::string s = paper ? fmt::format("## Table I: distance travelled ({})\n\n", sc.name)
-                        : fmt::format("## {}: distance travelled\n\n", sc.name);
+  std::string s = paper ? fmt::format("## Table I: distance travelled ({})\n\n", markdown_cell(sc.name))
+                        : fmt::format("## {}: distance travelled\n\n", markdown_cell(sc.name));
   s += fmt::format("| case | saturation | allocation | AWC | distance [m] | {}outcome | arrival [s] | "
                    "min clearance [m] | peak rotor [rad/s] | rotor saturated [% time] | Remark 1/2 "
                    "[% time] | online cond. failed |\n",
@@ -165,7 +156,7 @@ std::string table_markdown(const sim::Scenario& sc, const std::vector<sim::RunRe
             ? fmt::format("yes, from {:.3f} s", *rg.first_online_failure_s)
             : std::string("no");
     s += fmt::format("| {} | {} | {} | {} | {:.4f} | {}{} | {} | {:.3f} | {:.1f} | {:.1f} | {:.2f} | {} |\n",
-                     r.case_spec.name, r.case_spec.saturation ? "yes" : "no",
+                     markdown_cell(r.case_spec.name), r.case_spec.saturation ? "yes" : "no",
                      r.case_spec.saturation
                          ? std::string(actuation::allocation_strategy_name(r.case_spec.allocation))
                          : std::string("-"),
@@ -194,15 +185,16 @@ std::string table_csv(const std::vector<sim::RunResult>& runs) {
       "saturated_percent,final_goal_distance_m,remark_time_s,online_ever_failed\n";
   for (const auto& r : runs) {
     const auto& m = r.metrics;
-    s += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", r.case_spec.name,
-                     r.case_spec.saturation ? 1 : 0, r.case_spec.awc ? 1 : 0, m.distance_m,
-                     r.case_spec.paper_distance_m ? fmt::format("{}", *r.case_spec.paper_distance_m) : "",
-                     sim::to_string(m.outcome), m.end_time_s,
-                     m.arrival_time_s ? fmt::format("{}", *m.arrival_time_s) : "",
-                     m.distance_at_arrival_m ? fmt::format("{}", *m.distance_at_arrival_m) : "",
-                     m.min_clearance_m, m.peak_rotor_speed_cmd, m.peak_rotor_speed,
-                     m.saturated_percent, m.final_goal_distance_m, m.regimes.any_remark_s,
-                     m.regimes.online_ever_failed() ? 1 : 0);
+    const auto opt = [](const std::optional<double>& v) { return v ? fmt::format("{}", *v) : ""; };
+    s += csv_line({r.case_spec.name, r.case_spec.saturation ? "1" : "0", r.case_spec.awc ? "1" : "0",
+                   fmt::format("{}", m.distance_m), opt(r.case_spec.paper_distance_m),
+                   sim::to_string(m.outcome), fmt::format("{}", m.end_time_s),
+                   opt(m.arrival_time_s), opt(m.distance_at_arrival_m),
+                   fmt::format("{}", m.min_clearance_m), fmt::format("{}", m.peak_rotor_speed_cmd),
+                   fmt::format("{}", m.peak_rotor_speed), fmt::format("{}", m.saturated_percent),
+                   fmt::format("{}", m.final_goal_distance_m),
+                   fmt::format("{}", m.regimes.any_remark_s),
+                   m.regimes.online_ever_failed() ? "1" : "0"});
   }
   return s;
 }
@@ -210,13 +202,13 @@ std::string table_csv(const std::vector<sim::RunResult>& runs) {
 std::string summary_json(const sim::Scenario& sc, const std::vector<sim::RunResult>& runs) {
   const auto& c = sc.controller;
   std::string s = "{\n";
-  s += fmt::format("  \"scenario\": {},\n", json_str(sc.name));
+  s += fmt::format("  \"scenario\": {},\n", json_string(sc.name));
   s += "  \"settings\": {\n";
-  s += fmt::format("    \"derivatives\": {},\n", json_str(control::to_string(c.derivatives)));
-  s += fmt::format("    \"model_thrust\": {},\n", json_str(control::to_string(c.model_thrust)));
-  s += fmt::format("    \"awc_loop\": {},\n", json_str(control::to_string(c.awc_loop)));
+  s += fmt::format("    \"derivatives\": {},\n", json_string(control::to_string(c.derivatives)));
+  s += fmt::format("    \"model_thrust\": {},\n", json_string(control::to_string(c.model_thrust)));
+  s += fmt::format("    \"awc_loop\": {},\n", json_string(control::to_string(c.awc_loop)));
   s += fmt::format("    \"gains_source\": {},\n",
-                   json_str(sc.gain_design.source == sim::GainSource::Design ? "design" : "scenario"));
+                   json_string(sc.gain_design.source == sim::GainSource::Design ? "design" : "scenario"));
   s += fmt::format("    \"measured_acceleration\": {},\n", c.measured_acceleration);
   s += fmt::format("    \"reference_order\": {},\n    \"reference_pole\": {},\n", c.reference_order,
                    json_num(c.reference_pole));
@@ -235,11 +227,11 @@ std::string summary_json(const sim::Scenario& sc, const std::vector<sim::RunResu
     const auto& m = r.metrics;
     s += "    {\n";
     s += fmt::format("      \"name\": {},\n      \"saturation\": {},\n      \"awc\": {},\n",
-                     json_str(r.case_spec.name), r.case_spec.saturation, r.case_spec.awc);
+                     json_string(r.case_spec.name), r.case_spec.saturation, r.case_spec.awc);
     s += fmt::format("      \"allocation\": {},\n",
-                     json_str(std::string(actuation::allocation_strategy_name(r.case_spec.allocation))));
+                     json_string(std::string(actuation::allocation_strategy_name(r.case_spec.allocation))));
     s += fmt::format("      \"outcome\": {},\n      \"end_time_s\": {},\n",
-                     json_str(sim::to_string(m.outcome)), json_num(m.end_time_s));
+                     json_string(sim::to_string(m.outcome)), json_num(m.end_time_s));
     s += fmt::format("      \"distance_m\": {},\n      \"paper_distance_m\": {},\n",
                      json_num(m.distance_m), json_opt(r.case_spec.paper_distance_m));
     s += fmt::format("      \"arrival_time_s\": {},\n      \"distance_at_arrival_m\": {},\n",
@@ -274,7 +266,7 @@ std::string lmi_json(const design::LmiDesign& d, const char* eq) {
       "{{\"equation\": {}, \"status\": {}, \"solver_phase\": {}, \"K_omega\": {}, \"Y\": {}, "
       "\"V\": {}, \"K_awc\": {}, \"W\": {}, \"eigenvalues\": [{}, {}], \"face_residual\": {}, "
       "\"determinant\": {}}}",
-      json_str(eq), json_str(design::to_string(d.result.status)), json_str(d.result.solver_phase),
+      json_string(eq), json_string(design::to_string(d.result.status)), json_string(d.result.solver_phase),
       json_num(d.K_omega), json_num(d.Y), json_num(d.V), json_num(d.K_a), json_num(d.W),
       json_num(d.eigenvalues[0]), json_num(d.eigenvalues[1]), json_num(d.face_residual),
       json_num(d.determinant));
@@ -287,11 +279,11 @@ std::string design_json(const design::GainDesignReport& r, double mass_kg) {
       "[{}, {}, {}],\n  \"K_omega_z\": {},\n  \"K_abar\": {},\n  \"W_attitude\": {},\n  "
       "\"W_thrust\": {},\n  \"attitude_lmi21\": {},\n  \"thrust_lmi40\": {},\n  \"structure\": "
       "{},\n  \"message\": {}\n}}\n",
-      json_str(design::to_string(r.status)), json_num(mass_kg), r.K_omega_i[0], r.K_omega_i[1],
+      json_string(design::to_string(r.status)), json_num(mass_kg), r.K_omega_i[0], r.K_omega_i[1],
       r.K_omega_i[2], r.K_a_i[0], r.K_a_i[1], r.K_a_i[2], json_num(r.K_omega_z),
       json_num(r.K_abar), json_num(r.W_attitude), json_num(r.W_thrust),
-      lmi_json(r.attitude, "(21)"), lmi_json(r.thrust, "(40)"), json_str(r.structure),
-      json_str(r.message));
+      lmi_json(r.attitude, "(21)"), lmi_json(r.thrust, "(40)"), json_string(r.structure),
+      json_string(r.message));
 }
 
 std::string design_text(const design::GainDesignReport& r, double mass_kg) {

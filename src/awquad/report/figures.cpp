@@ -12,6 +12,7 @@
 #include <sstream>
 #include <thread>
 
+#include "awquad/io/escape.hpp"
 #include "awquad/io/figure_style.hpp"
 #include "awquad/io/outputs.hpp"
 #include "awquad/report/geometry.hpp"
@@ -111,7 +112,7 @@ std::string series_file(const sim::Trace& t, const std::vector<Series>& series, 
   fmt::format_to(out,
                  "# {}: one block per series (gnuplot index i), columns t [s] and the value.\n"
                  "# Rows: {} (the full trace is <case>/trace.csv).\n",
-                 what,
+                 io::gnuplot_comment(what),
                  buckets > 0 ? fmt::format("M4-decimated to {} buckets (first, last, min, max of "
                                            "each)", buckets)
                              : std::string("every recorded row"));
@@ -119,7 +120,8 @@ std::string series_file(const sim::Trace& t, const std::vector<Series>& series, 
     std::string unit;
     for (const auto& c : sim::trace_columns())
       if (series[i].name == c.name) unit = c.unit;
-    fmt::format_to(out, "{}# index {}: {} [{}]\n", i ? "\n\n" : "", i, series[i].name, unit);
+    fmt::format_to(out, "{}# index {}: {} [{}]\n", i ? "\n\n" : "", i,
+                   io::gnuplot_comment(series[i].name), unit);
     for (std::size_t k : m4_rows(t, {series[i].member}, buckets))
       fmt::format_to(out, "{} {}\n", num(t[k].t), num(t[k].*(series[i].member)));
   }
@@ -713,13 +715,13 @@ Job timeline_job(const std::string& stem, const std::string& title, const std::s
   Job j;
   j.info = {stem, title, caption};
   std::string data = "# lane t_start t_end state: one block per panel (gnuplot index i)\n# states:";
-  for (const auto& st : states) data += fmt::format(" {} = {};", st.id, st.label);
+  for (const auto& st : states) data += fmt::format(" {} = {};", st.id, io::gnuplot_comment(st.label));
   data += "\n";
   for (std::size_t p = 0; p < panels.size(); ++p) {
     if (p) data += "\n\n";
     data += fmt::format("# index {}: panel {}; lanes", p, p + 1);
     for (std::size_t l = 0; l < panels[p].lanes.size(); ++l)
-      data += fmt::format(" {} = {}", l + 1, panels[p].lanes[l].label);
+      data += fmt::format(" {} = {}", l + 1, io::gnuplot_comment(panels[p].lanes[l].label));
     data += "\n";
     bool any = false;
     for (std::size_t l = 0; l < panels[p].lanes.size(); ++l)
@@ -745,7 +747,8 @@ Job timeline_job(const std::string& stem, const std::string& title, const std::s
            "set key at screen 0.5, screen 1 - 0.03/height_in center top horizontal maxrows 2 "
            "width 1\n";
   for (const auto& st : states)
-    setup += fmt::format("{} = '{}'   # state {}: {}\n", state_var(st.id), st.colour, st.id, st.label);
+    setup += fmt::format("{} = '{}'   # state {}: {}\n", state_var(st.id), st.colour, st.id,
+                         io::gnuplot_comment(st.label));
   j.setup = setup;
   std::string p = fmt::format(
       "# One panel per case, one time axis: the same left and right margins for each (aligned)\n"
@@ -914,15 +917,7 @@ std::string log_tail(const std::string& path) {
 
 }  // namespace
 
-std::string gp_quote(const std::string& s) {
-  std::string o = "'";
-  for (char c : s) {
-    if (c == '\'') o += "''";
-    else if (static_cast<unsigned char>(c) < 0x20) o += ' ';
-    else o += c;
-  }
-  return o + "'";
-}
+std::string gp_quote(const std::string& s) { return io::gnuplot_string(s); }
 
 std::string file_slug(const std::string& name) {
   std::string s;

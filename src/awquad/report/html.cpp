@@ -7,6 +7,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "awquad/io/escape.hpp"
 #include "awquad/io/outputs.hpp"
 #include "awquad/report/geometry.hpp"
 #include "awquad/report/playback.hpp"
@@ -28,19 +29,7 @@ std::string read_file(const std::string& path) {
   return ss.str();
 }
 
-/// A JSON string; "</" is written "<\/" so the text can sit inside a <script> element.
-std::string jstr(const std::string& s) {
-  std::string o = "\"";
-  for (std::size_t i = 0; i < s.size(); ++i) {
-    const char c = s[i];
-    if (c == '"' || c == '\\') o += '\\', o += c;
-    else if (c == '\n') o += "\\n";
-    else if (c == '/' && i > 0 && s[i - 1] == '<') o += "\\/";
-    else if (static_cast<unsigned char>(c) < 0x20) o += fmt::format("\\u{:04x}", c);
-    else o += c;
-  }
-  return o + "\"";
-}
+std::string jstr(const std::string& s) { return io::json_string(s); }
 
 std::string jnum(double v) { return std::isfinite(v) ? fmt::format("{:.7g}", v) : "null"; }
 
@@ -461,21 +450,7 @@ std::vector<std::string> split_row(const std::string& line) {
 
 }  // namespace
 
-std::string html_escape(const std::string& s) {
-  std::string o;
-  o.reserve(s.size());
-  for (char c : s) {
-    switch (c) {
-      case '&': o += "&amp;"; break;
-      case '<': o += "&lt;"; break;
-      case '>': o += "&gt;"; break;
-      case '"': o += "&quot;"; break;
-      case '\'': o += "&#39;"; break;
-      default: o += c;
-    }
-  }
-  return o;
-}
+std::string html_escape(const std::string& s) { return io::html_text(s); }
 
 std::string base64(const std::string& in) {
   static const char* t = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";

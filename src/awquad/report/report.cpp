@@ -13,6 +13,8 @@
 #include "awquad/io/outputs.hpp"
 #include "awquad/io/scenario_file.hpp"
 #include "awquad/math/error.hpp"
+#include "awquad/io/escape.hpp"
+#include "awquad/math/names.hpp"
 #include "awquad/report/figures.hpp"
 #include "awquad/report/html.hpp"
 #include "awquad/report/video.hpp"
@@ -122,29 +124,6 @@ bool html_step(const std::string& dir, const std::string& shown, const sim::Scen
 
 // ---- Reading a run directory back --------------------------------------------------------------
 
-std::vector<std::string> split_csv_line(const std::string& line) {
-  std::vector<std::string> cells;
-  std::string cell;
-  bool quoted = false;
-  for (std::size_t i = 0; i < line.size(); ++i) {
-    const char c = line[i];
-    if (quoted) {
-      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') cell += '"', ++i;
-      else if (c == '"') quoted = false;
-      else cell += c;
-    } else if (c == '"') {
-      quoted = true;
-    } else if (c == ',') {
-      cells.push_back(cell);
-      cell.clear();
-    } else if (c != '\r') {
-      cell += c;
-    }
-  }
-  cells.push_back(cell);
-  return cells;
-}
-
 sim::Outcome parse_outcome(const std::string& s, const std::string& where) {
   for (auto o : {sim::Outcome::Arrived, sim::Outcome::Timeout, sim::Outcome::Collision,
                  sim::Outcome::Diverged, sim::Outcome::Flipped})
@@ -156,21 +135,25 @@ sim::Outcome parse_outcome(const std::string& s, const std::string& where) {
 std::vector<sim::RunResult> read_table_csv(const std::string& path, const sim::Scenario& sc) {
   const std::string text = read_text(path);
   if (text.empty()) throw InputError(fmt::format("{}: missing or empty (not a run directory?)", path));
-  std::istringstream in(text);
-  std::string line;
-  std::getline(in, line);
-  const auto header = split_csv_line(line);
+  // RFC 4180 records (io::csv_line): a quoted field may hold ',', '"' and newlines.
+  const std::vector<std::string> records = io::csv_records(text);
+  const auto split = [&](std::size_t k) {
+    try {
+      return io::split_csv_line(records[k]);
+    } catch (const InputError& e) {
+      throw InputError(fmt::format("{}:{}: {}", path, k + 1, e.what()));
+    }
+  };
+  const auto header = split(0);
   std::map<std::string, std::size_t> col;
   for (std::size_t i = 0; i < header.size(); ++i) col[header[i]] = i;
   for (const char* need : {"case", "distance_m", "outcome"})
     if (!col.count(need)) throw InputError(fmt::format("{}: no column \"{}\"", path, need));
   std::vector<sim::RunResult> runs;
-  long lineno = 1;
-  while (std::getline(in, line)) {
-    ++lineno;
-    if (line.empty()) continue;
-    const auto cells = split_csv_line(line);
-    const std::string where = fmt::format("{}:{}", path, lineno);
+  for (std::size_t k = 1; k < records.size(); ++k) {
+    if (records[k].empty()) continue;
+    const auto cells = split(k);
+    const std::string where = fmt::format("{}:{}", path, k + 1);
     auto cell = [&](const char* name) -> std::string {
       auto it = col.find(name);
       return it != col.end() && it->second < cells.size() ? cells[it->second] : std::string();
@@ -185,6 +168,9 @@ std::vector<sim::RunResult> read_table_csv(const std::string& path, const sim::S
     };
     sim::RunResult r;
     r.case_spec.name = cell("case");
+    // The name becomes a path (<case>/trace.csv): only a safe name (docs/scenario.md).
+    if (const std::string bad = name_problem(r.case_spec.name); !bad.empty())
+      throw InputError(fmt::format("{}: case \"{}\": {}", where, printable(r.case_spec.name), bad));
     // The scenario's case (saturation, awc, paper distance), else what the table says.
     bool found = false;
     for (const auto& cs : sc.cases)

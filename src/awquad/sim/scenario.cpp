@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "awquad/math/error.hpp"
+#include "awquad/math/names.hpp"
 
 namespace awquad::sim {
 
@@ -37,6 +38,7 @@ std::vector<CaseSpec> paper_cases() {
 }
 
 void Scenario::validate() const {
+  require_safe_name("scenario.name", name);  // may name files and folders (docs/scenario.md)
   vehicle.validate("vehicle");
   controller.validate("controller");
   guidance.validate("guidance");
@@ -76,8 +78,8 @@ void Scenario::validate() const {
                      " m from every obstacle");
   if (cases.empty()) throw InputError("cases: expected at least one case");
   for (std::size_t i = 0; i < cases.size(); ++i) {
-    if (cases[i].name.empty())
-      throw InputError("cases[" + std::to_string(i) + "].name: expected a non-empty name");
+    // A case name becomes a directory name (<case>/trace.csv, docs/scenario.md "Names").
+    require_safe_name("cases[" + std::to_string(i) + "].name", cases[i].name);
     for (std::size_t j = 0; j < i; ++j)
       if (cases[j].name == cases[i].name)
         throw InputError("cases[" + std::to_string(i) + "].name = \"" + cases[i].name +

@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "awquad/io/escape.hpp"
 #include "awquad/io/figure_style.hpp"
 #include "awquad/io/outputs.hpp"
 #include "awquad/io/process.hpp"
@@ -20,12 +21,6 @@ std::string file_safe(const std::string& key) {
     s += (std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '.' || c == '-') ? c : '_';
   while (!s.empty() && s.back() == '_') s.pop_back();
   return s;
-}
-
-std::string gp_string(const std::string& s) {  // a gnuplot single-quoted string
-  std::string out = "'";
-  for (const char c : s) out += c == '\'' ? std::string("''") : std::string(1, c);
-  return out + "'";
 }
 
 /// The unit of a scenario key for an axis label, from its name (docs/scenario.md), or "" when
@@ -109,7 +104,7 @@ std::string gnuplot_script(const SweepLayout& L) {
                    0.40 + key_h);
   s += fmt::format("ncases = {}\narray cases[{}]\n", nc, nc);
   s += "# Names from the study, printed as they are (noenhanced)\n";
-  for (std::size_t i = 0; i < nc; ++i) s += fmt::format("cases[{}] = {}\n", i + 1, gp_string(L.case_names[i]));
+  for (std::size_t i = 0; i < nc; ++i) s += fmt::format("cases[{}] = {}\n", i + 1, io::gnuplot_string(L.case_names[i]));
   s += "outcome_code(s) = s eq 'arrived' ? 0 : s eq 'timeout' ? 1 : s eq 'collision' ? 2 : "
        "s eq 'diverged' ? 3 : s eq 'flipped' ? 4 : NaN\n";
   s += "# cases are spread vertically in the outcome plots so that equal outcomes stay visible\n";
@@ -127,8 +122,8 @@ std::string gnuplot_script(const SweepLayout& L) {
       std::string tics = "set xtics (";
       for (std::size_t k = 0; k < p.values.size(); ++k) {
         const std::string v = value_text(p.values[k]);
-        fn += fmt::format("s eq {} ? {} : ", gp_string(v), k);
-        tics += fmt::format("{}{} {}", k ? ", " : "", gp_string(v), k);
+        fn += fmt::format("s eq {} ? {} : ", io::gnuplot_string(v), k);
+        tics += fmt::format("{}{} {}", k ? ", " : "", io::gnuplot_string(v), k);
       }
       s += fn + "NaN\n" + tics + ")\n";
       s += fmt::format("set xrange [-0.5:{}.5]\n", p.values.size() - 1);
@@ -138,14 +133,14 @@ std::string gnuplot_script(const SweepLayout& L) {
     const std::string style =
         lines ? "linespoints lt i ps 0.5" : "points lt i ps 0.5";
     const std::string unit = param_unit(p.key);
-    s += fmt::format("set xlabel {} noenhanced\n", gp_string(unit.empty() ? p.key : p.key + " [" + unit + "]"));
-    s += fmt::format("set output {}\n", gp_string("distance_vs_" + safe + ".png"));
+    s += fmt::format("set xlabel {} noenhanced\n", io::gnuplot_string(unit.empty() ? p.key : p.key + " [" + unit + "]"));
+    s += fmt::format("set output {}\n", io::gnuplot_string("distance_vs_" + safe + ".png"));
     s += "set ylabel 'distance travelled [m]'\nset yrange [*:*]\nunset ytics\nset ytics in mirror scale 0.5\n";
     s += fmt::format(
         "plot for [i=1:ncases] 'results.csv' skip 1 every ncases::(i-1) using {}:(column(dist_col)) "
         "with {} title cases[i] noenhanced\n",
         x, style);
-    s += fmt::format("set output {}\n", gp_string("outcome_vs_" + safe + ".png"));
+    s += fmt::format("set output {}\n", io::gnuplot_string("outcome_vs_" + safe + ".png"));
     s += "set ylabel 'outcome'\nset yrange [-0.5:4.5]\n";
     s += "set ytics ('arrived' 0, 'timeout' 1, 'collision' 2, 'diverged' 3, 'flipped' 4)\n";
     s += fmt::format(

@@ -20,6 +20,7 @@
 #include "awquad/actuation/allocator.hpp"
 #include "awquad/math/assert.hpp"
 #include "awquad/math/error.hpp"
+#include "awquad/math/names.hpp"
 #include "awquad/study/progress.hpp"
 #include "awquad/study/row_journal.hpp"
 #include "awquad/study/table.hpp"
@@ -63,25 +64,6 @@ bool bare_key(std::string_view k) {
   });
 }
 
-std::string toml_quoted(std::string_view s) {
-  std::string out = "\"";
-  for (const char c : s) {
-    switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
-      case '\r': out += "\\r"; break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20)
-          out += fmt::format("\\u{:04x}", static_cast<unsigned>(c));
-        else
-          out += c;
-    }
-  }
-  return out + "\"";
-}
-
 std::string inline_toml(const toml::node& n) {
   if (const auto* t = n.as_table()) {
     std::string s = "{";
@@ -89,7 +71,7 @@ std::string inline_toml(const toml::node& n) {
     for (const auto& [k, v] : *t) {
       s += first ? "" : ", ";
       first = false;
-      s += bare_key(k.str()) ? std::string(k.str()) : toml_quoted(k.str());
+      s += bare_key(k.str()) ? std::string(k.str()) : io::toml_string(k.str());
       s += " = " + inline_toml(v);
     }
     return s + "}";
@@ -102,7 +84,7 @@ std::string inline_toml(const toml::node& n) {
   if (const auto* f = n.as_floating_point()) return toml_literal(Value(f->get()));
   if (const auto* i = n.as_integer()) return fmt::format("{}", i->get());
   if (const auto* b = n.as_boolean()) return b->get() ? "true" : "false";
-  if (const auto* s = n.as_string()) return toml_quoted(s->get());
+  if (const auto* s = n.as_string()) return io::toml_string(s->get());
   throw InputError("a date/time value cannot be swept");
 }
 
@@ -216,6 +198,13 @@ StudyDefinition read_study_file(const std::string& path) {
     }
   };
   str("name", d.name);
+  // The name becomes the default output folder out/sweep/<name> (docs/scenario.md, "Names").
+  if (const std::string bad = name_problem(d.name); !bad.empty()) {
+    const toml::node* n = st->get("name");
+    throw InputError(fmt::format("{}: study.name = \"{}\": {}{}", n ? where(path, *n) : path,
+                                 printable(d.name), bad,
+                                 n ? "" : " (the name defaults to the file's stem: set [study] name)"));
+  }
   str("description", d.description);
   str("scenario", d.scenario);
   strings("sets", d.sets);
@@ -312,6 +301,7 @@ struct Sweep::Group {
 };
 
 Sweep::Sweep(StudyDefinition def, int jobs, const Shard& validate) : def_(std::move(def)) {
+  require_safe_name("study.name", def_.name);
   // The scenario text and the --set overrides.
   if (def_.scenario.empty()) {
     scenario_text_ = std::string(io::paper_scenario_toml());
@@ -569,7 +559,7 @@ std::string Sweep::base_scenario_toml() const { return io::write_scenario(base_)
 std::string Sweep::journal_id(const Shard& shard) const { return fnv1a64_hex(sweep_toml(shard, 0)); }
 
 std::string Sweep::sweep_toml(const Shard& shard, std::size_t rows) const {
-  const auto q = [](const std::string& s) { return toml_quoted(s); };
+  const auto q = [](const std::string& s) { return io::toml_string(s); };
   const auto list = [&](const std::vector<std::string>& v) {
     std::string s = "[";
     for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + q(v[i]);
