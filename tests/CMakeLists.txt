@@ -26,3 +26,4 @@ add_test(NAME install_consumer
                  -DWORK=${CMAKE_CURRENT_BINARY_DIR}/install_consumer -DVERSION=${PROJECT_VERSION}
                  -DCXX=${CMAKE_CXX_COMPILER} -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer/run.cmake)
 set_tests_properties(install_consumer PROPERTIES TIMEOUT 240 LABELS install)
+add_subdirectory(hostile)  # the hostile-scenario corpus of the CLI (label "hostile")

@@ -3,13 +3,17 @@
 // by trying awquad as a hostile user would). Every child runs in its own session under a time
 // limit, and whatever it leaves in that session is killed (support/session.hpp).
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <string>
 #include <vector>
 
+#include "awquad/io/output_stage.hpp"
+#include "awquad/io/process.hpp"
 #include "support/files.hpp"
 #include "support/session.hpp"
 
@@ -167,4 +171,49 @@ TEST(Trust, ReportReadsQuotedTableCsvBack) {
   EXPECT_EQ(r.status, 0) << r.err;
   const std::string html = read_text(sb.root / "out" / "report.html");
   EXPECT_NE(html.find("case3_saturation_awc"), std::string::npos);
+}
+
+// Issue item 7: two runs into the same --out could mix their files (summary.json of one,
+// traces of the other). The directory is locked: the second fails at once with exit 1.
+TEST(Trust, ASecondRunIntoALockedOutFailsFast) {
+  const Sandbox sb("item7");
+  const pid_t holder = ::fork();
+  if (holder == 0) {
+    awquad::io::OutputLock lock((sb.root / "out").string());
+    std::ofstream(sb.root / "locked") << "";
+    ::pause();
+    ::_exit(0);
+  }
+  for (int i = 0; i < 500 && !fs::exists(sb.root / "locked"); ++i) ::usleep(10000);
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto r = sb.awquad({"paper", "--set", "simulation.duration=0.3", "--no-figures", "-q", "--out", "out"});
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ::kill(holder, SIGKILL);
+  ::waitpid(holder, nullptr, 0);
+  EXPECT_EQ(r.status, 1) << r.err;
+  EXPECT_NE(r.err.find("another awquad process is writing into this directory"), std::string::npos) << r.err;
+  EXPECT_LT(s, 30.0);
+  EXPECT_FALSE(fs::exists(sb.root / "out" / "summary.json"));
+}
+
+// Issue item 14: cairo stamps each PDF with the time it was made; awquad fixes the stamp
+// ($SOURCE_DATE_EPOCH, else 1970), so two runs give the same bytes.
+TEST(Trust, FiguresArePdfReproducible) {
+  const std::string gnuplot = awquad::io::find_executable("gnuplot");
+  if (gnuplot.empty()) GTEST_SKIP() << "no gnuplot";
+  const Sandbox sb("item14");
+  const auto probe = run_in_session({gnuplot, "-e", "set terminal pdfcairo"}, 20);
+  if (probe.status != 0) GTEST_SKIP() << "gnuplot has no pdfcairo terminal";
+  for (const char* out : {"a", "b"}) {
+    ASSERT_EQ(sb.awquad({"paper", "--set", "simulation.duration=0.3", "-q", "--out", out}, 300).status, 0);
+    ::sleep(1);  // a different second on the clock
+  }
+  int pdfs = 0;
+  for (const auto& e : fs::directory_iterator(sb.root / "a" / "figures")) {
+    if (e.path().extension() != ".pdf") continue;
+    ++pdfs;
+    EXPECT_EQ(read_text(e.path()), read_text(sb.root / "b" / "figures" / e.path().filename()))
+        << e.path().filename();
+  }
+  EXPECT_GT(pdfs, 0);
 }

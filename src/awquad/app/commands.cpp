@@ -114,6 +114,8 @@ int run_scenario(RunArgs a) {
   else
     cases.push_back(sc.find_case(a.case_key));
 
+  // Before any work: a second awquad writing into the same directory fails here, at once.
+  const io::OutputLock lock(a.out_dir);
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<std::future<sim::RunResult>> futures;
   for (const std::string& w : sc.warnings()) std::cerr << "awquad: warning: " << w << "\n";

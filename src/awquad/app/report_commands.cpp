@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 
 #include "awquad/app/registry.hpp"
 #include "awquad/io/output_stage.hpp"
@@ -57,6 +58,8 @@ void register_report_commands(CLI::App& app, CommandRegistry& reg) {
                               : f == "svg" ? report::FigureFormat::Svg
                                            : report::FigureFormat::Pdf);
     }
+    std::optional<io::OutputLock> lock;  // no other awquad writes into a.dir meanwhile
+    if (std::filesystem::is_directory(a.dir)) lock.emplace(a.dir);
     const report::ReportResult r = report::write_report_from_dir(a.dir, opt, a.figures);
     // The report joins the run's set, so a later run in a.dir replaces or removes it.
     if (std::filesystem::exists(std::filesystem::path(a.dir) / io::kManifestName))

@@ -71,7 +71,7 @@ int run_sweep_command(const SweepArgs& a) {
   }
   const std::size_t all_runs = sweep.run_count(shard);
   const bool existed = std::filesystem::exists(out);
-  io::make_directories(out);  // fail early on an unwritable directory
+  const io::OutputLock lock(out);  // fails early on an unwritable or busy directory
   // Finished rows go to OUT/results.partial as they come (docs/scaling.md, --resume).
   study::RowJournal journal(out + "/" + study::kRowJournalName, sweep.journal_id(shard), a.resume);
   const std::size_t runs = all_runs - std::min(all_runs, journal.rows());

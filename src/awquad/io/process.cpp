@@ -9,8 +9,12 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstdlib>
+#include <ctime>
 #include <filesystem>
+#include <fstream>
 #include <sstream>
+
+extern char** environ;
 
 namespace awquad::io {
 
@@ -57,6 +61,12 @@ pid_t spawn(const ProcessSpec& s) {
   for (auto& a : argv_s) argv.push_back(a.data());
   argv.push_back(nullptr);
   const std::string log = s.log_path.empty() ? std::string("/dev/null") : s.log_path;
+  std::vector<std::string> env_s;
+  for (char** e = environ; *e; ++e) env_s.emplace_back(*e);
+  if (!std::getenv("SOURCE_DATE_EPOCH")) env_s.emplace_back("SOURCE_DATE_EPOCH=0");
+  std::vector<char*> envp;
+  for (auto& e : env_s) envp.push_back(e.data());
+  envp.push_back(nullptr);
 
   const pid_t pid = ::fork();
   if (pid != 0) return pid;  // parent (or -1)
@@ -67,7 +77,7 @@ pid_t spawn(const ProcessSpec& s) {
   ::dup2(out, 1);
   ::dup2(out, 2);
   if (!s.cwd.empty() && ::chdir(s.cwd.c_str()) != 0) ::_exit(127);
-  ::execv(argv[0], argv.data());
+  ::execve(argv[0], argv.data(), envp.data());
   ::_exit(127);
 }
 
@@ -93,6 +103,43 @@ std::vector<int> run_processes(const std::vector<ProcessSpec>& specs, int jobs) 
       rc[k] = pids[k - i] > 0 ? wait_for(pids[k - i]) : 127;
   }
   return rc;
+}
+
+bool make_pdf_reproducible(const std::string& path) {
+  std::string pdf;
+  {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) return false;
+    std::ostringstream ss;
+    ss << in.rdbuf();
+    pdf = ss.str();
+  }
+  std::time_t t = 0;
+  if (const char* e = std::getenv("SOURCE_DATE_EPOCH"); e && *e) t = static_cast<std::time_t>(std::atoll(e));
+  std::tm tm{};
+  ::gmtime_r(&t, &tm);
+  char date[32];
+  std::strftime(date, sizeof date, "%Y%m%d%H%M%S", &tm);
+  const std::string key = "/CreationDate (D:";
+  bool changed = false;
+  for (std::size_t p = pdf.find(key); p != std::string::npos; p = pdf.find(key, p + 1)) {
+    const std::size_t a = p + key.size();
+    const std::size_t close = pdf.find(')', a);
+    if (close == std::string::npos || close - a < 14) continue;
+    // D:YYYYMMDDHHmmSS then an optional zone (Z, +HH'mm'): the 14 digits are replaced, the
+    // zone becomes Z padded with spaces (same length, so no offset moves).
+    std::string v = std::string(date) + "Z";
+    v.resize(close - a, ' ');
+    if (pdf.compare(a, v.size(), v) != 0) pdf.replace(a, v.size(), v), changed = true;
+  }
+  if (!changed) return true;
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    out << pdf;
+    if (!out.flush()) return false;
+  }
+  return std::rename(tmp.c_str(), path.c_str()) == 0;
 }
 
 }  // namespace awquad::io

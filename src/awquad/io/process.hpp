@@ -27,7 +27,14 @@ struct ProcessSpec {
 };
 
 /// Runs the processes, at most `jobs` at a time, stdin from /dev/null, and returns their exit
-/// statuses in order (128 + signal when killed; 127 when it could not be started).
+/// statuses in order (128 + signal when killed; 127 when it could not be started). Each gets
+/// SOURCE_DATE_EPOCH=0 in its environment unless it is set already (reproducible outputs).
 std::vector<int> run_processes(const std::vector<ProcessSpec>& specs, int jobs);
+
+/// Makes a PDF written by cairo (gnuplot's pdfcairo) reproducible byte for byte: its
+/// /CreationDate becomes $SOURCE_DATE_EPOCH (else 1970-01-01), written in the same number of
+/// bytes so that the cross-reference offsets stay valid. A file without one is unchanged.
+/// Returns false when the file cannot be read or rewritten.
+bool make_pdf_reproducible(const std::string& path);
 
 }  // namespace awquad::io

@@ -976,8 +976,13 @@ FigureOutcome render_figures(const std::string& fig_dir, const std::string& gnup
       const std::string file = info.stem + "." + extension(f);
       std::error_code ec;
       const auto size = std::filesystem::file_size(fig_dir + "/" + file, ec);
-      if (ec || size == 0) missing.push_back(file);
-      else res.files.push_back(file);
+      if (ec || size == 0) {
+        missing.push_back(file);
+        continue;
+      }
+      res.files.push_back(file);
+      // cairo stamps the time of rendering: reproducible bytes (issue 11 item 14).
+      if (f == FigureFormat::Pdf) io::make_pdf_reproducible(fig_dir + "/" + file);
     }
     const std::string log = fig_dir + "/" + info.stem + ".log";
     if (rc[i] != 0 || !missing.empty()) {
