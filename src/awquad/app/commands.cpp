@@ -148,6 +148,8 @@ int run_scenario(RunArgs a) {
   io::check_run_memory(sc, mem);
   if (const auto rep = sim::resolve_gains(sc); rep && !a.quiet)
     std::cout << "Gains from the LMI design: " << rep->message << "\n\n";
+  // Before any work: a second awquad writing into the same directory fails here, at once.
+  const io::OutputLock lock(a.out_dir);
   for (const std::string& w : sc.warnings()) std::cerr << "awquad: warning: " << w << "\n";
   if (a.no_trace && !a.no_figures)
     std::cerr << "awquad: warning: --no-trace: no figures and no report.html (they are drawn from "

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "awquad/math/error.hpp"
+#include "awquad/math/names.hpp"
 #include "awquad/math/user_text.hpp"
 
 namespace awquad::sim {
@@ -41,6 +42,7 @@ std::vector<CaseSpec> paper_cases() {
 }
 
 void Scenario::validate() const {
+  require_safe_name("scenario.name", name);  // may name files and folders (docs/scenario.md)
   vehicle.validate("vehicle");
   controller.validate("controller");
   guidance.validate("guidance");
@@ -92,8 +94,8 @@ void Scenario::validate() const {
   require_clear("mission.goal", goal_W);
   if (cases.empty()) throw InputError("cases: expected at least one case");
   for (std::size_t i = 0; i < cases.size(); ++i) {
-    if (cases[i].name.empty())
-      throw InputError("cases[" + std::to_string(i) + "].name: expected a non-empty name");
+    // A case name becomes a directory name (<case>/trace.csv, docs/scenario.md "Names").
+    require_safe_name("cases[" + std::to_string(i) + "].name", cases[i].name);
     for (std::size_t j = 0; j < i; ++j)
       if (cases[j].name == cases[i].name)
         throw InputError("cases[" + std::to_string(i) + "].name = \"" + user_text(cases[i].name) +
