@@ -12,6 +12,8 @@
 #include <sstream>
 
 #include "awquad/io/outputs.hpp"
+#include "awquad/io/scenario_file.hpp"
+#include "awquad/sim/closed_loop.hpp"
 #include "awquad/io/trace_files.hpp"
 #include "awquad/math/error.hpp"
 
@@ -125,6 +127,34 @@ TEST(TraceFormat, ParsesTheThreeNames) {
   EXPECT_EQ(io::parse_trace_format("hdf5"), io::TraceFormat::Hdf5);
   EXPECT_EQ(io::parse_trace_format("both"), io::TraceFormat::Both);
   EXPECT_THROW(io::parse_trace_format("parquet"), awquad::InputError);
+}
+
+}  // namespace
+
+namespace {
+
+// A trace streamed from the run (RunOptions::on_row through a TraceThinner, no trace held)
+// equals the in-memory trace written afterwards, bit for bit.
+TEST(TraceStream, RowsStreamedFromTheRunEqualTheInMemoryTraceWritten) {
+  const sim::Scenario sc = io::paper_scenario({{"simulation.duration", "1.5"}});
+  const std::string dir = (std::filesystem::temp_directory_path() / "awquad_trace_stream").string();
+  std::filesystem::create_directories(dir);
+  for (const std::size_t ci : {std::size_t{0}, std::size_t{2}}) {
+    const sim::RunResult r = sim::run_case(sc, sc.cases[ci]);
+    for (const int every : {1, 7}) {
+      io::CsvTraceWriter w(dir + "/trace.csv", io::all_trace_columns());
+      io::TraceThinner thin({&w}, every);
+      sim::RunOptions opt;
+      opt.record_trace = false;
+      opt.on_row = [&](const sim::TraceRow& row) { thin.add(row); };
+      const sim::RunResult streamed = sim::run_case(sc, sc.cases[ci], opt);
+      thin.finish();
+      w.close("", "");
+      EXPECT_TRUE(streamed.trace.empty());
+      EXPECT_EQ(slurp(dir + "/trace.csv"), reference_csv(r.trace, io::all_trace_columns(), every));
+    }
+  }
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

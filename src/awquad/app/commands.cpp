@@ -13,6 +13,8 @@
 #include <cstdio>
 #include <future>
 #include <iostream>
+#include <memory>
+#include <optional>
 #include <string_view>
 #include <utility>
 
@@ -114,51 +116,63 @@ int run_scenario(RunArgs a) {
   else
     cases.push_back(sc.find_case(a.case_key));
 
-  const auto t0 = std::chrono::steady_clock::now();
-  std::vector<std::future<sim::RunResult>> futures;
   for (const std::string& w : sc.warnings()) std::cerr << "awquad: warning: " << w << "\n";
   if (a.no_trace && !a.no_figures)
     std::cerr << "awquad: warning: --no-trace: no figures and no report.html (they are drawn from "
                  "the traces); add --no-figures to say so\n";
-  sim::RunOptions opt;
-  opt.record_trace = !a.no_trace;
-  opt.stop_requested = &g_stop;
-  for (const auto& cs : cases)
-    futures.push_back(std::async(std::launch::async, [&sc, cs, opt] { return sim::run_case(sc, cs, opt); }));
-  std::vector<sim::RunResult> runs;
-  for (auto& f : futures) runs.push_back(f.get());
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  // Trace files are written while the runs go (RunOptions::on_row into an io::TraceThinner),
+  // thinned as rows are recorded. The figures, report.html and results.mat are drawn from a
+  // whole trace held in memory, so it is recorded only for them.
+  const bool trace_files = !a.no_trace && a.format != "mat";
+  const bool trace_in_memory = !a.no_trace && (!a.no_figures || a.format != "csv");
+  const io::TraceFormat tf = io::parse_trace_format(a.trace_format);
+  const std::vector<std::size_t> columns = io::all_trace_columns();
 
-  if (g_stop.load()) return interrupted_exit();
-  const std::string table = io::table_markdown(sc, runs);
+  const auto t0 = std::chrono::steady_clock::now();
   // One all-or-nothing set (io/output_stage.hpp): staged, then moved into a.out_dir with
   // summary.json last; on any failure or a stop request nothing of it is kept.
   try {
     io::OutputStage stage(a.out_dir, "summary.json", &g_stop);
+    struct CaseRun {
+      sim::RunResult result;
+      std::vector<std::unique_ptr<io::TraceSink>> sinks;  // closed once the summary is known
+    };
+    std::vector<std::future<CaseRun>> futures;  // one thread per case
+    for (const auto& cs : cases)
+      futures.push_back(std::async(std::launch::async, [&, cs] {
+        CaseRun cr;
+        sim::RunOptions opt;
+        opt.record_trace = trace_in_memory;
+        opt.stop_requested = &g_stop;
+        std::optional<io::TraceThinner> thin;
+        if (trace_files) {
+          const std::string dir = stage.staging() + "/" + cs.name;
+          io::make_directories(dir);
+          if (io::writes_csv(tf))
+            cr.sinks.push_back(std::make_unique<io::CsvTraceWriter>(dir + "/" + io::kTraceCsvName, columns));
+          if (io::writes_hdf5(tf))
+            cr.sinks.push_back(io::open_hdf5_trace(dir + "/" + io::kTraceHdf5Name, columns, cs.name));
+          std::vector<io::TraceSink*> raw;
+          for (auto& p : cr.sinks) raw.push_back(p.get());
+          thin.emplace(raw, a.trace_every);
+          opt.on_row = [&thin](const sim::TraceRow& row) { thin->add(row); };
+        }
+        cr.result = sim::run_case(sc, cs, opt);
+        if (thin) thin->finish();
+        return cr;
+      }));
+    std::vector<CaseRun> done;
+    for (auto& f : futures) done.push_back(f.get());
+    std::vector<sim::RunResult> runs;
+    for (auto& cr : done) runs.push_back(std::move(cr.result));
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (g_stop.load()) return interrupted_exit();
+
+    const std::string table = io::table_markdown(sc, runs);
     const std::string scenario_toml = io::write_scenario(sc);
     const std::string summary = io::summary_json(sc, runs);
-    if (!a.no_trace && a.format != "mat") {
-      // Trace files, one thread per case as for the runs, each written in chunks.
-      const io::TraceFormat tf = io::parse_trace_format(a.trace_format);
-      std::vector<std::future<void>> writes;
-      for (const auto& r : runs)
-        writes.push_back(std::async(std::launch::async, [&, dir = stage.staging() + "/" + r.case_spec.name] {
-          io::make_directories(dir);
-          std::vector<std::unique_ptr<io::TraceSink>> sinks;
-          if (io::writes_csv(tf))
-            sinks.push_back(std::make_unique<io::CsvTraceWriter>(
-                dir + "/" + io::kTraceCsvName, io::all_trace_columns()));
-          if (io::writes_hdf5(tf))
-            sinks.push_back(io::open_hdf5_trace(dir + "/" + io::kTraceHdf5Name,
-                                                io::all_trace_columns(), r.case_spec.name));
-          std::vector<io::TraceSink*> raw;
-          for (auto& p : sinks) raw.push_back(p.get());
-          io::write_trace(r.trace, raw, a.trace_every);
-          for (auto& p : sinks) p->close(scenario_toml, summary);
-        }));
-      for (auto& w : writes) w.get();
-      stage.check_stop();
-    }
+    for (auto& cr : done)
+      for (auto& sink : cr.sinks) sink->close(scenario_toml, summary);
     stage.write("scenario.toml", scenario_toml);
     stage.write("table.md", table);
     stage.write("table.csv", io::table_csv(runs));
@@ -180,13 +194,13 @@ int run_scenario(RunArgs a) {
     }
     stage.write("summary.json", summary);  // the marker: moved last
     stage.commit();
+    if (!a.quiet) {
+      std::cout << table << "\n";
+      std::cout << fmt::format("Simulated {} case(s) in {:.2f} s wall. Outputs in {}/\n", runs.size(),
+                               wall, a.out_dir);
+    }
   } catch (const io::OutputStage::Interrupted&) {
     return interrupted_exit();
-  }
-  if (!a.quiet) {
-    std::cout << table << "\n";
-    std::cout << fmt::format("Simulated {} case(s) in {:.2f} s wall. Outputs in {}/\n", runs.size(),
-                             wall, a.out_dir);
   }
   return 0;
 }
@@ -197,6 +211,7 @@ void add_run_options(CLI::App* cmd, RunArgs& a) {
                                     : "Output directory");
   cmd->add_option("--trace-every", a.trace_every, "Write every N-th trace row (thins long runs)")
       ->check(CLI::Range(1, 1000000));
+
   cmd->add_flag("--no-trace", a.no_trace,
                 "Do not record or write traces (so no figures and no report.html; not with "
                 "--format mat|both)");

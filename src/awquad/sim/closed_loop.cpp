@@ -281,9 +281,9 @@ RunResult run_case(const Scenario& sc, const CaseSpec& cs, const RunOptions& opt
     const StepRegimes sr = classify_step(sc, cs, Phi, co, act);
     // Each control interval [t_k, t_k+1) counts once; the final row has no interval after it.
     if (!fault && k < n_steps) accumulate(regime_counts, M.regimes, sr, t);
-    if (opt.record_trace) {
-      res.trace.emplace_back();
-      TraceRow& row = res.trace.back();
+    if (opt.record_trace || opt.on_row) {
+      TraceRow row_filled;
+      TraceRow& row = opt.record_trace ? res.trace.emplace_back() : row_filled;
       fill_row(row, t, x, Phi, co, act, f_ext_W, gc, clearance, dist);
       double* regime_cols[4] = {&row.sector_T, &row.sector_tau1, &row.sector_tau2, &row.sector_tau3};
       double* ok_cols[4] = {&row.online_ok_T, &row.online_ok_tau1, &row.online_ok_tau2,
@@ -292,6 +292,7 @@ RunResult run_case(const Scenario& sc, const CaseSpec& cs, const RunOptions& opt
         *regime_cols[ch] = static_cast<double>(static_cast<int>(sr.regime[ch]));
         *ok_cols[ch] = sr.online_ok[ch] ? 1.0 : 0.0;
       }
+      if (opt.on_row) opt.on_row(row);
     }
     M.control_steps = k + 1;
     M.end_time_s = t;

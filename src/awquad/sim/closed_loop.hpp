@@ -7,6 +7,7 @@
 /// points by odometry) and re-expressed in B at every control step.
 #include <array>
 #include <atomic>
+#include <functional>
 #include <optional>
 #include <string>
 
@@ -64,6 +65,9 @@ struct RunResult {
 
 struct RunOptions {
   bool record_trace = true;
+  /// When set, called with every step's trace row as soon as it is filled (whether or not
+  /// record_trace): a trace writer streams it to a file without holding the trace.
+  std::function<void(const TraceRow&)> on_row;
   /// When set and true, the run stops at the next control step with outcome Interrupted.
   const std::atomic<bool>* stop_requested = nullptr;
 };

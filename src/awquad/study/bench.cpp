@@ -5,6 +5,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
+#include <memory>
+#include <unistd.h>
 #include <fstream>
 #include <future>
 #include <oneapi/tbb/info.h>
@@ -12,7 +15,9 @@
 
 #include "awquad/actuation/mixer.hpp"
 #include "awquad/control/controller.hpp"
+#include "awquad/io/outputs.hpp"
 #include "awquad/io/scenario_file.hpp"
+#include "awquad/io/trace_files.hpp"
 #include "awquad/model/rigid_body.hpp"
 #include "awquad/sim/closed_loop.hpp"
 #include "awquad/study/sweep.hpp"
@@ -136,6 +141,37 @@ std::vector<Figure> run_benchmarks(const BenchOptions& opt, bool verbose) {
                           g_sink = g_sink + r.metrics.distance_m;
                           return std::pair<double, double>(static_cast<double>(r.metrics.control_steps), secs);
                         }));
+
+  // (d) The trace step: case 3's rows (every column) written to a trace file, as a run's
+  // TraceStreamer writes them, in MB/s of doubles (rows x columns x 8 bytes).
+  say("trace writing");
+  {
+    const sim::RunResult r = sim::run_case(sc, case3);
+    const std::string dir = (std::filesystem::temp_directory_path() /
+                             fmt::format("awquad_bench_trace_{}", static_cast<long>(::getpid())))
+                                .string();
+    io::make_directories(dir);
+    const double mb = static_cast<double>(r.trace.size() * sim::trace_columns().size() * sizeof(double)) / 1e6;
+    for (const bool hdf5 : {false, true}) {
+      Figure f = measure(fmt::format("(d) trace step: case 3 rows to {} (all columns)", hdf5 ? "trace.h5" : "trace.csv"),
+                         "MB/s", true, opt.repeats, [&] {
+                           const auto t0 = Clock::now();
+                           std::unique_ptr<io::TraceSink> sink;
+                           if (hdf5)
+                             sink = io::open_hdf5_trace(dir + "/trace.h5", io::all_trace_columns(), case3.name);
+                           else
+                             sink = std::make_unique<io::CsvTraceWriter>(dir + "/trace.csv", io::all_trace_columns());
+                           io::write_trace(r.trace, {sink.get()}, 1);
+                           sink->close("", "");
+                           return std::pair<double, double>(mb, seconds_since(t0));
+                         });
+      f.note = fmt::format("{} rows x {} columns = {:.1f} MB of doubles per repetition, to the page cache",
+                           r.trace.size(), sim::trace_columns().size(), mb);
+      out.push_back(f);
+    }
+    std::error_code ec;
+    std::filesystem::remove_all(dir, ec);
+  }
 
   // The paper run: three 30 s cases, default sensor, no traces and no figures.
   say("paper run");

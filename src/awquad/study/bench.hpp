@@ -24,7 +24,8 @@ struct BenchOptions {
 /// Runs the measurements on the built-in paper scenario (30 s, default sensor, no traces):
 /// (a) plant alone (RK4 at dt, a fixed rotor-speed sequence), (b) plant + controller (+ mixer),
 /// (c) the full closed loop with sensing and guidance, the paper run (three cases, in
-/// parallel as `awquad paper --no-trace --no-figures` does, and one after another), and the sweep
+/// parallel as `awquad paper --no-trace --no-figures` does, and one after another), (d) the
+/// trace step (case 3's rows written to trace.csv and trace.h5, MB/s of doubles), and the sweep
 /// throughput over `jobs` threads. Progress goes to stderr when `verbose`.
 std::vector<Figure> run_benchmarks(const BenchOptions& opt, bool verbose);
 
