@@ -12,6 +12,8 @@
 #include <csignal>
 #include <cstdio>
 #include <iostream>
+#include <memory>
+#include <optional>
 #include <string_view>
 #include <oneapi/tbb/info.h>
 #include <oneapi/tbb/parallel_for.h>
@@ -140,9 +142,11 @@ int run_scenario(RunArgs a) {
   const std::size_t jobs = static_cast<std::size_t>(a.jobs > 0 ? a.jobs : tbb::info::default_concurrency());
   io::RunMemoryPlan mem;
   mem.cases = cases.size();
-  mem.record_trace = !a.no_trace;
+  // Trace files are streamed in chunks while the runs go (nothing of them is held); a whole
+  // trace is held in memory only for the figures, report.html and results.mat.
+  mem.record_trace = !a.no_trace && (!a.no_figures || a.format != "csv");
   mem.trace_every = a.trace_every;
-  mem.csv = a.format != "mat";
+  mem.csv = false;
   mem.mat = a.format != "csv";
   mem.jobs = jobs;
   io::check_run_memory(sc, mem);
@@ -154,6 +158,13 @@ int run_scenario(RunArgs a) {
   if (a.no_trace && !a.no_figures)
     std::cerr << "awquad: warning: --no-trace: no figures and no report.html (they are drawn from "
                  "the traces); add --no-figures to say so\n";
+  // Trace files are written while the runs go (RunOptions::on_row into an io::TraceThinner),
+  // thinned as rows are recorded. The figures, report.html and results.mat are drawn from a
+  // whole trace held in memory, so it is recorded only for them.
+  const bool trace_files = !a.no_trace && a.format != "mat";
+  const bool trace_in_memory = !a.no_trace && (!a.no_figures || a.format != "csv");
+  const io::TraceFormat tf = io::parse_trace_format(a.trace_format);
+  const std::vector<std::size_t> columns = io::all_trace_columns();
 
   try {
     // One all-or-nothing set (io/output_stage.hpp): staged, then moved into a.out_dir with
@@ -162,45 +173,47 @@ int run_scenario(RunArgs a) {
     io::OutputStage stage(a.out_dir, "summary.json", &g_stop);
     input.end();
     const auto t0 = std::chrono::steady_clock::now();
-    sim::RunOptions opt;
-    opt.record_trace = !a.no_trace;
-    opt.stop_requested = &g_stop;
+    struct CaseRun {
+      sim::RunResult result;
+      std::vector<std::unique_ptr<io::TraceSink>> sinks;  // closed once the summary is known
+    };
     // At most `jobs` threads (--jobs), whatever the number of cases.
     tbb::task_arena arena(static_cast<int>(jobs));
-    std::vector<sim::RunResult> runs(cases.size());
+    std::vector<CaseRun> done(cases.size());
     arena.execute([&] {
-      tbb::parallel_for(std::size_t{0}, cases.size(),
-                        [&](std::size_t i) { runs[i] = sim::run_case(sc, cases[i], opt); });
+      tbb::parallel_for(std::size_t{0}, cases.size(), [&](std::size_t i) {
+        const sim::CaseSpec& cs = cases[i];
+        CaseRun& cr = done[i];
+        sim::RunOptions opt;
+        opt.record_trace = trace_in_memory;
+        opt.stop_requested = &g_stop;
+        std::optional<io::TraceThinner> thin;
+        if (trace_files) {
+          const std::string dir = stage.staging() + "/" + cs.name;
+          io::make_directories(dir);
+          if (io::writes_csv(tf))
+            cr.sinks.push_back(std::make_unique<io::CsvTraceWriter>(dir + "/" + io::kTraceCsvName, columns));
+          if (io::writes_hdf5(tf))
+            cr.sinks.push_back(io::open_hdf5_trace(dir + "/" + io::kTraceHdf5Name, columns, cs.name));
+          std::vector<io::TraceSink*> raw;
+          for (auto& p : cr.sinks) raw.push_back(p.get());
+          thin.emplace(raw, a.trace_every);
+          opt.on_row = [&thin](const sim::TraceRow& row) { thin->add(row); };
+        }
+        cr.result = sim::run_case(sc, cs, opt);
+        if (thin) thin->finish();
+      });
     });
+    std::vector<sim::RunResult> runs;
+    for (auto& cr : done) runs.push_back(std::move(cr.result));
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-
     if (g_stop.load()) return interrupted_exit();
+
     const std::string table = io::table_markdown(sc, runs);
     const std::string scenario_toml = io::write_scenario(sc);
     const std::string summary = io::summary_json(sc, runs);
-    if (!a.no_trace && a.format != "mat") {
-      // Trace files, written in chunks, on at most `jobs` threads (as the runs).
-      const io::TraceFormat tf = io::parse_trace_format(a.trace_format);
-      arena.execute([&] {
-        tbb::parallel_for(std::size_t{0}, runs.size(), [&](std::size_t i) {
-          const auto& r = runs[i];
-          const std::string dir = stage.staging() + "/" + r.case_spec.name;
-          io::make_directories(dir);
-          std::vector<std::unique_ptr<io::TraceSink>> sinks;
-          if (io::writes_csv(tf))
-            sinks.push_back(std::make_unique<io::CsvTraceWriter>(
-                dir + "/" + io::kTraceCsvName, io::all_trace_columns()));
-          if (io::writes_hdf5(tf))
-            sinks.push_back(io::open_hdf5_trace(dir + "/" + io::kTraceHdf5Name,
-                                                io::all_trace_columns(), r.case_spec.name));
-          std::vector<io::TraceSink*> raw;
-          for (auto& p : sinks) raw.push_back(p.get());
-          io::write_trace(r.trace, raw, a.trace_every);
-          for (auto& p : sinks) p->close(scenario_toml, summary);
-        });
-      });
-      stage.check_stop();
-    }
+    for (auto& cr : done)
+      for (auto& sink : cr.sinks) sink->close(scenario_toml, summary);
     stage.write("scenario.toml", scenario_toml);
     stage.write("table.md", table);
     stage.write("table.csv", io::table_csv(runs));
@@ -242,6 +255,7 @@ void add_run_options(CLI::App* cmd, RunArgs& a) {
       ->check(CLI::Range(1, 4096));
   cmd->add_option("--trace-every", a.trace_every, "Write every N-th trace row (thins long runs)")
       ->check(CLI::Range(1, 1000000));
+
   cmd->add_flag("--no-trace", a.no_trace,
                 "Do not record or write traces (so no figures and no report.html; not with "
                 "--format mat|both)");
