@@ -7,6 +7,7 @@
 
 #include "awquad/io/scenario_file.hpp"
 #include "awquad/sim/closed_loop.hpp"
+#include "awquad/sim/resolve_gains.hpp"
 
 namespace awquad::sim {
 namespace {

@@ -21,6 +21,7 @@
 #include "awquad/io/trace_files.hpp"
 #include "awquad/report/report.hpp"
 #include "awquad/io/scenario_file.hpp"
+#include "awquad/sim/resolve_gains.hpp"
 #include "awquad/math/error.hpp"
 #include "awquad/version.hpp"
 

@@ -1,5 +1,9 @@
+# awquad::design_conditions -- the sector conditions (16)/(34) and the online conditions of
+# Remarks 1-2 in closed form. No LMI layer, no SDP solver: the simulation core links this only.
 # awquad::design -- LMI layer, SDPA backend, the paper's design LMIs (21)/(40) and the online
-# conditions of Remarks 1-2. See docs/design.md.
+# conditions posed as SDPs (cross-check). See docs/design.md.
+awquad_add_library(design_conditions SOURCES conditions.cpp DEPS awquad::math)
+
 #
 # SDPA (Debian package libsdpa-dev) ships no CMake config: find the static library and the header
 # here. Its link line is SDPA_LIBS in /usr/share/sdpa/make.inc. The SDPA headers are included by
@@ -33,5 +37,5 @@ find_package(Threads REQUIRED)
 
 awquad_add_library(design
   SOURCES lmi.cpp sdpa_backend.cpp paper_lmis.cpp sector.cpp
-  DEPS awquad::math ${AWQUAD_SDPA_LIBRARY} ${AWQUAD_SDPA_DEPS} Threads::Threads)
+  DEPS awquad::design_conditions ${AWQUAD_SDPA_LIBRARY} ${AWQUAD_SDPA_DEPS} Threads::Threads)
 target_include_directories(awquad_design SYSTEM PRIVATE ${AWQUAD_SDPA_INCLUDE_DIR})

@@ -9,6 +9,6 @@ pkg_check_modules(AWQUAD_MATIO REQUIRED IMPORTED_TARGET matio)
 # HDF5 traces (trace_hdf5.cpp): Debian's serial libhdf5 (libhdf5-dev), through its pkg-config file.
 pkg_check_modules(AWQUAD_HDF5 REQUIRED IMPORTED_TARGET hdf5)
 awquad_add_library(io SOURCES scenario_file.cpp outputs.cpp output_stage.cpp process.cpp mat_file.cpp
-  figure_style.cpp trace_files.cpp trace_hdf5.cpp DEPS awquad::sim awquad::design tomlplusplus::tomlplusplus fmt::fmt)
+  figure_style.cpp trace_files.cpp trace_hdf5.cpp DEPS awquad::sim_design tomlplusplus::tomlplusplus fmt::fmt)
 target_include_directories(awquad_io PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(awquad_io PRIVATE PkgConfig::AWQUAD_MATIO PkgConfig::AWQUAD_HDF5)

@@ -1,59 +1,99 @@
 #pragma once
-/// @file The closed loop: sensing -> guidance -> reference filters -> control -> rotors -> plant.
+/// @file The closed loop: sensing -> guidance -> reference filters -> control -> rotors -> plant,
+/// as an object that steps one control period at a time (ClosedLoop), and run_case(), the loop
+/// over it that every command uses.
 ///
 /// Timing: the controller, the guidance and the actuator command run every control period
 /// (zero-order hold); the plant is integrated with RK4 at dt; the range sensor scans at its
 /// own rate, and its hits are kept in W (the vehicle knows its own pose, as [14] carries
 /// points by odometry) and re-expressed in B at every control step.
-#include <array>
+///
+/// Data flow of one ClosedLoop::step() at t_k (docs/architecture.md):
+///   1. faults at t_k (stop request, divergence, collision, flip); a fault row runs nothing else;
+///   2. sense: the state the vehicle knows (true or noisy), a range scan when one is due;
+///   3. guide: velocity command (45) from the goal and the obstacle points;
+///   4. control: thrust and torques (9), (27) from the command, state and accelerometer;
+///   5. allocate: rotor speeds (54)-(55) through the allocator; the controller is told the result;
+///   6. observe: metrics, regimes and any attached observers see the StepView;
+///   7. integrate: RK4 substeps to t_k+1 with the inputs held (unless the run ends here).
 #include <atomic>
-#include <optional>
-#include <string>
+#include <memory>
+#include <vector>
 
+#include "awquad/sim/metrics.hpp"
+#include "awquad/sim/observers.hpp"
 #include "awquad/sim/scenario.hpp"
+#include "awquad/sim/step_view.hpp"
 #include "awquad/sim/trace.hpp"
+#include "awquad/world/world.hpp"
 
 namespace awquad::sim {
 
-enum class Outcome {
-  Arrived,    ///< reached within arrival_radius of the goal, no fault afterwards
-  Timeout,    ///< never arrived within the duration
-  Collision,  ///< clearance fell below the collision radius
-  Diverged,   ///< non-finite or runaway state (speed, rate, distance bounds)
-  Flipped,    ///< |phi| or |theta| >= 90 deg: Assumption 1 violated
-  Interrupted,  ///< stopped by a request (SIGINT/SIGTERM); the run is incomplete
-};
-const char* to_string(Outcome o);
-
-/// Occupancy of the regimes of Section III-A per channel, in channel order
-/// [T, tau1, tau2, tau3] (docs/design.md): unsaturated (Dz = 0), sector condition
-/// (16)/(34) holding, or the Remark 1/2 regime where the online conditions (25)-(26) /
-/// (43)-(44) must hold. The paper assumes the Remark regime never occurs.
-struct RegimeStats {
-  std::array<double, 4> unsaturated_s{};    ///< time unsaturated [s]
-  std::array<double, 4> sector_s{};         ///< time with the sector condition holding [s]
-  std::array<double, 4> remark_s{};         ///< time in the Remark 1/2 regime [s]
-  std::array<double, 4> online_failed_s{};  ///< time with the online condition failing [s]
-  double any_remark_s = 0.0;                ///< time with some channel in the Remark regime [s]
-  std::optional<double> first_remark_s;     ///< first time some channel entered it [s]
-  std::optional<double> first_online_failure_s;  ///< first failure of an online condition [s]
-  bool online_ever_failed() const { return first_online_failure_s.has_value(); }
+struct LoopOptions {
+  /// When set and true, the run stops at the next control step with outcome Interrupted
+  /// (checked every 256 steps).
+  const std::atomic<bool>* stop_requested = nullptr;
 };
 
-/// Per-case figures of merit (Table I and beyond).
-struct RunMetrics {
-  Outcome outcome = Outcome::Timeout;
-  double end_time_s = 0.0;                   ///< time the run ended [s]
-  double distance_m = 0.0;                   ///< integral of |v| over the run [m]
-  std::optional<double> arrival_time_s;      ///< first time within arrival_radius [s]
-  std::optional<double> distance_at_arrival_m;
-  double min_clearance_m = 0.0;              ///< min distance to an obstacle surface [m]
-  double peak_rotor_speed = 0.0;             ///< max |w_i| applied [rad/s]
-  double peak_rotor_speed_cmd = 0.0;         ///< max |w_i| commanded [rad/s]
-  double saturated_percent = 0.0;            ///< % of control steps with some rotor clipped
-  double final_goal_distance_m = 0.0;        ///< |p - goal| at the end [m]
-  long control_steps = 0;
-  RegimeStats regimes;
+/// One case of a validated scenario, steppable. The model part (scenario copy, world, sensor,
+/// mixer, the parts chosen for the case) is fixed at construction; the state (plant, filters,
+/// noise generators, metrics) is reset by reset(). step() allocates nothing.
+class ClosedLoop {
+ public:
+  /// sc must be validated (Scenario::validate()); the loop keeps its own copy of sc and cs.
+  ClosedLoop(const Scenario& sc, const CaseSpec& cs, const LoopOptions& opt = {});
+  ~ClosedLoop();
+  ClosedLoop(const ClosedLoop&) = delete;
+  ClosedLoop& operator=(const ClosedLoop&) = delete;
+
+  /// Attaches an observer (not owned). Observers attached before the first step of a run see
+  /// its on_start(); add them before stepping.
+  void add_observer(StepObserver& obs);
+
+  /// Back to the initial state of the scenario (start pose at rest, filters at rest, every
+  /// random generator at its seed); the next step() is step 0 of a new run.
+  void reset();
+  /// One control period (see the file comment). Precondition: !done().
+  const StepView& step();
+  /// Steps until done(); returns the final metrics.
+  const RunMetrics& run();
+
+  /// The run has ended: a fault, the last step of the duration, or arrival with
+  /// stop_at_arrival.
+  bool done() const { return done_; }
+  /// The outcome so far: a fault, else Arrived once the goal was reached, else Timeout.
+  Outcome outcome() const { return metrics().outcome; }
+
+  /// True state at time() (after the last step's integration) [SI, W z down].
+  const model::RigidBodyState& state() const { return x_; }
+  /// Time of the state() [s]: k_next / control_rate.
+  double time() const;
+  /// Number of steps taken in this run.
+  long steps_taken() const { return k_; }
+  /// The last step's view (commands, actuator output, regimes...); before any step, zeros.
+  const StepView& last_step() const { return view_; }
+  /// Figures of merit so far (final once done()).
+  const RunMetrics& metrics() const;
+
+  const Scenario& scenario() const;
+  const CaseSpec& case_spec() const;
+
+ private:
+  struct Model;  // immutable: scenario copy, world, sensor, parts
+  struct State;  // mutable: controller, rotors, noise, buffers
+  void start_observers();
+  std::unique_ptr<Model> model_;
+  std::unique_ptr<State> st_;
+  LoopOptions opt_;
+  std::vector<StepObserver*> observers_;
+  model::RigidBodyState x_;
+  StepView view_;
+  MetricsObserver metrics_obs_;
+  RegimeObserver regime_obs_;
+  RunMetrics metrics_;
+  long k_ = 0;
+  bool started_ = false;
+  bool done_ = false;
 };
 
 struct RunResult {
@@ -68,7 +108,8 @@ struct RunOptions {
   const std::atomic<bool>* stop_requested = nullptr;
 };
 
-/// Runs one case of a validated scenario.
+/// Runs one case of a validated scenario: a ClosedLoop stepped to the end, with a
+/// TraceRecorder attached when opt.record_trace.
 RunResult run_case(const Scenario& sc, const CaseSpec& cs, const RunOptions& opt = {});
 
 }  // namespace awquad::sim

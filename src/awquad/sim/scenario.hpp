@@ -9,7 +9,6 @@
 
 #include "awquad/actuation/allocator.hpp"
 #include "awquad/control/controller.hpp"
-#include "awquad/design/paper_lmis.hpp"
 #include "awquad/guidance/guidance.hpp"
 #include "awquad/model/aerodynamics.hpp"
 #include "awquad/model/rotor_dynamics.hpp"
@@ -101,11 +100,5 @@ struct Scenario {
   /// Finds a case by name or 1-based index ("1", "2", "3"); throws InputError if absent.
   const CaseSpec& find_case(const std::string& key) const;
 };
-
-/// With gain_design.source == Design: solves (21) and (40) for sc.vehicle and writes the
-/// gains K_omega_i, K_a_i, K_w, K_abar into sc.controller.gains; returns the design report.
-/// With Scenario: returns nothing and leaves sc unchanged. Throws std::runtime_error if the
-/// design fails.
-std::optional<design::GainDesignReport> resolve_gains(Scenario& sc);
 
 }  // namespace awquad::sim

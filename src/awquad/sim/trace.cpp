@@ -1,102 +1,72 @@
 #include "awquad/sim/trace.hpp"
 
+#include <algorithm>
+
+#include "awquad/math/error.hpp"
+
 namespace awquad::sim {
 
-static_assert(sizeof(TraceRow) == 89 * sizeof(double), "every TraceRow member must be listed below");
+#define AWQUAD_TRACE_COUNT(name, unit, group, value) +1
+static_assert(sizeof(TraceRow) == (0 AWQUAD_TRACE_COLUMNS(AWQUAD_TRACE_COUNT)) * sizeof(double),
+              "TraceRow is exactly the columns of AWQUAD_TRACE_COLUMNS");
+#undef AWQUAD_TRACE_COUNT
 
 const std::vector<TraceColumn>& trace_columns() {
-  static const std::vector<TraceColumn> cols = {
-      {"t", &TraceRow::t, "s"},
-      {"x", &TraceRow::x, "m"},
-      {"y", &TraceRow::y, "m"},
-      {"z", &TraceRow::z, "m"},
-      {"vx", &TraceRow::vx, "m/s"},
-      {"vy", &TraceRow::vy, "m/s"},
-      {"vz", &TraceRow::vz, "m/s"},
-      {"phi", &TraceRow::phi, "rad"},
-      {"theta", &TraceRow::theta, "rad"},
-      {"psi", &TraceRow::psi, "rad"},
-      {"p", &TraceRow::p, "rad/s"},
-      {"q", &TraceRow::q, "rad/s"},
-      {"r", &TraceRow::r, "rad/s"},
-      {"T_cmd", &TraceRow::T_cmd, "N"},
-      {"tau1_cmd", &TraceRow::tau1_cmd, "N*m"},
-      {"tau2_cmd", &TraceRow::tau2_cmd, "N*m"},
-      {"tau3_cmd", &TraceRow::tau3_cmd, "N*m"},
-      {"T_app", &TraceRow::T_app, "N"},
-      {"tau1_app", &TraceRow::tau1_app, "N*m"},
-      {"tau2_app", &TraceRow::tau2_app, "N*m"},
-      {"tau3_app", &TraceRow::tau3_app, "N*m"},
-      {"w1", &TraceRow::w1, "rad/s"},
-      {"w2", &TraceRow::w2, "rad/s"},
-      {"w3", &TraceRow::w3, "rad/s"},
-      {"w4", &TraceRow::w4, "rad/s"},
-      {"fx_ext", &TraceRow::fx_ext, "N"},
-      {"fy_ext", &TraceRow::fy_ext, "N"},
-      {"fz_ext", &TraceRow::fz_ext, "N"},
-      {"u_c", &TraceRow::u_c, "m/s"},
-      {"v_c", &TraceRow::v_c, "m/s"},
-      {"w_c", &TraceRow::w_c, "m/s"},
-      {"u_d", &TraceRow::u_d, "m/s"},
-      {"v_d", &TraceRow::v_d, "m/s"},
-      {"w_d", &TraceRow::w_d, "m/s"},
-      {"u_d_dot", &TraceRow::u_d_dot, "m/s^2"},
-      {"v_d_dot", &TraceRow::v_d_dot, "m/s^2"},
-      {"w_d_dot", &TraceRow::w_d_dot, "m/s^2"},
-      {"phi_d", &TraceRow::phi_d, "rad"},
-      {"theta_d", &TraceRow::theta_d, "rad"},
-      {"psi_d", &TraceRow::psi_d, "rad"},
-      {"phi_d_dot", &TraceRow::phi_d_dot, "rad/s"},
-      {"theta_d_dot", &TraceRow::theta_d_dot, "rad/s"},
-      {"psi_d_dot", &TraceRow::psi_d_dot, "rad/s"},
-      {"omega1_d", &TraceRow::omega1_d, "rad/s"},
-      {"omega2_d", &TraceRow::omega2_d, "rad/s"},
-      {"omega3_d", &TraceRow::omega3_d, "rad/s"},
-      {"omega1_d_dot", &TraceRow::omega1_d_dot, "rad/s^2"},
-      {"omega2_d_dot", &TraceRow::omega2_d_dot, "rad/s^2"},
-      {"omega3_d_dot", &TraceRow::omega3_d_dot, "rad/s^2"},
-      {"n_e", &TraceRow::n_e, "1"},
-      {"clearance", &TraceRow::clearance, "m"},
-      {"qw", &TraceRow::qw, "1"},
-      {"qx", &TraceRow::qx, "1"},
-      {"qy", &TraceRow::qy, "1"},
-      {"qz", &TraceRow::qz, "1"},
-      {"phi_d_ddot", &TraceRow::phi_d_ddot, "rad/s^2"},
-      {"theta_d_ddot", &TraceRow::theta_d_ddot, "rad/s^2"},
-      {"psi_d_ddot", &TraceRow::psi_d_ddot, "rad/s^2"},
-      {"T_nom", &TraceRow::T_nom, "N"},
-      {"tau1_nom", &TraceRow::tau1_nom, "N*m"},
-      {"tau2_nom", &TraceRow::tau2_nom, "N*m"},
-      {"tau3_nom", &TraceRow::tau3_nom, "N*m"},
-      {"T_beta", &TraceRow::T_beta, "N"},
-      {"tau1_beta", &TraceRow::tau1_beta, "N*m"},
-      {"tau2_beta", &TraceRow::tau2_beta, "N*m"},
-      {"tau3_beta", &TraceRow::tau3_beta, "N*m"},
-      {"T_A", &TraceRow::T_A, "N"},
-      {"tau1_A", &TraceRow::tau1_A, "N*m"},
-      {"tau2_A", &TraceRow::tau2_A, "N*m"},
-      {"tau3_A", &TraceRow::tau3_A, "N*m"},
-      {"Dz_T", &TraceRow::Dz_T, "N"},
-      {"Dz_tau1", &TraceRow::Dz_tau1, "N*m"},
-      {"Dz_tau2", &TraceRow::Dz_tau2, "N*m"},
-      {"Dz_tau3", &TraceRow::Dz_tau3, "N*m"},
-      {"w1_cmd", &TraceRow::w1_cmd, "rad/s"},
-      {"w2_cmd", &TraceRow::w2_cmd, "rad/s"},
-      {"w3_cmd", &TraceRow::w3_cmd, "rad/s"},
-      {"w4_cmd", &TraceRow::w4_cmd, "rad/s"},
-      {"any_sat", &TraceRow::any_sat, "1"},
-      {"T_model", &TraceRow::T_model, "N"},
-      {"dist", &TraceRow::dist, "m"},
-      {"sector_tau1", &TraceRow::sector_tau1, "1"},
-      {"sector_tau2", &TraceRow::sector_tau2, "1"},
-      {"sector_tau3", &TraceRow::sector_tau3, "1"},
-      {"sector_T", &TraceRow::sector_T, "1"},
-      {"online_ok_tau1", &TraceRow::online_ok_tau1, "1"},
-      {"online_ok_tau2", &TraceRow::online_ok_tau2, "1"},
-      {"online_ok_tau3", &TraceRow::online_ok_tau3, "1"},
-      {"online_ok_T", &TraceRow::online_ok_T, "1"},
-  };
+#define AWQUAD_TRACE_ENTRY(name, unit, group, value) \
+  {#name, &TraceRow::name, unit, group, [](const StepView& v) -> double { return value; }},
+  static const std::vector<TraceColumn> cols = {AWQUAD_TRACE_COLUMNS(AWQUAD_TRACE_ENTRY)};
+#undef AWQUAD_TRACE_ENTRY
   return cols;
+}
+
+void fill_trace_row(TraceRow& row, const StepView& v) {
+#define AWQUAD_TRACE_FILL(name, unit, group, value) row.name = value;
+  AWQUAD_TRACE_COLUMNS(AWQUAD_TRACE_FILL)
+#undef AWQUAD_TRACE_FILL
+}
+
+const std::vector<std::string>& trace_groups() {
+  static const std::vector<std::string> groups = [] {
+    std::vector<std::string> g;
+    for (const TraceColumn& c : trace_columns())
+      if (std::find(g.begin(), g.end(), c.group) == g.end()) g.emplace_back(c.group);
+    return g;
+  }();
+  return groups;
+}
+
+std::vector<std::size_t> select_trace_columns(std::string_view list, std::string_view field) {
+  const auto& cols = trace_columns();
+  std::vector<bool> keep(cols.size(), false);
+  keep[0] = true;  // t
+  std::vector<std::string> valid = trace_groups();
+  valid.emplace_back("all");
+  for (const TraceColumn& c : cols) valid.emplace_back(c.name);
+  std::size_t pos = 0;
+  while (pos <= list.size()) {
+    const std::size_t comma = std::min(list.find(',', pos), list.size());
+    std::string_view item = list.substr(pos, comma - pos);
+    while (!item.empty() && item.front() == ' ') item.remove_prefix(1);
+    while (!item.empty() && item.back() == ' ') item.remove_suffix(1);
+    pos = comma + 1;
+    if (item.empty()) continue;
+    bool found = false;
+    for (std::size_t i = 0; i < cols.size(); ++i)
+      if (item == "all" || item == cols[i].group || item == cols[i].name) keep[i] = found = true;
+    if (!found)
+      throw InputError(std::string(field) + " = \"" + std::string(list) + "\": unknown column or group \"" +
+                       std::string(item) + "\"; expected column names or groups (all, " +
+                       [&] {
+                         std::string s;
+                         for (const auto& g : trace_groups()) s += (s.empty() ? "" : ", ") + g;
+                         return s;
+                       }() +
+                       ")" + did_you_mean(item, valid));
+  }
+  std::vector<std::size_t> idx;
+  for (std::size_t i = 0; i < cols.size(); ++i)
+    if (keep[i]) idx.push_back(i);
+  return idx;
 }
 
 }  // namespace awquad::sim

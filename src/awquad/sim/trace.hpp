@@ -1,51 +1,148 @@
 #pragma once
-/// @file The trace: one row per control step (schema in docs/trace.md).
+/// @file The trace: one row per control step, and the one place that defines each column
+/// (schema in docs/trace.md).
 ///
 /// Row k holds the state at t_k and the inputs held over [t_k, t_k + 1/control_rate).
 /// SI units, world frame z down. Columns may be added, never renamed.
+///
+/// Column registry: AWQUAD_TRACE_COLUMNS below lists every column once, in file order, as
+///     X(name, unit, group, value)
+/// where `value` is an expression of the StepView `v` (sim/step_view.hpp). From that one list
+/// come the TraceRow member `name`, the registry entry {name, unit, group, member, getter}
+/// returned by trace_columns() and fill_trace_row(). Writers (CSV, .mat, HDF5, streamed) iterate
+/// trace_columns(); a column is added by adding one line here (and a row in docs/trace.md).
+/// Groups (trace_groups()) name sets of columns for selection, e.g. "state,rotors".
 #include <cstddef>
+#include <string>
+#include <string_view>
 #include <vector>
+
+#include "awquad/sim/step_view.hpp"
+
+// clang-format off
+#define AWQUAD_TRACE_COLUMNS(X) \
+  X(t,            "s",       "time",     v.t) \
+  X(x,            "m",       "state",    v.x.p_W.x()) \
+  X(y,            "m",       "state",    v.x.p_W.y()) \
+  X(z,            "m",       "state",    v.x.p_W.z()) \
+  X(vx,           "m/s",     "state",    v.x.v_W.x()) \
+  X(vy,           "m/s",     "state",    v.x.v_W.y()) \
+  X(vz,           "m/s",     "state",    v.x.v_W.z()) \
+  X(phi,          "rad",     "state",    v.Phi.x()) \
+  X(theta,        "rad",     "state",    v.Phi.y()) \
+  X(psi,          "rad",     "state",    v.Phi.z()) \
+  X(p,            "rad/s",   "state",    v.x.omega_B.x()) \
+  X(q,            "rad/s",   "state",    v.x.omega_B.y()) \
+  X(r,            "rad/s",   "state",    v.x.omega_B.z()) \
+  X(T_cmd,        "N",       "commands", v.actuators.u_cmd[0]) \
+  X(tau1_cmd,     "N*m",     "commands", v.actuators.u_cmd[1]) \
+  X(tau2_cmd,     "N*m",     "commands", v.actuators.u_cmd[2]) \
+  X(tau3_cmd,     "N*m",     "commands", v.actuators.u_cmd[3]) \
+  X(T_app,        "N",       "applied",  v.actuators.u_app[0]) \
+  X(tau1_app,     "N*m",     "applied",  v.actuators.u_app[1]) \
+  X(tau2_app,     "N*m",     "applied",  v.actuators.u_app[2]) \
+  X(tau3_app,     "N*m",     "applied",  v.actuators.u_app[3]) \
+  X(w1,           "rad/s",   "rotors",   v.actuators.w_app[0]) \
+  X(w2,           "rad/s",   "rotors",   v.actuators.w_app[1]) \
+  X(w3,           "rad/s",   "rotors",   v.actuators.w_app[2]) \
+  X(w4,           "rad/s",   "rotors",   v.actuators.w_app[3]) \
+  X(fx_ext,       "N",       "wind",     v.f_ext_W.x()) \
+  X(fy_ext,       "N",       "wind",     v.f_ext_W.y()) \
+  X(fz_ext,       "N",       "wind",     v.f_ext_W.z()) \
+  X(u_c,          "m/s",     "guidance", v.guidance.vel_c_W.x()) \
+  X(v_c,          "m/s",     "guidance", v.guidance.vel_c_W.y()) \
+  X(w_c,          "m/s",     "guidance", v.guidance.vel_c_W.z()) \
+  X(u_d,          "m/s",     "reference", v.control.vel_d_W.x()) \
+  X(v_d,          "m/s",     "reference", v.control.vel_d_W.y()) \
+  X(w_d,          "m/s",     "reference", v.control.vel_d_W.z()) \
+  X(u_d_dot,      "m/s^2",   "reference", v.control.vel_d_dot_W.x()) \
+  X(v_d_dot,      "m/s^2",   "reference", v.control.vel_d_dot_W.y()) \
+  X(w_d_dot,      "m/s^2",   "reference", v.control.vel_d_dot_W.z()) \
+  X(phi_d,        "rad",     "reference", v.control.Phi_d.x()) \
+  X(theta_d,      "rad",     "reference", v.control.Phi_d.y()) \
+  X(psi_d,        "rad",     "reference", v.control.Phi_d.z()) \
+  X(phi_d_dot,    "rad/s",   "reference", v.control.Phi_d_dot.x()) \
+  X(theta_d_dot,  "rad/s",   "reference", v.control.Phi_d_dot.y()) \
+  X(psi_d_dot,    "rad/s",   "reference", v.control.Phi_d_dot.z()) \
+  X(omega1_d,     "rad/s",   "reference", v.control.omega_d_B.x()) \
+  X(omega2_d,     "rad/s",   "reference", v.control.omega_d_B.y()) \
+  X(omega3_d,     "rad/s",   "reference", v.control.omega_d_B.z()) \
+  X(omega1_d_dot, "rad/s^2", "reference", v.control.omega_d_dot_B.x()) \
+  X(omega2_d_dot, "rad/s^2", "reference", v.control.omega_d_dot_B.y()) \
+  X(omega3_d_dot, "rad/s^2", "reference", v.control.omega_d_dot_B.z()) \
+  X(n_e,          "1",       "guidance", static_cast<double>(v.guidance.n_e)) \
+  X(clearance,    "m",       "guidance", v.clearance_m) \
+  X(qw,           "1",       "state",    v.x.q_WB.w()) \
+  X(qx,           "1",       "state",    v.x.q_WB.x()) \
+  X(qy,           "1",       "state",    v.x.q_WB.y()) \
+  X(qz,           "1",       "state",    v.x.q_WB.z()) \
+  X(phi_d_ddot,   "rad/s^2", "reference", v.control.Phi_d_ddot.x()) \
+  X(theta_d_ddot, "rad/s^2", "reference", v.control.Phi_d_ddot.y()) \
+  X(psi_d_ddot,   "rad/s^2", "reference", v.control.Phi_d_ddot.z()) \
+  X(T_nom,        "N",       "awc",      v.control.u_nominal[0]) \
+  X(tau1_nom,     "N*m",     "awc",      v.control.u_nominal[1]) \
+  X(tau2_nom,     "N*m",     "awc",      v.control.u_nominal[2]) \
+  X(tau3_nom,     "N*m",     "awc",      v.control.u_nominal[3]) \
+  X(T_beta,       "N",       "awc",      v.control.beta[0]) \
+  X(tau1_beta,    "N*m",     "awc",      v.control.beta[1]) \
+  X(tau2_beta,    "N*m",     "awc",      v.control.beta[2]) \
+  X(tau3_beta,    "N*m",     "awc",      v.control.beta[3]) \
+  X(T_A,          "N",       "awc",      v.control.u_awc[0]) \
+  X(tau1_A,       "N*m",     "awc",      v.control.u_awc[1]) \
+  X(tau2_A,       "N*m",     "awc",      v.control.u_awc[2]) \
+  X(tau3_A,       "N*m",     "awc",      v.control.u_awc[3]) \
+  X(Dz_T,         "N",       "awc",      v.actuators.deadzone[0]) \
+  X(Dz_tau1,      "N*m",     "awc",      v.actuators.deadzone[1]) \
+  X(Dz_tau2,      "N*m",     "awc",      v.actuators.deadzone[2]) \
+  X(Dz_tau3,      "N*m",     "awc",      v.actuators.deadzone[3]) \
+  X(w1_cmd,       "rad/s",   "rotors",   actuation::signed_sqrt(v.actuators.s_cmd[0])) \
+  X(w2_cmd,       "rad/s",   "rotors",   actuation::signed_sqrt(v.actuators.s_cmd[1])) \
+  X(w3_cmd,       "rad/s",   "rotors",   actuation::signed_sqrt(v.actuators.s_cmd[2])) \
+  X(w4_cmd,       "rad/s",   "rotors",   actuation::signed_sqrt(v.actuators.s_cmd[3])) \
+  X(any_sat,      "1",       "rotors",   v.actuators.any_rotor_saturated ? 1.0 : 0.0) \
+  X(T_model,      "N",       "awc",      v.control.thrust_model_N) \
+  X(dist,         "m",       "state",    v.distance_m) \
+  X(sector_tau1,  "1",       "regimes",  static_cast<double>(static_cast<int>(v.regimes.regime[1]))) \
+  X(sector_tau2,  "1",       "regimes",  static_cast<double>(static_cast<int>(v.regimes.regime[2]))) \
+  X(sector_tau3,  "1",       "regimes",  static_cast<double>(static_cast<int>(v.regimes.regime[3]))) \
+  X(sector_T,     "1",       "regimes",  static_cast<double>(static_cast<int>(v.regimes.regime[0]))) \
+  X(online_ok_tau1, "1",     "regimes",  v.regimes.online_ok[1] ? 1.0 : 0.0) \
+  X(online_ok_tau2, "1",     "regimes",  v.regimes.online_ok[2] ? 1.0 : 0.0) \
+  X(online_ok_tau3, "1",     "regimes",  v.regimes.online_ok[3] ? 1.0 : 0.0) \
+  X(online_ok_T,  "1",       "regimes",  v.regimes.online_ok[0] ? 1.0 : 0.0)
+// clang-format on
 
 namespace awquad::sim {
 
+/// One trace row: a double per column of AWQUAD_TRACE_COLUMNS, in file order.
 struct TraceRow {
-  double t;
-  double x, y, z, vx, vy, vz;
-  double phi, theta, psi, p, q, r;
-  double T_cmd, tau1_cmd, tau2_cmd, tau3_cmd;
-  double T_app, tau1_app, tau2_app, tau3_app;
-  double w1, w2, w3, w4;
-  double fx_ext, fy_ext, fz_ext;
-  double u_c, v_c, w_c;
-  double u_d, v_d, w_d, u_d_dot, v_d_dot, w_d_dot;
-  double phi_d, theta_d, psi_d, phi_d_dot, theta_d_dot, psi_d_dot;
-  double omega1_d, omega2_d, omega3_d, omega1_d_dot, omega2_d_dot, omega3_d_dot;
-  double n_e, clearance;
-  // Added columns (beyond the required set).
-  double qw, qx, qy, qz;                      ///< attitude quaternion q_WB (exact replay)
-  double phi_d_ddot, theta_d_ddot, psi_d_ddot;
-  double T_nom, tau1_nom, tau2_nom, tau3_nom;  ///< u0 = beta + C terms
-  double T_beta, tau1_beta, tau2_beta, tau3_beta;
-  double T_A, tau1_A, tau2_A, tau3_A;          ///< AWC terms
-  double Dz_T, Dz_tau1, Dz_tau2, Dz_tau3;      ///< deadzone commanded - achieved
-  double w1_cmd, w2_cmd, w3_cmd, w4_cmd;       ///< commanded rotor speeds (signed sqrt)
-  double any_sat;                              ///< 1 when some rotor command is clipped
-  double T_model;                              ///< thrust used by the model derivatives
-  double dist;                                 ///< distance travelled up to t [m]
-  // Remark 1/2 occupancy (docs/design.md): regime 0 unsaturated, 1 sector (16)/(34), 2 Remark 1/2;
-  // online_ok: 1 when the online condition (25)-(26) / (43)-(44) holds or is not needed.
-  double sector_tau1, sector_tau2, sector_tau3, sector_T;
-  double online_ok_tau1, online_ok_tau2, online_ok_tau3, online_ok_T;
+#define AWQUAD_TRACE_MEMBER(name, unit, group, value) double name;
+  AWQUAD_TRACE_COLUMNS(AWQUAD_TRACE_MEMBER)
+#undef AWQUAD_TRACE_MEMBER
 };
 
+/// A registry entry: everything a writer needs to know about one column.
 struct TraceColumn {
   const char* name;
-  double TraceRow::*member;
-  const char* unit;
+  double TraceRow::*member;              ///< where a TraceRow keeps it
+  const char* unit;                      ///< SI unit; "1" for dimensionless and flags
+  const char* group;                     ///< selection group (trace_groups())
+  double (*get)(const StepView& v);      ///< its value in a step (== fill_trace_row's)
 };
 
 /// All columns in file order.
 const std::vector<TraceColumn>& trace_columns();
+/// The group names, in order of first appearance: time, state, commands, applied, rotors, wind,
+/// guidance, reference, awc, regimes.
+const std::vector<std::string>& trace_groups();
+/// Indices into trace_columns() of a comma-separated list of column and group names (e.g.
+/// "state,rotors,T_cmd"), in file order, without duplicates; "all" selects everything, and "t"
+/// is always included. Throws InputError naming `field`, with did-you-mean, on an unknown name.
+std::vector<std::size_t> select_trace_columns(std::string_view list,
+                                              std::string_view field = "--trace-columns");
+
+/// Writes every column of row from the step (all members; no allocation).
+void fill_trace_row(TraceRow& row, const StepView& v);
 
 using Trace = std::vector<TraceRow>;
 

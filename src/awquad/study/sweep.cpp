@@ -20,6 +20,7 @@
 #include "awquad/actuation/allocator.hpp"
 #include "awquad/math/assert.hpp"
 #include "awquad/math/error.hpp"
+#include "awquad/sim/resolve_gains.hpp"
 #include "awquad/study/progress.hpp"
 #include "awquad/study/row_journal.hpp"
 #include "awquad/study/table.hpp"

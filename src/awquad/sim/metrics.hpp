@@ -1,0 +1,50 @@
+#pragma once
+/// @file What a run measures: its outcome, the figures of merit of Table I and the occupancy of
+/// the regimes of Section III-A (filled by the metrics and regime observers, sim/observers.hpp).
+#include <array>
+#include <optional>
+
+namespace awquad::sim {
+
+enum class Outcome {
+  Arrived,    ///< reached within arrival_radius of the goal, no fault afterwards
+  Timeout,    ///< never arrived within the duration
+  Collision,  ///< clearance fell below the collision radius
+  Diverged,   ///< non-finite or runaway state (speed, rate, distance bounds)
+  Flipped,    ///< |phi| or |theta| >= 90 deg: Assumption 1 violated
+  Interrupted,  ///< stopped by a request (SIGINT/SIGTERM); the run is incomplete
+};
+const char* to_string(Outcome o);
+
+/// Occupancy of the regimes of Section III-A per channel, in channel order
+/// [T, tau1, tau2, tau3] (docs/design.md): unsaturated (Dz = 0), sector condition
+/// (16)/(34) holding, or the Remark 1/2 regime where the online conditions (25)-(26) /
+/// (43)-(44) must hold. The paper assumes the Remark regime never occurs.
+struct RegimeStats {
+  std::array<double, 4> unsaturated_s{};    ///< time unsaturated [s]
+  std::array<double, 4> sector_s{};         ///< time with the sector condition holding [s]
+  std::array<double, 4> remark_s{};         ///< time in the Remark 1/2 regime [s]
+  std::array<double, 4> online_failed_s{};  ///< time with the online condition failing [s]
+  double any_remark_s = 0.0;                ///< time with some channel in the Remark regime [s]
+  std::optional<double> first_remark_s;     ///< first time some channel entered it [s]
+  std::optional<double> first_online_failure_s;  ///< first failure of an online condition [s]
+  bool online_ever_failed() const { return first_online_failure_s.has_value(); }
+};
+
+/// Per-case figures of merit (Table I and beyond).
+struct RunMetrics {
+  Outcome outcome = Outcome::Timeout;
+  double end_time_s = 0.0;                   ///< time the run ended [s]
+  double distance_m = 0.0;                   ///< integral of |v| over the run [m]
+  std::optional<double> arrival_time_s;      ///< first time within arrival_radius [s]
+  std::optional<double> distance_at_arrival_m;
+  double min_clearance_m = 0.0;              ///< min distance to an obstacle surface [m]
+  double peak_rotor_speed = 0.0;             ///< max |w_i| applied [rad/s]
+  double peak_rotor_speed_cmd = 0.0;         ///< max |w_i| commanded [rad/s]
+  double saturated_percent = 0.0;            ///< % of control steps with some rotor clipped
+  double final_goal_distance_m = 0.0;        ///< |p - goal| at the end [m]
+  long control_steps = 0;
+  RegimeStats regimes;
+};
+
+}  // namespace awquad::sim

@@ -1,0 +1,79 @@
+#include "awquad/sim/observers.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace awquad::sim {
+
+void MetricsObserver::on_start(const RunInfo& info) {
+  m_ = RunMetrics{};
+  m_.min_clearance_m = INFINITY;
+  arrival_radius_m_ = info.scenario->simulation.arrival_radius_m;
+  saturated_steps_ = 0;
+}
+
+void MetricsObserver::on_step(const StepView& v) {
+  m_.min_clearance_m = std::min(m_.min_clearance_m, v.clearance_m);
+  if (!m_.arrival_time_s && v.goal_distance_m <= arrival_radius_m_) {
+    m_.arrival_time_s = v.t;
+    m_.distance_at_arrival_m = v.distance_m;
+  }
+  const actuation::ActuatorOutput& act = v.actuators;
+  if (act.any_rotor_saturated) ++saturated_steps_;
+  for (int i = 0; i < 4; ++i) {
+    m_.peak_rotor_speed = std::max(m_.peak_rotor_speed, std::abs(act.w_app[i]));
+    m_.peak_rotor_speed_cmd =
+        std::max(m_.peak_rotor_speed_cmd, std::abs(actuation::signed_sqrt(act.s_cmd[i])));
+  }
+  m_.control_steps = v.k + 1;
+  m_.end_time_s = v.t;
+  m_.final_goal_distance_m = v.goal_distance_m;
+  m_.distance_m = v.distance_m;
+  m_.saturated_percent = 100.0 * static_cast<double>(saturated_steps_) /
+                         static_cast<double>(std::max<long>(m_.control_steps, 1));
+}
+
+void RegimeObserver::on_start(const RunInfo& info) {
+  *this = RegimeObserver{};
+  dt_c_ = info.control_dt_s;
+}
+
+void RegimeObserver::on_step(const StepView& v) {
+  if (!v.opens_interval) return;
+  bool any_remark = false, any_fail = false;
+  for (int ch = 0; ch < 4; ++ch) {
+    switch (v.regimes.regime[ch]) {
+      case design::Regime::Unsaturated: ++unsat_[ch]; break;
+      case design::Regime::Sector: ++sector_[ch]; break;
+      case design::Regime::Remark: ++remark_[ch]; any_remark = true; break;
+    }
+    if (!v.regimes.online_ok[ch]) {
+      ++failed_[ch];
+      any_fail = true;
+    }
+  }
+  if (any_remark) {
+    ++any_remark_;
+    if (!stats_.first_remark_s) stats_.first_remark_s = v.t;
+  }
+  if (any_fail && !stats_.first_online_failure_s) stats_.first_online_failure_s = v.t;
+  for (int ch = 0; ch < 4; ++ch) {
+    stats_.unsaturated_s[ch] = static_cast<double>(unsat_[ch]) * dt_c_;
+    stats_.sector_s[ch] = static_cast<double>(sector_[ch]) * dt_c_;
+    stats_.remark_s[ch] = static_cast<double>(remark_[ch]) * dt_c_;
+    stats_.online_failed_s[ch] = static_cast<double>(failed_[ch]) * dt_c_;
+  }
+  stats_.any_remark_s = static_cast<double>(any_remark_) * dt_c_;
+}
+
+void TraceRecorder::on_start(const RunInfo& info) {
+  out_.clear();
+  out_.reserve(static_cast<std::size_t>(info.max_rows));
+}
+
+void TraceRecorder::on_step(const StepView& v) {
+  out_.emplace_back();
+  fill_trace_row(out_.back(), v);
+}
+
+}  // namespace awquad::sim

@@ -1,0 +1,55 @@
+#pragma once
+/// @file The observers a run records with (sim/step_view.hpp): the figures of merit, the
+/// Remark 1/2 regime occupancy and the in-memory trace. ClosedLoop always runs a
+/// MetricsObserver and a RegimeObserver (ClosedLoop::metrics() reads them); a TraceRecorder is
+/// attached when a trace is wanted. None allocates in on_step() (TraceRecorder reserves its
+/// rows in on_start()).
+#include "awquad/sim/step_view.hpp"
+#include "awquad/sim/trace.hpp"
+
+namespace awquad::sim {
+
+/// Table I figures: distance, arrival, clearance, rotor peaks, saturated share, end time.
+/// The outcome is set by the loop (ClosedLoop::outcome()).
+class MetricsObserver final : public StepObserver {
+ public:
+  void on_start(const RunInfo& info) override;
+  void on_step(const StepView& v) override;
+  const RunMetrics& metrics() const { return m_; }
+  RunMetrics& metrics() { return m_; }
+
+ private:
+  RunMetrics m_;
+  double arrival_radius_m_ = 0.0;
+  long saturated_steps_ = 0;
+};
+
+/// Time spent per channel in the regimes of Section III-A (unsaturated, sector condition
+/// (16)/(34), Remark 1/2), and in failures of the online conditions; counts each control
+/// interval [t_k, t_k+1) once (StepView::opens_interval).
+class RegimeObserver final : public StepObserver {
+ public:
+  void on_start(const RunInfo& info) override;
+  void on_step(const StepView& v) override;
+  /// Occupancy so far, in seconds.
+  const RegimeStats& stats() const { return stats_; }
+
+ private:
+  // Step counts behind RegimeStats (exact; converted to seconds with the control period).
+  long unsat_[4] = {}, sector_[4] = {}, remark_[4] = {}, failed_[4] = {}, any_remark_ = 0;
+  double dt_c_ = 0.0;
+  RegimeStats stats_;
+};
+
+/// Keeps every row in memory (one TraceRow per step, fill_trace_row()).
+class TraceRecorder final : public StepObserver {
+ public:
+  explicit TraceRecorder(Trace& out) : out_(out) {}
+  void on_start(const RunInfo& info) override;
+  void on_step(const StepView& v) override;
+
+ private:
+  Trace& out_;
+};
+
+}  // namespace awquad::sim
