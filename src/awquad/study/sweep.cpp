@@ -25,6 +25,7 @@
 #include "awquad/math/error.hpp"
 #include "awquad/math/names.hpp"
 #include "awquad/math/user_text.hpp"
+#include "awquad/sim/resolve_gains.hpp"
 #include "awquad/study/merge.hpp"
 #include "awquad/study/progress.hpp"
 #include "awquad/study/row_journal.hpp"
