@@ -144,7 +144,8 @@ TEST(InputCli, ARunOverTheMemoryBudgetIsRefusedUpFront) {
   EXPECT_NE(c.err.find("memory budget"), std::string::npos) << c.err;
   EXPECT_NE(c.err.find("--no-trace"), std::string::npos) << c.err;
   EXPECT_FALSE(fs::exists(out));
-  c = run({"paper", "--set", "simulation.duration=1", "-q", "--no-figures", "--out", out},
+  // Figures need the whole trace in memory (trace files alone are streamed and not counted).
+  c = run({"paper", "--set", "simulation.duration=1", "-q", "--out", out},
           opts(60.0, {{"AWQUAD_MEMORY_BUDGET", "1M"}}));
   EXPECT_EQ(c.status, 2) << c.err;
   EXPECT_NE(c.err.find("more than the memory budget of 1 MiB"), std::string::npos) << c.err;
@@ -263,7 +264,9 @@ TEST(InputCli, EchoedUserTextIsShortAndEscaped) {
   std::ofstream(file) << "[[cases]]\nname = \"a\\u0000b\"\n[[cases]]\nname = \"a\\u0000b\"\n";
   c = run({"run", file, "--no-trace", "-q", "--out", temp("long")});
   EXPECT_EQ(c.status, 2);
-  EXPECT_NE(c.err.find("\"a\\0b\": expected a unique name"), std::string::npos) << c.err;
+  // The NUL is shown escaped and the message goes on past it (the safe-name rule fires first).
+  EXPECT_NE(c.err.find("cases[0].name = \"a\\x00b\": expected a name of the characters"),
+            std::string::npos) << c.err;
   fs::remove(file);
 }
 

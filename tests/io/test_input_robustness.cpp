@@ -146,7 +146,8 @@ TEST(UserText, EchoedTextIsEscapedAndShort) {
   const std::string e = error_of([] {
     read_scenario(std::string("[[cases]]\nname = \"a\\u0000b\"\n[[cases]]\nname = \"a\\u0000b\"\n"), "s.toml");
   });
-  EXPECT_NE(e.find("cases[1].name = \"a\\0b\": expected a unique name"), std::string::npos) << e;
+  EXPECT_NE(e.find("cases[0].name = \"a\\x00b\": expected a name of the characters"),
+            std::string::npos) << e;
   // A 1 MB key in a file gives a short message (the CLI test tries 10 MB).
   const std::string k =
       error_of([&] { read_scenario("[wind]\n" + longer.substr(0, 1'000'000) + " = 1\n", "s.toml"); });

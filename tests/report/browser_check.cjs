@@ -89,11 +89,13 @@ function out(key, value) {
     out('playback_slider_frame', pb1.frame);
     out('playback_moved', pb1.pos !== pb0.pos && pb1.pos !== null);
     out('playback_glyph_moved', JSON.stringify(pb1.glyph) !== JSON.stringify(pb0.glyph));
-    await page.click('#pb-play');
+    // The button's own click handler (a pointer click can be taken by the 3D canvas laid over
+    // it in a small headless viewport).
+    await page.evaluate(() => document.getElementById('pb-play').click());
     // Software WebGL on a loaded machine can take long per frame: wait for the frame to move.
     await page.waitForFunction((f) => Number(document.getElementById('pb-scene').getAttribute('data-frame')) > f,
       Number(pb1.frame), { timeout: 20000 }).catch(() => {});
-    await page.click('#pb-play');
+    await page.evaluate(() => document.getElementById('pb-play').click());
     const pb2 = JSON.parse(await pbState());
     out('playback_played', Number(pb2.frame) > Number(pb1.frame));
     await page.locator('#playback').screenshot({ path: screenshot.replace(/\.png$/, '_playback.png') });

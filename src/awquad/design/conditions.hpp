@@ -13,6 +13,11 @@
 
 namespace awquad::design {
 
+/// Default bounds of the design's LMI variables (K_omega, Y, V; paper_lmis.hpp VariableBounds),
+/// here so that scenario validation can check a fixed K_omega without the SDP layer.
+inline constexpr double kDesignVariableLower = 1e-3;
+inline constexpr double kDesignVariableUpper = 10.0;
+
 // ---------------------------------------------------------------------------------------------
 // Sector condition (16) / (34)
 

@@ -10,6 +10,7 @@
 ///     Yhat + Vhat = m^2 K_omega;
 ///   - on the face any K_a = Y/V > 0 is admissible (W = 1/V = (1 + K_a)/K_omega resp.
 ///     (1 + K_abar)/(m^2 K_omega)); the LMI does not pin K_a.
+#include "awquad/design/conditions.hpp"
 #include <Eigen/Core>
 #include <array>
 #include <optional>
@@ -50,8 +51,8 @@ double face40_residual(double mass_kg, double K_omega, double Yhat, double Vhat)
 
 /// Optional bounds of one design variable.
 struct VariableBounds {
-  std::optional<double> lower = 1e-3;
-  std::optional<double> upper = 10.0;
+  std::optional<double> lower = kDesignVariableLower;
+  std::optional<double> upper = kDesignVariableUpper;
 };
 
 /// What the design SDP minimises. The LMIs only say "on the face"; the objective (or, for

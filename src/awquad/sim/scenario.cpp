@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "awquad/design/conditions.hpp"
 #include "awquad/math/error.hpp"
 #include "awquad/math/names.hpp"
 #include "awquad/math/user_text.hpp"
@@ -58,13 +59,12 @@ void Scenario::validate() const {
   state_noise.validate("noise.state");
   // The design's own bounds on K_omega (design::VariableBounds): a value outside them has no
   // solution (and far outside it, e.g. 1e6, the solver diverges).
-  const design::VariableBounds k_bounds;
   if (gain_design.fixed_K_omega_attitude)
     require_in_range("design.fixed_K_omega_attitude", *gain_design.fixed_K_omega_attitude,
-                     *k_bounds.lower, *k_bounds.upper);
+                     design::kDesignVariableLower, design::kDesignVariableUpper);
   if (gain_design.fixed_K_omega_thrust)
     require_in_range("design.fixed_K_omega_thrust", *gain_design.fixed_K_omega_thrust,
-                     *k_bounds.lower, *k_bounds.upper);
+                     design::kDesignVariableLower, design::kDesignVariableUpper);
   for (int i = 0; i < 3; ++i) {
     require_in_range("mission.start[" + std::to_string(i) + "]", start_W[i],
                      -world::kMaxCoordinate_m, world::kMaxCoordinate_m);
