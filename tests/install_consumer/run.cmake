@@ -2,7 +2,8 @@
 #   1. cmake --install BUILD_DIR --prefix WORK/prefix
 #   2. configure, build and run the consumer project against it (find_package(awquad));
 #   3. the installed awquad prints its version and finds its data (plotly.min.js) beside itself.
-# usage: cmake -DBUILD_DIR=... -DSOURCE_DIR=... -DWORK=... -DVERSION=... -DCXX=... -P run.cmake
+# usage: cmake -DBUILD_DIR=... -DSOURCE_DIR=... -DWORK=... -DVERSION=... -DCXX=...
+#        [-DCXX_FLAGS=...] [-DLINKER_FLAGS=...] -P run.cmake
 foreach(v BUILD_DIR SOURCE_DIR WORK VERSION CXX)
   if(NOT DEFINED ${v})
     message(FATAL_ERROR "run.cmake: -D${v}=... is required")
@@ -27,7 +28,10 @@ foreach(f bin/awquad lib/cmake/awquad/awquadConfig.cmake lib/cmake/awquad/awquad
 endforeach()
 
 run("configure the consumer" ${CMAKE_COMMAND} -S ${SOURCE_DIR} -B ${WORK}/build -G Ninja
-    -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER=${CXX} -DCMAKE_PREFIX_PATH=${WORK}/prefix)
+    -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER=${CXX} -DCMAKE_PREFIX_PATH=${WORK}/prefix
+    # The package's flags (e.g. the asan-ubsan preset's -fsanitize=...): its static libraries
+    # link only into a program built the same way.
+    "-DCMAKE_CXX_FLAGS=${CXX_FLAGS}" "-DCMAKE_EXE_LINKER_FLAGS=${LINKER_FLAGS}")
 run("build the consumer" ${CMAKE_COMMAND} --build ${WORK}/build)
 run("run the consumer" ${WORK}/build/consumer)
 if(NOT last_output MATCHES "\"control_steps\": 1001")
