@@ -1,3 +1,8 @@
+// GCC 12 with -fsanitize=address reports a false -Wmaybe-uninitialized inside std::function as
+// std::regex instantiates it (the asan-ubsan preset builds with -Werror): off for this file.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 // The user documentation quotes values and outputs of the code: they must agree with it.
 #include <gtest/gtest.h>
 
