@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include "awquad/math/error.hpp"
+#include "awquad/study/bench.hpp"
 #include "awquad/study/merge.hpp"
 #include "awquad/study/outputs.hpp"
 #include "awquad/study/param.hpp"
@@ -498,4 +499,14 @@ TEST(Sweep, AResumedSweepRunsOnlyTheMissingRowsAndGivesTheSameRows) {
   const Sweep other(short_def({"wind.magnitude=0:1:2"}), 1);
   expect_input_error([&] { RowJournal k(path, other.journal_id(all), true); }, {"--resume", "another sweep"});
   fs::remove_all(dir);
+}
+
+TEST(Bench, ProbesDoTheirWorkAndReportTheUnitsCounted) {
+  // What `awquad bench` runs under callgrind: the paper's 1501 scans of 504 rays.
+  testing::internal::CaptureStdout();
+  EXPECT_EQ(awquad::study::run_probe("paper-ray"), 0);
+  EXPECT_EQ(testing::internal::GetCapturedStdout(), "units 756504\n");
+  testing::internal::CaptureStderr();
+  EXPECT_EQ(awquad::study::run_probe("no-such-probe"), 2);
+  EXPECT_NE(testing::internal::GetCapturedStderr().find("unknown probe"), std::string::npos);
 }

@@ -229,9 +229,26 @@ void register_study_commands(CLI::App& app, CommandRegistry& reg) {
   bench->add_option("--sweep-runs", bo.sweep_runs, "Runs per sweep measurement")
       ->check(CLI::Range(3, 100000));
   bench->add_option("--out", bench_out, "Also write the report (Markdown) to this file");
+  static bool no_instructions = false;
+  bench->add_flag("--no-instructions", no_instructions,
+                  "Do not count instructions per step and per ray under callgrind (counted when "
+                  "valgrind is on PATH)");
+  static bool instructions_only = false;
+  bench->add_flag("--instructions-only", instructions_only,
+                  "Only count instructions (no timings; needs valgrind on PATH)");
+  static std::string probe;
+  bench->add_option("--probe", probe, "Run one instruction probe (used under valgrind)")
+      ->group("");
   reg.add(bench, [] {
+    if (!probe.empty()) return study::run_probe(probe);
     const std::string before = study::machine_description();
-    const auto figures = study::run_benchmarks(bo, true);
+    std::vector<study::Figure> figures;
+    if (!instructions_only) figures = study::run_benchmarks(bo, true);
+    if (!no_instructions || instructions_only) {
+      std::error_code ec;
+      const std::string exe = std::filesystem::read_symlink("/proc/self/exe", ec).string();
+      for (auto& f : study::count_instructions(exe, true)) figures.push_back(f);
+    }
     const std::string after = study::machine_description();
     std::string rep = "# awquad bench\n\n";
     rep += "Before: " + before + "\n\nAfter: " + after + "\n\n";

@@ -8,8 +8,12 @@
 #include <filesystem>
 #include <memory>
 #include <unistd.h>
+#include <cstdio>
+#include <cstdlib>
 #include <fstream>
+#include <functional>
 #include <future>
+#include <sstream>
 #include <oneapi/tbb/info.h>
 #include <thread>
 
@@ -21,6 +25,8 @@
 #include "awquad/model/rigid_body.hpp"
 #include "awquad/sim/closed_loop.hpp"
 #include "awquad/study/sweep.hpp"
+#include "awquad/world/range_sensor.hpp"
+#include "awquad/world/world.hpp"
 
 namespace awquad::study {
 
@@ -52,6 +58,138 @@ Figure measure(const std::string& name, const std::string& unit, bool rate, int 
 volatile double g_sink = 0.0;  // keeps results alive
 
 }  // namespace
+
+}  // namespace awquad::study
+
+/// The region callgrind counts (`--toggle-collect=awquad_probe_region`): everything `work` does,
+/// callees included. extern "C" and never inlined, so the name is stable.
+extern "C" __attribute__((noinline)) void awquad_probe_region(const std::function<void()>& work) {
+  work();
+  __asm__ volatile("" ::: "memory");
+}
+
+namespace awquad::study {
+
+namespace {
+
+/// The poses (p_W, R_WB) of the scans of one run: the true state at every control step whose
+/// index is a multiple of control_rate / sensor rate, as the loop scans them.
+std::vector<std::pair<Vec3, Mat3>> scan_poses(const sim::Scenario& sc, const sim::CaseSpec& cs) {
+  sim::ClosedLoop loop(sc, cs);
+  const auto every = std::max<long>(
+      1, std::lround(sc.simulation.control_rate_hz / sc.sensor.rate_hz));
+  std::vector<std::pair<Vec3, Mat3>> poses;
+  while (!loop.done()) {
+    const sim::StepView& v = loop.step();
+    if (v.k % every == 0) poses.emplace_back(v.x.p_W, v.x.R_WB());
+  }
+  return poses;
+}
+
+/// Whether `valgrind` is an executable on PATH.
+bool valgrind_on_path() {
+  const char* path = std::getenv("PATH");
+  if (!path) return false;
+  std::stringstream ss(path);
+  for (std::string dir; std::getline(ss, dir, ':');) {
+    if (dir.empty()) continue;
+    const std::filesystem::path f = std::filesystem::path(dir) / "valgrind";
+    if (::access(f.c_str(), X_OK) == 0) return true;
+  }
+  return false;
+}
+
+std::string shell_quote(const std::string& s) {
+  std::string q = "'";
+  for (const char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+}  // namespace
+
+const std::vector<std::string>& probe_names() {
+  static const std::vector<std::string> names = {"paper-step", "paper-ray"};
+  return names;
+}
+
+int run_probe(const std::string& name) {
+  const sim::Scenario sc = io::paper_scenario();
+  const sim::CaseSpec& case3 = sc.cases.at(2);
+  double units = 0.0;
+  if (name == "paper-step") {
+    sim::RunOptions no_trace;
+    no_trace.record_trace = false;
+    sim::RunResult r;
+    awquad_probe_region([&] { r = sim::run_case(sc, case3, no_trace); });
+    units = static_cast<double>(r.metrics.control_steps);
+  } else if (name == "paper-ray") {
+    const auto poses = scan_poses(sc, case3);
+    const world::World w(sc.obstacles);
+    const world::RangeSensor sensor(sc.sensor);
+    std::vector<Vec3> hits;
+    hits.reserve(sensor.ray_count());
+    std::size_t n_hits = 0;
+    awquad_probe_region([&] {
+      for (const auto& [p, R] : poses) {
+        sensor.scan(w, p, R, hits);
+        n_hits += hits.size();
+      }
+    });
+    units = static_cast<double>(poses.size() * sensor.ray_count());
+    g_sink = g_sink + static_cast<double>(n_hits);
+  } else {
+    fmt::print(stderr, "awquad bench: unknown probe '{}'\n", name);
+    return 2;
+  }
+  fmt::print("units {}\n", units);
+  return 0;
+}
+
+std::vector<Figure> count_instructions(const std::string& exe, bool verbose) {
+  std::vector<Figure> out;
+  if (!valgrind_on_path()) return out;
+  const std::string dir = (std::filesystem::temp_directory_path() /
+                           fmt::format("awquad_bench_cg_{}", static_cast<long>(::getpid())))
+                              .string();
+  io::make_directories(dir);
+  for (const std::string& name : probe_names()) {
+    if (verbose) fmt::print(stderr, "awquad bench: instructions of {} (callgrind)\n", name);
+    const std::string cg = dir + "/callgrind.out." + name;
+    const std::string cmd = fmt::format(
+        "valgrind --tool=callgrind -q --callgrind-out-file={} --collect-atstart=no "
+        "--toggle-collect=awquad_probe_region {} bench --probe {}",
+        shell_quote(cg), shell_quote(exe), shell_quote(name));
+    double units = 0.0;
+    if (FILE* f = ::popen(cmd.c_str(), "r")) {
+      char line[256];
+      while (std::fgets(line, sizeof line, f))
+        if (std::sscanf(line, "units %lf", &units) == 1) break;
+      while (std::fgets(line, sizeof line, f)) {
+      }
+      if (::pclose(f) != 0) units = 0.0;
+    }
+    double ir = 0.0;
+    std::ifstream in(cg);
+    for (std::string line; std::getline(in, line);)
+      if (line.rfind("summary:", 0) == 0 || line.rfind("totals:", 0) == 0)
+        ir = std::max(ir, std::strtod(line.c_str() + line.find(':') + 1, nullptr));
+    Figure fig;
+    fig.name = fmt::format("instructions: {}", name);
+    fig.unit = name.size() > 4 && name.ends_with("-ray") ? "instr/ray" : "instr/step";
+    if (units > 0.0 && ir > 0.0) {
+      fig.best = fig.median = ir / units;
+      fig.note = fmt::format("callgrind: {:.4g} instructions / {:.0f} {}", ir, units,
+                             fig.unit == "instr/ray" ? "rays" : "control steps");
+    } else {
+      fig.best = fig.median = std::nan("");
+      fig.note = "callgrind failed: " + cmd;
+    }
+    out.push_back(fig);
+  }
+  std::error_code ec;
+  std::filesystem::remove_all(dir, ec);
+  return out;
+}
 
 std::vector<Figure> run_benchmarks(const BenchOptions& opt, bool verbose) {
   const sim::Scenario sc = io::paper_scenario();
@@ -244,7 +382,9 @@ std::string figures_markdown(const std::vector<Figure>& figures) {
   std::string s = "| measurement | best | median | unit |\n|---|---:|---:|---|\n";
   for (const Figure& f : figures) {
     const auto num = [&](double v) {
-      return f.unit == "s" ? fmt::format("{:.3f}", v) : fmt::format("{:.4g}", v);
+      if (f.unit == "s") return fmt::format("{:.3f}", v);
+      if (f.unit.rfind("instr", 0) == 0) return fmt::format("{:.1f}", v);
+      return fmt::format("{:.4g}", v);
     };
     s += fmt::format("| {}{} | {} | {} | {} |\n", f.name, f.note.empty() ? "" : " (" + f.note + ")",
                      num(f.best), num(f.median), f.unit);

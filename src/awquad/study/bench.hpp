@@ -29,6 +29,22 @@ struct BenchOptions {
 /// throughput over `jobs` threads. Progress goes to stderr when `verbose`.
 std::vector<Figure> run_benchmarks(const BenchOptions& opt, bool verbose);
 
+/// The instruction probes: each runs one fixed piece of work inside the function
+/// `awquad_probe_region`, which callgrind counts alone (`--toggle-collect`). Names:
+/// "paper-step" (paper case 3, 30 s, run_case; unit: control steps) and "paper-ray" (the 1501
+/// scans of that run, replayed at its poses; unit: rays).
+const std::vector<std::string>& probe_names();
+
+/// Runs the named probe in this process and prints "units <n>" to stdout (the work counted).
+/// Returns the exit status (2 for an unknown name). `awquad bench --probe NAME` calls it under
+/// valgrind; outside valgrind it simply does the work.
+int run_probe(const std::string& name);
+
+/// Counts instructions per unit of every probe: runs `exe bench --probe NAME` under
+/// `valgrind --tool=callgrind --collect-atstart=no --toggle-collect=awquad_probe_region` and
+/// reads the event total of its output file. Empty if valgrind is not on PATH.
+std::vector<Figure> count_instructions(const std::string& exe, bool verbose);
+
 /// The machine: CPU model (/proc/cpuinfo), cores, load average (/proc/loadavg).
 std::string machine_description();
 
