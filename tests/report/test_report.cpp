@@ -468,6 +468,22 @@ TEST(FigureStyle, UserTextOnlyInTheQuotedNamesBlockAndPrintedNoenhanced) {
   EXPECT_NE(gp.at("fig2_trajectories_3d.gp").find("case0 = 'caseZQX 0 a^b{c}@d'"), std::string::npos);
 }
 
+TEST(FigureStyle, HorizontalKeysWithSeveralRowsFixTheirColumns) {
+  // gnuplot ignores maxrows in a horizontal key and wraps it by its width (the rotor legend
+  // came out in three ragged rows): a key meant to have rows must say how many columns.
+  const auto gp = style::marked_scripts(test::fresh_dir("style_keys"));
+  std::size_t seen = 0;
+  for (const auto& [name, s] : gp)
+    for (const auto& line : style::lines_of(s)) {
+      if (line.find("set key") == std::string::npos || line.find(" horizontal") == std::string::npos ||
+          line.find("maxrows") == std::string::npos)
+        continue;
+      ++seen;
+      EXPECT_NE(line.find("maxcols "), std::string::npos) << name << ": " << line;
+    }
+  EXPECT_GE(seen, 2u);  // the rotor figures and the timelines
+}
+
 TEST(FigureStyle, GustIsShadedAndInTheLegend) {
   const auto gp = style::marked_scripts(test::fresh_dir("style_gust"));
   for (const char* name : {"fig6_velocities.gp", "fig7_euler.gp", "saturation_timeline.gp"}) {

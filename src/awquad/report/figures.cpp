@@ -559,7 +559,10 @@ void rotors(std::vector<Job>& jobs, const sim::Scenario& sc, const std::vector<s
       return p + "\n";
     };
     std::string p;
-    const std::string key = "set key inside " + kp.corner + " horizontal maxrows 2 width 1.5\n";
+    // gnuplot wraps a horizontal key by its width unless maxcols fixes the columns: two rows.
+    const std::string key = fmt::format(
+        "set key inside {} horizontal maxcols {} maxrows 2 width 1 samplen 1.5 Left reverse\n",
+        kp.corner, key_cols);
     if (zoom) {
       p += "set multiplot layout 2,1 margins 0.47/width_in, 1 - 0.08/width_in, 0.36/height_in, "
            "1 - 0.06/height_in spacing 0, 0.46/height_in\n";
@@ -731,7 +734,8 @@ Job timeline_job(const std::string& stem, const std::string& title, const std::s
       }
     if (!any) data += "0 NaN NaN 0\n";  // keeps the block
   }
-  const double key_h = 0.36, top = 0.04, bottom = 0.36, gap = 0.30, panel_h = 0.62;
+  // gap: the tick labels of a panel plus the title of the next one [in].
+  const double key_h = 0.36, top = 0.04, bottom = 0.36, gap = 0.42, panel_h = 0.62;
   j.size = {3.5, top + key_h + bottom + static_cast<double>(panels.size()) * panel_h +
                      static_cast<double>(panels.size() - 1) * gap};
   for (std::size_t p = 0; p < panels.size(); ++p)
@@ -744,8 +748,9 @@ Job timeline_job(const std::string& stem, const std::string& title, const std::s
            "set grid noytics\nset style fill solid 1.0 noborder\n"
            "unset mytics\nset ytics scale 0\n"
            "# The legend above the first panel, clear of the data.\n"
-           "set key at screen 0.5, screen 1 - 0.03/height_in center top horizontal maxrows 2 "
-           "width 1\n";
+           + fmt::format("set key at screen 0.5, screen 1 - 0.03/height_in center top horizontal "
+                         "maxcols {} maxrows 2 width 1\n",
+                         (states.size() + (gust_shown(sc, t_end) ? 1 : 0) + 1) / 2);
   for (const auto& st : states)
     setup += fmt::format("{} = '{}'   # state {}: {}\n", state_var(st.id), st.colour, st.id,
                          io::gnuplot_comment(st.label));
