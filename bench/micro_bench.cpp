@@ -8,7 +8,7 @@
 #include <random>
 
 #include "awquad/actuation/mixer.hpp"
-#include "awquad/control/controller.hpp"
+#include "awquad/control/awc_controller.hpp"
 #include "awquad/guidance/guidance.hpp"
 #include "awquad/io/scenario_file.hpp"
 #include "awquad/model/rigid_body.hpp"
@@ -66,7 +66,7 @@ BENCHMARK(BM_MixerApply)->Arg(0)->Arg(1);
 void BM_ControllerStep(benchmark::State& st) {
   const auto& sc = paper();
   const bool awc = st.range(0) != 0;
-  control::Controller ctrl(sc.vehicle, sc.controller, sc.simulation.control_dt(), awc, true);
+  control::AwcController ctrl(sc.vehicle, sc.controller, sc.simulation.control_dt(), awc, true);
   const model::RigidBodyState x = flying_state();
   ctrl.reset(x);
   const Vec3 vc(1.5, -0.8, -0.6);
@@ -81,7 +81,7 @@ BENCHMARK(BM_ControllerStep)->Arg(0)->Arg(1);
 
 void BM_ControllerMixerPlant(benchmark::State& st) {
   const auto& sc = paper();
-  control::Controller ctrl(sc.vehicle, sc.controller, sc.simulation.control_dt(), true, true);
+  control::AwcController ctrl(sc.vehicle, sc.controller, sc.simulation.control_dt(), true, true);
   model::RigidBodyState x;
   x.p_W = sc.start_W;
   ctrl.reset(x);

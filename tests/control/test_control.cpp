@@ -13,7 +13,7 @@
 
 #include "awquad/actuation/mixer.hpp"
 #include "awquad/control/awc.hpp"
-#include "awquad/control/controller.hpp"
+#include "awquad/control/awc_controller.hpp"
 #include "awquad/control/laws.hpp"
 #include "awquad/control/linear_filter.hpp"
 #include "awquad/math/error.hpp"
@@ -401,7 +401,7 @@ TEST(Controller, HoverAtRestGivesWeightAndNoTorque) {
                      awquad::control::AttitudeDerivatives::CommandFilter}) {
     awquad::control::ControllerConfig cfg;
     cfg.derivatives = deriv;
-    awquad::control::Controller c(vp, cfg, 1e-3, true, true);
+    awquad::control::AwcController c(vp, cfg, 1e-3, true, true);
     awquad::model::RigidBodyState x;
     x.p_W = Vec3(0.0, 1.5, 3.0);
     c.reset(x);
@@ -426,7 +426,7 @@ Trace closed_loop(awquad::control::AttitudeDerivatives deriv, double dt = 1e-3, 
   const VehicleParams vp;
   awquad::control::ControllerConfig cfg;
   cfg.derivatives = deriv;
-  awquad::control::Controller c(vp, cfg, dt, false, false);
+  awquad::control::AwcController c(vp, cfg, dt, false, false);
   const Mixer mixer(vp);
   awquad::model::RigidBodyState x;
   x.p_W = Vec3(0.0, 1.5, 3.0);
@@ -517,8 +517,8 @@ TEST(Controller, EqualGainAwcLeavesAchievedChannelsUnchanged) {
   // rotors receive the same (paper_notes §5). A hard command saturates the rotors.
   const VehicleParams vp;
   awquad::control::ControllerConfig cfg;
-  awquad::control::Controller c3(vp, cfg, 1e-3, true, true);
-  awquad::control::Controller c2(vp, cfg, 1e-3, false, true);
+  awquad::control::AwcController c3(vp, cfg, 1e-3, true, true);
+  awquad::control::AwcController c2(vp, cfg, 1e-3, false, true);
   const LoopOracle o(vp);
   awquad::model::RigidBodyState x;
   x.q_WB = awquad::quaternion_from_euler(Vec3(0.3, -0.2, 0.1));
@@ -549,7 +549,7 @@ TEST(Controller, OneSampleDelayUsesLastDeadzone) {
   cfg.awc_loop = awquad::control::AwcLoop::OneSampleDelay;
   cfg.gains.K_a = Vec3(0.5, 2.0, 1.0);
   cfg.gains.K_abar = 1.5;
-  awquad::control::Controller c(vp, cfg, 1e-3, true, true);
+  awquad::control::AwcController c(vp, cfg, 1e-3, true, true);
   awquad::model::RigidBodyState x;
   x.omega_B = Vec3(3.0, 0.0, 0.0);
   c.reset(x);

@@ -1,73 +1,34 @@
 #pragma once
-/// @file The AWC-based guidance-to-torque controller of Section III-A and III-C.
+/// @file The controller interface: what the closed loop asks of any controller (the paper's
+/// AWC controller, control::AwcController, is one implementation; docs/architecture.md,
+/// "Extending awquad", shows how to write and register another).
 ///
-/// One call to Controller::step() takes the measured state and the guidance velocity command
-/// (eq. 45) and returns the commanded thrust and torques (eqs. 9 and 27) with every
-/// intermediate signal (for the trace). The controller runs at a fixed rate; its outputs are
-/// held (zero-order hold) by the simulation until the next call.
-#include <string>
-
+/// Once per control period the loop calls step() with the measured state and the guidance
+/// velocity command, applies the returned u_cmd = [T, tau1, tau2, tau3] through the allocator
+/// and the rotors (held over the period: zero-order hold), then tells the controller what the
+/// rotors achieved with commit(). reset() starts a new run. step() and commit() must not
+/// allocate (the loop is allocation-free per step; Stepping.StepAllocatesNothing).
 #include "awquad/actuation/mixer.hpp"
 #include "awquad/control/awc.hpp"
-#include "awquad/control/linear_filter.hpp"
 #include "awquad/model/rigid_body.hpp"
+#include "awquad/model/vehicle_params.hpp"
 
 namespace awquad::control {
 
-/// Gains of Section IV (paper_notes §3). K_w of eq. (51) is read as K_omega of eq. (27).
-struct Gains {
-  Vec3 K_omega{0.9605, 0.9605, 0.9605};  ///< attitude-rate gains K_omega_i of eq. (9) [N m s/rad]
-  Vec3 K_a{1.0, 1.0, 1.0};               ///< attitude AWC gains K_a_i of eq. (9) [-]
-  double K_w = 0.9019;                   ///< z-velocity gain K_omega of eq. (27) and K_w of (51) [1/s]
-  double K_abar = 1.0;                   ///< thrust AWC gain of eq. (27) [-]
-  double K_u = 1.0;                      ///< x-velocity gain of eq. (51) [1/s]
-  double K_v = 1.0;                      ///< y-velocity gain of eq. (51) [1/s]
-  Vec3 K_Phi{1.0, 1.0, 1.0};             ///< attitude-angle gains K_Phi of eq. (52) [1/s]
-
-  void validate(const std::string& prefix = "gains") const;
-  /// K_A = diag(K_abar, K_a1, K_a2, K_a3) in channel order [T, tau1, tau2, tau3].
-  Vec4 K_A() const { return {K_abar, K_a.x(), K_a.y(), K_a.z()}; }
+/// What a controller is given at control step k. SI units, W z down.
+struct ControlInput {
+  double t_s = 0.0;                  ///< t_k = k / control_rate [s]
+  model::RigidBodyState x;           ///< the state the vehicle knows (true or noisy) at t_k
+  Vec3 vel_c_W = Vec3::Zero();       ///< guidance velocity command, e.g. eq. (45) [m/s]
+  Vec3 accel_meas_W = Vec3::Zero();  ///< ideal accelerometer: the plant's acceleration [m/s^2]
 };
 
-/// Where Phi_d_dot and Phi_d_ddot come from (paper_notes §4).
-enum class AttitudeDerivatives {
-  Analytic,       ///< differentiate eq. (51) through the reference model, as in [14]
-  CommandFilter,  ///< second-order command filter on Phi_d
-};
-
-/// Which thrust drives the model acceleration/jerk used by the analytic derivatives.
-enum class ModelThrust {
-  Commanded,  ///< T_beta + T_C of this step plus the AWC term T_A held from the last step
-  Achieved,   ///< the thrust achieved by the rotors over the last step
-};
-
-/// How the AWC algebraic loop is closed (paper_notes §5).
-enum class AwcLoop {
-  Exact,           ///< solve u = u0 - K_A Dz(u) exactly
-  OneSampleDelay,  ///< u = u0 - K_A Dz_{k-1}, Dz of the previous control step
-};
-
-struct ControllerConfig {
-  Gains gains;
-  int reference_order = 4;            ///< order n of the reference model a^n/(s+a)^n [-]
-  double reference_pole = 10.0;       ///< a [rad/s]; default chosen from case 1 (docs/reproduction.md)
-  AttitudeDerivatives derivatives = AttitudeDerivatives::Analytic;
-  ModelThrust model_thrust = ModelThrust::Commanded;
-  double command_filter_wn = 40.0;    ///< natural frequency of the Phi_d command filter [rad/s]
-  double command_filter_zeta = 1.0;   ///< damping of the Phi_d command filter [-]
-  double psi_d = 0.0;                 ///< desired yaw [rad] (the paper: 0)
-  AwcLoop awc_loop = AwcLoop::Exact;
-  /// Analytic derivatives only: take the acceleration from an ideal accelerometer (the
-  /// plant's true acceleration, wind included: what [14]'s EKF supplies) instead of the thrust
-  /// model; the jerk still comes from the model. Default false (the paper read literally).
-  bool measured_acceleration = false;
-
-  void validate(const std::string& prefix = "controller") const;
-};
-
-/// Everything one control step computes, for the actuators and the trace.
+/// What a controller returns for one control step. Only u_cmd drives the vehicle; the other
+/// fields are the paper controller's intermediate signals (trace columns "reference" and
+/// "awc", and the Remark 1/2 regime checks through beta, e_w and e_omega_B): another
+/// controller fills what it has and leaves the rest at zero.
 struct ControlOutput {
-  Vec4 u_cmd = Vec4::Zero();        ///< commanded [T, tau1, tau2, tau3] incl. AWC terms
+  Vec4 u_cmd = Vec4::Zero();        ///< commanded [T, tau1, tau2, tau3] incl. AWC terms [N, N m]
   Vec4 u_nominal = Vec4::Zero();    ///< u0 = [T_beta + T_C, tau_beta + tau_C]
   Vec4 u_awc = Vec4::Zero();        ///< [T_A, tau_A] = u_cmd - u0
   Vec4 beta = Vec4::Zero();         ///< [T_beta, tau_beta] (for the sector condition)
@@ -84,47 +45,32 @@ struct ControlOutput {
   AwcLoopSolution awc_how = AwcLoopSolution::Unsaturated;
 };
 
-class Controller {
- public:
-  /// awc_active: the AWC terms are computed (case 3). saturation: the rotors saturate, so a
-  /// deadzone exists; without saturation the AWC terms are identically zero.
-  Controller(const model::VehicleParams& vp, const ControllerConfig& cfg, double dt_control_s,
-             bool awc_active, bool saturation);
-
-  /// Filters start at rest at the given velocity; Phi_d filter at the current attitude.
-  void reset(const model::RigidBodyState& x0);
-
-  /// One control step at the measured state x with the guidance command vel_c_W (eq. 45).
-  /// Advances the internal filters by one control period.
-  /// accel_meas_W: the measured acceleration [m/s^2], used only with measured_acceleration.
-  const ControlOutput& step(const model::RigidBodyState& x, const Vec3& vel_c_W,
-                            const Vec3& accel_meas_W = Vec3::Zero());
-
-  /// Tells the controller what the rotors achieved for its last command (for the achieved
-  /// model thrust and the one-sample-delay AWC).
-  void commit(const actuation::ActuatorOutput& act);
-
-  const actuation::Mixer& mixer() const { return mixer_; }
-
- private:
-  model::VehicleParams vp_;
-  ControllerConfig cfg_;
-  actuation::Mixer mixer_;
-  bool awc_active_;
-  bool saturation_;
-  CompanionFilter ref_[3];
-  CompanionFilter att_filter_[3];
-  bool have_last_ = false;
-  double T_app_last_ = 0.0;
-  double T_A_last_ = 0.0;
-  Vec3 tau_app_last_ = Vec3::Zero();
-  Vec4 dz_last_ = Vec4::Zero();
-  ControlOutput out_;
+/// What a controller is built from for one case of a scenario. The references are valid only
+/// during construction: a controller copies what it keeps.
+struct ControllerContext {
+  const model::VehicleParams& vehicle;  ///< mass, inertia, rotor limits
+  const actuation::Mixer& mixer;        ///< M, M^-1 and w_max^2 of the airframe (eqs. 54-55)
+  double control_dt_s;                  ///< control period [s]
+  bool saturation;  ///< the rotors saturate (cases 2, 3): a deadzone Dz = u_cmd - u_app exists
+  bool awc;         ///< the case asks for anti-windup compensation (case 3)
+  /// The allocator is the rotor-by-rotor clip that the exact AWC loop solve assumes
+  /// (solve_awc_loop); with any other allocator an AWC controller closes its loop otherwise
+  /// (the paper's: with the one-sample delay).
+  bool exact_awc_loop;
 };
 
-const char* to_string(AttitudeDerivatives d);
-const char* to_string(ModelThrust t);
-const char* to_string(AwcLoop l);
-const char* to_string(AwcLoopSolution s);
+/// The controller interface (abstract). One instance per run; the loop owns or borrows it.
+class Controller {
+ public:
+  virtual ~Controller() = default;
+  /// A new run starts at x0 (at rest at the start pose in a scenario run): forget all state.
+  virtual void reset(const model::RigidBodyState& x0) = 0;
+  /// One control step: the command for [t_k, t_k+1). The result stays valid until the next
+  /// call. Must not allocate.
+  virtual const ControlOutput& step(const ControlInput& in) = 0;
+  /// What the allocator and rotors made of the last step's u_cmd (u_app, deadzone...), before
+  /// the plant is integrated. Default: ignored.
+  virtual void commit(const actuation::ActuatorOutput& /*act*/) {}
+};
 
 }  // namespace awquad::control

@@ -4,7 +4,7 @@
 
 #include "awquad/actuation/allocator.hpp"
 #include "awquad/actuation/mixer.hpp"
-#include "awquad/control/controller.hpp"
+#include "awquad/control/awc_controller.hpp"
 #include "awquad/design/conditions.hpp"
 #include "awquad/guidance/guidance.hpp"
 #include "awquad/math/assert.hpp"
@@ -66,35 +66,31 @@ bool state_finite(const model::RigidBodyState& x) {
          x.q_WB.coeffs().allFinite();
 }
 
-/// With an allocator other than clip the exact AWC loop has no solver: close it with the
-/// one-sample delay (docs/models.md).
-control::ControllerConfig controller_config_for(const Scenario& sc, const CaseSpec& cs) {
-  control::ControllerConfig ccfg = sc.controller;
-  if (cs.allocation != actuation::AllocationStrategy::Clip)
-    ccfg.awc_loop = control::AwcLoop::OneSampleDelay;
-  return ccfg;
-}
-
 }  // namespace
 
 // ---- the immutable part: chosen once at construction ----
 struct ClosedLoop::Model {
   Model(const Scenario& s, const CaseSpec& c)
-      : sc(s), cs(c), world(sc.obstacles), sensor(sc.sensor),
+      : sc(s), cs(c), world(sc.obstacles), sensor(sc.sensor), mixer(sc.vehicle),
         alloc{cs.allocation, sc.px4_yaw_headroom} {}
   const Scenario sc;
   const CaseSpec cs;
   const world::World world;
   const world::RangeSensor sensor;
+  const actuation::Mixer mixer;
   const actuation::AllocationConfig alloc;
+
+  /// What the case's controller is built from.
+  control::ControllerContext controller_context() const {
+    return {sc.vehicle, mixer, sc.simulation.control_dt(), cs.saturation, cs.awc,
+            /*exact_awc_loop=*/cs.allocation == actuation::AllocationStrategy::Clip};
+  }
 };
 
 // ---- the mutable part: everything reset() restores ----
 struct ClosedLoop::State {
   explicit State(const Model& m)
-      : ctrl(m.sc.vehicle, controller_config_for(m.sc, m.cs), m.sc.simulation.control_dt(),
-             m.cs.awc, m.cs.saturation),
-        rotors(m.sc.rotor, Vec4::Constant(m.sc.vehicle.hover_rotor_speed())),
+      : rotors(m.sc.rotor, Vec4::Constant(m.sc.vehicle.hover_rotor_speed())),
         turbulence(m.sc.turbulence, m.sc.simulation.control_dt()),
         range_noise(m.sc.range_noise),
         state_noise(m.sc.state_noise) {
@@ -102,7 +98,7 @@ struct ClosedLoop::State {
     points_W.reserve(m.sensor.ray_count());
     points_B.reserve(m.sensor.ray_count());
   }
-  control::Controller ctrl;
+  control::ControlInput control_in;
   model::RotorDynamics rotors;
   world::DrydenTurbulence turbulence;
   world::RangeNoise range_noise;
@@ -116,6 +112,15 @@ struct ClosedLoop::State {
 
 ClosedLoop::ClosedLoop(const Scenario& sc, const CaseSpec& cs, const LoopOptions& opt)
     : model_(std::make_unique<Model>(sc, cs)), opt_(opt) {
+  owned_ctrl_ =
+      std::make_unique<control::AwcController>(model_->controller_context(), model_->sc.controller);
+  ctrl_ = owned_ctrl_.get();
+  reset();
+}
+
+ClosedLoop::ClosedLoop(const Scenario& sc, const CaseSpec& cs, control::Controller& controller,
+                       const LoopOptions& opt)
+    : model_(std::make_unique<Model>(sc, cs)), ctrl_(&controller), opt_(opt) {
   reset();
 }
 
@@ -123,6 +128,7 @@ ClosedLoop::~ClosedLoop() = default;
 
 const Scenario& ClosedLoop::scenario() const { return model_->sc; }
 const CaseSpec& ClosedLoop::case_spec() const { return model_->cs; }
+const actuation::Mixer& ClosedLoop::mixer() const { return model_->mixer; }
 const RunMetrics& ClosedLoop::metrics() const { return metrics_; }
 double ClosedLoop::time() const {
   return static_cast<double>(k_) * model_->sc.simulation.control_dt();
@@ -137,7 +143,7 @@ void ClosedLoop::reset() {
   x_ = model::RigidBodyState{};
   x_.p_W = sc.start_W;
   x_.q_WB = quaternion_from_euler(sc.start_euler);
-  st_->ctrl.reset(x_);
+  ctrl_->reset(x_);
   view_ = StepView{};
   metrics_ = RunMetrics{};
   k_ = 0;
@@ -240,18 +246,23 @@ const StepView& ClosedLoop::step() {
   v.wind_velocity_W = wind_velocity_W;
 
   // 3.-5. Guidance (45) -> controller (9), (27) -> rotors (54), (55).
-  const actuation::Mixer& mixer = s.ctrl.mixer();
+  const actuation::Mixer& mixer = md.mixer;
   if (!fault) {
     v.guidance = guidance::velocity_command_eq45(sc.guidance, x_meas.p_W, R_meas, sc.goal_W,
                                                  s.points_B);
     // Ideal accelerometer: the plant's acceleration under the thrust last applied and the wind.
     v.accel_meas_W =
         model::translational_acceleration_eq3(sc.vehicle, R_WB, s.last_thrust_N, f_ext_W);
-    v.control = s.ctrl.step(x_meas, v.guidance.vel_c_W, v.accel_meas_W);
+    control::ControlInput& in = s.control_in;
+    in.t_s = t;
+    in.x = x_meas;
+    in.vel_c_W = v.guidance.vel_c_W;
+    in.accel_meas_W = v.accel_meas_W;
+    v.control = ctrl_->step(in);
     v.actuators = (cs.saturation && cs.allocation != actuation::AllocationStrategy::Clip)
                       ? actuation::apply_allocation(mixer, md.alloc, v.control.u_cmd)
                       : mixer.apply(v.control.u_cmd, cs.saturation);
-    s.ctrl.commit(v.actuators);
+    ctrl_->commit(v.actuators);
     s.last_thrust_N = v.actuators.u_app[0];
   } else {
     v.guidance = guidance::GuidanceCommand{};

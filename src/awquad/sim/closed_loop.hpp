@@ -21,6 +21,8 @@
 #include <memory>
 #include <vector>
 
+#include "awquad/actuation/mixer.hpp"
+#include "awquad/control/controller.hpp"
 #include "awquad/sim/metrics.hpp"
 #include "awquad/sim/observers.hpp"
 #include "awquad/sim/scenario.hpp"
@@ -42,7 +44,12 @@ struct LoopOptions {
 class ClosedLoop {
  public:
   /// sc must be validated (Scenario::validate()); the loop keeps its own copy of sc and cs.
+  /// The controller is the scenario's (the paper's AWC controller), owned by the loop.
   ClosedLoop(const Scenario& sc, const CaseSpec& cs, const LoopOptions& opt = {});
+  /// The same with a controller of the caller's (not owned: it must outlive the loop); the
+  /// loop calls its reset() on every reset() of the loop, then step() and commit() per step.
+  ClosedLoop(const Scenario& sc, const CaseSpec& cs, control::Controller& controller,
+             const LoopOptions& opt = {});
   ~ClosedLoop();
   ClosedLoop(const ClosedLoop&) = delete;
   ClosedLoop& operator=(const ClosedLoop&) = delete;
@@ -78,13 +85,19 @@ class ClosedLoop {
 
   const Scenario& scenario() const;
   const CaseSpec& case_spec() const;
+  /// The controller the loop steps (its own or the caller's).
+  control::Controller& controller() { return *ctrl_; }
+  /// The mixer of the scenario's vehicle (eqs. 54-55), shared by controller and allocator.
+  const actuation::Mixer& mixer() const;
 
  private:
   struct Model;  // immutable: scenario copy, world, sensor, parts
-  struct State;  // mutable: controller, rotors, noise, buffers
+  struct State;  // mutable: rotors, noise, buffers (the controller resets itself)
   void start_observers();
   std::unique_ptr<Model> model_;
   std::unique_ptr<State> st_;
+  std::unique_ptr<control::Controller> owned_ctrl_;  ///< null when the caller's is used
+  control::Controller* ctrl_ = nullptr;
   LoopOptions opt_;
   std::vector<StepObserver*> observers_;
   model::RigidBodyState x_;

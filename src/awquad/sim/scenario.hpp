@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "awquad/actuation/allocator.hpp"
-#include "awquad/control/controller.hpp"
+#include "awquad/control/awc_controller.hpp"
 #include "awquad/guidance/guidance.hpp"
 #include "awquad/model/aerodynamics.hpp"
 #include "awquad/model/rotor_dynamics.hpp"

@@ -18,7 +18,7 @@
 #include <thread>
 
 #include "awquad/actuation/mixer.hpp"
-#include "awquad/control/controller.hpp"
+#include "awquad/control/awc_controller.hpp"
 #include "awquad/io/outputs.hpp"
 #include "awquad/io/scenario_file.hpp"
 #include "awquad/io/trace_files.hpp"
@@ -242,7 +242,7 @@ std::vector<Figure> run_benchmarks(const BenchOptions& opt, bool verbose) {
     const Vec3 cmds[4] = {{1.0, -0.5, -0.3}, {0.5, 0.5, 0.0}, {-0.5, 0.2, 0.3}, {0.0, -0.8, 0.0}};
     out.push_back(measure("(b) plant + controller (controller, mixer, saturation, RK4)", "steps/s",
                           true, opt.repeats, [&] {
-                            control::Controller ctrl(sc.vehicle, sc.controller, dt_c, case3.awc,
+                            control::AwcController ctrl(sc.vehicle, sc.controller, dt_c, case3.awc,
                                                      case3.saturation);
                             model::RigidBodyState x;
                             x.p_W = sc.start_W;

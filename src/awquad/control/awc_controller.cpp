@@ -1,4 +1,4 @@
-#include "awquad/control/controller.hpp"
+#include "awquad/control/awc_controller.hpp"
 
 #include <cmath>
 
@@ -34,17 +34,34 @@ void ControllerConfig::validate(const std::string& p) const {
   require_in_range(p + ".psi_d", psi_d, -M_PI, M_PI);
 }
 
-Controller::Controller(const model::VehicleParams& vp, const ControllerConfig& cfg,
-                       double dt_control_s, bool awc_active, bool saturation)
-    : vp_(vp), cfg_(cfg), mixer_(vp), awc_active_(awc_active), saturation_(saturation) {
+namespace {
+ControllerConfig config_for_case(const ControllerConfig& cfg, bool exact_awc_loop) {
+  ControllerConfig c = cfg;
+  // The exact solve assumes rotor-by-rotor clipping: another allocator closes the loop with
+  // the one-sample delay (docs/models.md).
+  if (!exact_awc_loop) c.awc_loop = AwcLoop::OneSampleDelay;
+  return c;
+}
+}  // namespace
+
+AwcController::AwcController(const ControllerContext& ctx, const ControllerConfig& cfg)
+    : vp_(ctx.vehicle), cfg_(config_for_case(cfg, ctx.exact_awc_loop)), mixer_(ctx.mixer),
+      awc_active_(ctx.awc), saturation_(ctx.saturation) {
   for (int i = 0; i < 3; ++i) {
-    ref_[i] = CompanionFilter::repeated_pole(cfg.reference_order, cfg.reference_pole, dt_control_s);
-    att_filter_[i] = CompanionFilter::second_order(cfg.command_filter_wn, cfg.command_filter_zeta,
-                                                   dt_control_s);
+    ref_[i] = CompanionFilter::repeated_pole(cfg_.reference_order, cfg_.reference_pole,
+                                             ctx.control_dt_s);
+    att_filter_[i] = CompanionFilter::second_order(cfg_.command_filter_wn,
+                                                   cfg_.command_filter_zeta, ctx.control_dt_s);
   }
 }
 
-void Controller::reset(const model::RigidBodyState& x0) {
+AwcController::AwcController(const model::VehicleParams& vp, const ControllerConfig& cfg,
+                             double dt_control_s, bool awc_active, bool saturation)
+    : AwcController(ControllerContext{vp, actuation::Mixer(vp), dt_control_s, saturation,
+                                      awc_active, /*exact_awc_loop=*/true},
+                    cfg) {}
+
+void AwcController::reset(const model::RigidBodyState& x0) {
   const Vec3 Phi = x0.euler();
   for (int i = 0; i < 3; ++i) {
     ref_[i].reset(x0.v_W[i]);
@@ -54,9 +71,10 @@ void Controller::reset(const model::RigidBodyState& x0) {
   T_app_last_ = T_A_last_ = 0.0;
   tau_app_last_.setZero();
   dz_last_.setZero();
+  out_ = ControlOutput{};
 }
 
-void Controller::commit(const actuation::ActuatorOutput& act) {
+void AwcController::commit(const actuation::ActuatorOutput& act) {
   have_last_ = true;
   T_app_last_ = act.u_app[0];
   T_A_last_ = out_.u_awc[0];
@@ -64,8 +82,12 @@ void Controller::commit(const actuation::ActuatorOutput& act) {
   dz_last_ = act.deadzone;
 }
 
-const ControlOutput& Controller::step(const model::RigidBodyState& x, const Vec3& vel_c_W,
-                                      const Vec3& accel_meas_W) {
+const ControlOutput& AwcController::step(const ControlInput& in) {
+  return step(in.x, in.vel_c_W, in.accel_meas_W);
+}
+
+const ControlOutput& AwcController::step(const model::RigidBodyState& x, const Vec3& vel_c_W,
+                                         const Vec3& accel_meas_W) {
   ControlOutput& o = out_;
   const Gains& G = cfg_.gains;
   const double m = vp_.mass_kg, g = vp_.gravity;

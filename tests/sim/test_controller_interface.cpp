@@ -1,0 +1,97 @@
+// The controller interface of the closed loop: a caller's controller is what the loop steps
+// (its command reaches the rotors, reset() and commit() are called), and the paper's
+// controller borrowed by the loop flies exactly as the loop's own.
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include "awquad/control/awc_controller.hpp"
+#include "awquad/io/scenario_file.hpp"
+#include "awquad/sim/closed_loop.hpp"
+
+namespace awquad::sim {
+namespace {
+
+bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+/// Holds the hover thrust with no torque; counts the calls the loop makes.
+class HoverController final : public control::Controller {
+ public:
+  explicit HoverController(double weight_N) : weight_N_(weight_N) {}
+  void reset(const model::RigidBodyState& x0) override {
+    ++resets;
+    p0_W = x0.p_W;
+    last_t_s = -1.0;
+  }
+  const control::ControlOutput& step(const control::ControlInput& in) override {
+    ++steps;
+    EXPECT_GT(in.t_s, last_t_s);
+    last_t_s = in.t_s;
+    out_.u_cmd << weight_N_, 0.0, 0.0, 0.0;
+    return out_;
+  }
+  void commit(const actuation::ActuatorOutput& act) override {
+    ++commits;
+    last_u_app = act.u_app;
+  }
+  int resets = 0, steps = 0, commits = 0;
+  double last_t_s = -1.0;
+  Vec3 p0_W = Vec3::Zero();
+  Vec4 last_u_app = Vec4::Zero();
+
+ private:
+  double weight_N_;
+  control::ControlOutput out_;
+};
+
+TEST(ControllerInterface, TheLoopStepsTheCallersController) {
+  const Scenario sc = io::paper_scenario({{"simulation.duration", "1.0"}});
+  const CaseSpec& cs = sc.cases.at(2);
+  HoverController hover(sc.vehicle.mass_kg * sc.vehicle.gravity);
+  ClosedLoop loop(sc, cs, hover);
+  EXPECT_EQ(hover.resets, 1);
+  EXPECT_EQ(&loop.controller(), &hover);
+  loop.run();
+  EXPECT_EQ(loop.outcome(), Outcome::Timeout);
+  EXPECT_EQ(hover.steps, 1001);   // steps 0..1000
+  EXPECT_EQ(hover.commits, 1001);
+  EXPECT_EQ(hover.p0_W, sc.start_W);
+  EXPECT_NEAR(hover.last_u_app[0], sc.vehicle.mass_kg * sc.vehicle.gravity, 1e-9);
+  // Hover at the start point: the vehicle has not moved.
+  EXPECT_LT((loop.state().p_W - sc.start_W).norm(), 1e-9);
+  loop.reset();
+  EXPECT_EQ(hover.resets, 2);
+}
+
+TEST(ControllerInterface, BorrowedPaperControllerFliesAsTheLoopsOwn) {
+  const Scenario sc = io::paper_scenario({{"simulation.duration", "2.0"}});
+  for (const CaseSpec& cs : sc.cases) {
+    ClosedLoop own(sc, cs);
+    control::AwcController awc(
+        control::ControllerContext{sc.vehicle, own.mixer(), sc.simulation.control_dt(),
+                                   cs.saturation, cs.awc, /*exact_awc_loop=*/true},
+        sc.controller);
+    ClosedLoop borrowed(sc, cs, awc);
+    while (!own.done()) {
+      const StepView& a = own.step();
+      const StepView& b = borrowed.step();
+      for (int i = 0; i < 4; ++i)
+        ASSERT_TRUE(same_bits(a.actuators.u_app[i], b.actuators.u_app[i])) << cs.name << " " << a.k;
+    }
+    EXPECT_TRUE(borrowed.done());
+    EXPECT_TRUE(same_bits(own.metrics().distance_m, borrowed.metrics().distance_m));
+  }
+}
+
+TEST(ControllerInterface, NonClipAllocatorClosesTheAwcLoopWithTheDelay) {
+  const model::VehicleParams vp;
+  const actuation::Mixer mixer(vp);
+  control::ControllerConfig cfg;  // awc_loop = exact
+  const control::AwcController clip({vp, mixer, 1e-3, true, true, /*exact_awc_loop=*/true}, cfg);
+  const control::AwcController px4({vp, mixer, 1e-3, true, true, /*exact_awc_loop=*/false}, cfg);
+  EXPECT_EQ(clip.config().awc_loop, control::AwcLoop::Exact);
+  EXPECT_EQ(px4.config().awc_loop, control::AwcLoop::OneSampleDelay);
+}
+
+}  // namespace
+}  // namespace awquad::sim
