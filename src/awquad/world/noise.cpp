@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "awquad/math/error.hpp"
+#include "awquad/math/random.hpp"
 
 namespace awquad::world {
 
@@ -16,19 +17,10 @@ RangeNoise::RangeNoise(const RangeNoiseConfig& config) : config_(config), rng_(c
   config_.validate();
 }
 
-namespace {
-/// splitmix64 finaliser of seed + golden-ratio step * (index + 1): a well-mixed per-scan seed.
-std::uint64_t scan_seed(std::uint64_t seed, std::uint64_t index) {
-  std::uint64_t z = seed + 0x9E3779B97F4A7C15ull * (index + 1u);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
-}
-}  // namespace
 
 void RangeNoise::apply(std::vector<Vec3>& hits_B, std::uint64_t scan_index) {
   if (!config_.enabled()) return;
-  rng_.seed(scan_seed(config_.seed, scan_index));
+  rng_.seed(item_seed(config_.seed, scan_index));
   uniform_.reset();
   normal_.reset();  // drop a cached second normal from the previous scan
   std::size_t kept = 0;

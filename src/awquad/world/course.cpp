@@ -1,0 +1,310 @@
+#include "awquad/world/course.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <random>
+
+#include "awquad/math/assert.hpp"
+#include "awquad/math/error.hpp"
+#include "awquad/math/random.hpp"
+
+namespace awquad::world {
+
+namespace {
+
+constexpr std::array<std::string_view, 5> kFamilyNames = {"forest", "wall_gap", "corridor",
+                                                          "goal_clutter", "mixed"};
+
+/// An axis-aligned rectangle in the horizontal plane [m].
+struct Rect {
+  double x0, y0, x1, y1;
+};
+
+/// Footprint of an obstacle: a disc (cylinder, sphere) or a rectangle (box).
+struct Footprint {
+  bool disc;
+  double cx, cy, r;  // disc
+  Rect rect;         // box
+};
+
+Footprint footprint(const Obstacle& o) {
+  if (const auto* b = std::get_if<Box>(&o))
+    return {false, 0, 0, 0,
+            {b->center_W.x() - b->size_m.x() / 2, b->center_W.y() - b->size_m.y() / 2,
+             b->center_W.x() + b->size_m.x() / 2, b->center_W.y() + b->size_m.y() / 2}};
+  if (const auto* c = std::get_if<Cylinder>(&o))
+    return {true, c->center_W.x(), c->center_W.y(), c->radius_m, {}};
+  const auto& s = std::get<Sphere>(o);
+  return {true, s.center_W.x(), s.center_W.y(), s.radius_m, {}};
+}
+
+/// Distance from a point to a rectangle (0 inside) [m].
+double point_rect(double x, double y, const Rect& r) {
+  const double dx = std::max({r.x0 - x, 0.0, x - r.x1}), dy = std::max({r.y0 - y, 0.0, y - r.y1});
+  return std::hypot(dx, dy);
+}
+
+/// Distance between two rectangles, negative (the larger of the two overlaps) when they overlap.
+double rect_rect(const Rect& a, const Rect& b) {
+  const double gx = std::max(a.x0, b.x0) - std::min(a.x1, b.x1);
+  const double gy = std::max(a.y0, b.y0) - std::min(a.y1, b.y1);
+  if (gx < 0 && gy < 0) return std::max(gx, gy);
+  return std::hypot(std::max(gx, 0.0), std::max(gy, 0.0));
+}
+
+/// Builds one layout: the shared checks of every family.
+class Builder {
+ public:
+  Builder(const CourseConfig& c, const Vec3& start, const Vec3& goal, std::uint64_t seed,
+          std::uint64_t index)
+      : cfg(c), start_W(start), goal_W(goal), rng(item_seed(seed, index)) {
+    field = {std::min(start.x(), goal.x()) - c.field_margin_m,
+             std::min(start.y(), goal.y()) - c.field_margin_m,
+             std::max(start.x(), goal.x()) + c.field_margin_m,
+             std::max(start.y(), goal.y()) + c.field_margin_m};
+    z_lo = std::min(start.z(), goal.z()) - c.band_margin_m;
+    z_hi = std::max(start.z(), goal.z()) + c.band_margin_m;
+  }
+
+  double area() const { return (field.x1 - field.x0) * (field.y1 - field.y0); }
+  double u(double lo, double hi) { return uniform(rng, lo, hi); }
+
+  /// A pillar spanning the band.
+  Cylinder pillar(double x, double y, double r) const {
+    Cylinder c;
+    c.center_W = Vec3(x, y, 0.5 * (z_lo + z_hi));
+    c.radius_m = r;
+    c.height_m = z_hi - z_lo;
+    return c;
+  }
+  /// A box spanning the band over a rectangle.
+  Box wall(const Rect& r) const {
+    Box b;
+    b.center_W = Vec3(0.5 * (r.x0 + r.x1), 0.5 * (r.y0 + r.y1), 0.5 * (z_lo + z_hi));
+    b.size_m = Vec3(r.x1 - r.x0, r.y1 - r.y0, z_hi - z_lo);
+    return b;
+  }
+
+  bool keeps_start_and_goal_free(const Obstacle& o) const {
+    return signed_distance(o, start_W) >= cfg.free_radius_m &&
+           signed_distance(o, goal_W) >= cfg.free_radius_m;
+  }
+  /// Adds o when it keeps the start and goal free and the gap to every obstacle placed so far.
+  bool try_add(const Obstacle& o) {
+    if (!keeps_start_and_goal_free(o)) return false;
+    for (const Obstacle& q : out.obstacles)
+      if (horizontal_gap(o, q) < cfg.gap_m) return false;
+    out.obstacles.push_back(o);
+    return true;
+  }
+  /// Places up to n obstacles drawn by make() by rejection (at most 200 n draws).
+  template <class Make>
+  void scatter(std::size_t n, Make make) {
+    for (std::size_t tries = 0; out.obstacles.size() < n && tries < 200 * n + 200; ++tries)
+      try_add(make());
+  }
+
+  const CourseConfig& cfg;
+  Vec3 start_W, goal_W;
+  std::mt19937_64 rng;
+  Rect field{};
+  double z_lo = 0, z_hi = 0;
+  CourseLayout out;
+};
+
+std::size_t count_for(double density, double area) {
+  return static_cast<std::size_t>(std::max(1.0, std::round(density * area)));
+}
+
+void forest(Builder& b) {
+  b.scatter(count_for(b.cfg.density_per_m2, b.area()), [&] {
+    const double r = b.u(b.cfg.radius_min_m, b.cfg.radius_max_m);
+    return Obstacle{b.pillar(b.u(b.field.x0, b.field.x1), b.u(b.field.y0, b.field.y1), r)};
+  });
+}
+
+void mixed(Builder& b) {
+  const CourseConfig& c = b.cfg;
+  b.scatter(count_for(c.density_per_m2, b.area()), [&]() -> Obstacle {
+    const double x = b.u(b.field.x0, b.field.x1), y = b.u(b.field.y0, b.field.y1);
+    const double kind = b.u(0.0, 3.0);
+    if (kind < 1.0) return b.pillar(x, y, b.u(c.radius_min_m, c.radius_max_m));
+    if (kind < 2.0) {
+      Sphere s;
+      s.radius_m = b.u(c.radius_min_m, c.radius_max_m) * 1.5;
+      s.center_W = Vec3(x, y, b.u(b.z_lo + s.radius_m, b.z_hi - s.radius_m));
+      return s;
+    }
+    const double hx = b.u(c.radius_min_m, c.radius_max_m), hy = b.u(c.radius_min_m, c.radius_max_m);
+    return b.wall({x - hx, y - hy, x + hx, y + hy});
+  });
+}
+
+void goal_clutter(Builder& b) {
+  const CourseConfig& c = b.cfg;
+  const double r0 = c.free_radius_m, r1 = c.free_radius_m + 2.5;  // the annulus around the goal
+  const double area = M_PI * (r1 * r1 - r0 * r0);
+  b.scatter(count_for(c.density_per_m2, area), [&]() -> Obstacle {
+    const double rho = std::sqrt(b.u(r0 * r0, r1 * r1)), phi = b.u(0.0, 2.0 * M_PI);
+    const double x = b.goal_W.x() + rho * std::cos(phi), y = b.goal_W.y() + rho * std::sin(phi);
+    const double r = b.u(c.radius_min_m, c.radius_max_m);
+    if (b.u(0.0, 1.0) < 0.5) {
+      Sphere s;
+      s.radius_m = r;
+      s.center_W = Vec3(x, y, b.goal_W.z() + b.u(-1.0, 1.0));
+      return s;
+    }
+    Cylinder p = b.pillar(x, y, r);
+    p.height_m = b.u(1.5, 2.5);
+    p.center_W.z() = b.goal_W.z() + b.u(-0.5, 0.5);
+    return p;
+  });
+}
+
+/// The dominant horizontal axis of start -> goal (0 = x, 1 = y).
+int dominant_axis(const Vec3& s, const Vec3& g) {
+  return std::abs(g.x() - s.x()) >= std::abs(g.y() - s.y()) ? 0 : 1;
+}
+
+/// A rectangle from coordinates along the dominant axis a and the other axis.
+Rect rect_ab(int a, double a0, double a1, double b0, double b1) {
+  return a == 0 ? Rect{a0, b0, a1, b1} : Rect{b0, a0, b1, a1};
+}
+
+void wall_gap(Builder& b) {
+  const CourseConfig& c = b.cfg;
+  const int a = dominant_axis(b.start_W, b.goal_W), o = 1 - a;
+  const double sa = std::min(b.start_W[a], b.goal_W[a]), ga = std::max(b.start_W[a], b.goal_W[a]);
+  const double w_lo = sa + c.free_radius_m + c.wall_thickness_m / 2;
+  const double w_hi = ga - c.free_radius_m - c.wall_thickness_m / 2;
+  const double lo_o = (o == 0 ? b.field.x0 : b.field.y0) - c.wall_overhang_m;
+  const double hi_o = (o == 0 ? b.field.x1 : b.field.y1) + c.wall_overhang_m;
+  const double g_lo = lo_o + c.gap_m / 2 + c.wall_overhang_m, g_hi = hi_o - c.gap_m / 2 - c.wall_overhang_m;
+  if (!(w_hi >= w_lo) || !(g_hi >= g_lo)) {
+    b.out.status = CourseStatus::FieldTooSmall;
+    b.out.message = "wall_gap: the start and the goal are too close along the way for a wall "
+                    "with their free radius on both sides";
+    return;
+  }
+  // The wall in the middle third of the free stretch; the gap anywhere over the field.
+  const double mid = 0.5 * (w_lo + w_hi), third = (w_hi - w_lo) / 6;
+  const double wa = b.u(mid - third, mid + third), gc = b.u(g_lo, g_hi);
+  const double t = c.wall_thickness_m / 2;
+  b.out.obstacles.push_back(b.wall(rect_ab(a, wa - t, wa + t, lo_o, gc - c.gap_m / 2)));
+  b.out.obstacles.push_back(b.wall(rect_ab(a, wa - t, wa + t, gc + c.gap_m / 2, hi_o)));
+}
+
+/// A closed corridor gap_m wide from a chamber round the start to a chamber round the goal,
+/// along the dominant axis, across, and along again (two turns at a random place): the walls
+/// are the cells of a grid (cell = wall thickness) that touch no free space but border it,
+/// merged into boxes row by row.
+void corridor(Builder& b) {
+  const CourseConfig& c = b.cfg;
+  const int a = dominant_axis(b.start_W, b.goal_W), o = 1 - a;
+  const double s_a = b.start_W[a], g_a = b.goal_W[a], s_o = b.start_W[o], g_o = b.goal_W[o];
+  const double turn = s_a + (g_a - s_a) * b.u(0.3, 0.7);
+  // The centre line: three axis-aligned segments, as rectangles of zero width (a, o coordinates).
+  const std::array<Rect, 3> line = {Rect{std::min(s_a, turn), s_o, std::max(s_a, turn), s_o},
+                                    Rect{turn, std::min(s_o, g_o), turn, std::max(s_o, g_o)},
+                                    Rect{std::min(turn, g_a), g_o, std::max(turn, g_a), g_o}};
+  const double h = c.wall_thickness_m, half = c.gap_m / 2, fr = c.free_radius_m;
+  const double a0 = std::min(s_a, g_a) - fr - 2 * h, a1 = std::max(s_a, g_a) + fr + 2 * h;
+  const double o0 = std::min(s_o, g_o) - std::max(fr, half) - 2 * h;
+  const double o1 = std::max(s_o, g_o) + std::max(fr, half) + 2 * h;
+  const int na = static_cast<int>(std::ceil((a1 - a0) / h)), no = static_cast<int>(std::ceil((o1 - o0) / h));
+  auto cell = [&](int i, int j) { return Rect{a0 + i * h, o0 + j * h, a0 + (i + 1) * h, o0 + (j + 1) * h}; };
+  auto free_cell = [&](int i, int j) {
+    if (i < 0 || j < 0 || i >= na || j >= no) return false;
+    const Rect r = cell(i, j);
+    // A margin far above rounding: the grid can put a cell edge exactly at fr or half.
+    constexpr double eps = 1e-9;
+    for (const Rect& s : line)
+      if (rect_rect(r, s) < half + eps) return true;
+    return point_rect(s_a, s_o, r) < fr + eps || point_rect(g_a, g_o, r) < fr + eps;
+  };
+  std::vector<char> is_free(static_cast<std::size_t>(na) * no);
+  for (int i = 0; i < na; ++i)
+    for (int j = 0; j < no; ++j) is_free[static_cast<std::size_t>(i) * no + j] = free_cell(i, j);
+  auto at = [&](int i, int j) {
+    return i >= 0 && j >= 0 && i < na && j < no && is_free[static_cast<std::size_t>(i) * no + j];
+  };
+  auto is_wall = [&](int i, int j) {
+    if (at(i, j)) return false;
+    for (int di = -1; di <= 1; ++di)
+      for (int dj = -1; dj <= 1; ++dj)
+        if (at(i + di, j + dj)) return true;
+    return false;
+  };
+  for (int j = 0; j < no; ++j)
+    for (int i = 0; i < na;) {
+      if (!is_wall(i, j)) {
+        ++i;
+        continue;
+      }
+      int k = i;
+      while (k < na && is_wall(k, j)) ++k;
+      const Rect r0 = cell(i, j), r1 = cell(k - 1, j);
+      b.out.obstacles.push_back(b.wall(rect_ab(a, r0.x0, r1.x1, r0.y0, r1.y1)));
+      i = k;
+    }
+}
+
+}  // namespace
+
+std::string_view course_family_name(CourseFamily f) {
+  return kFamilyNames[static_cast<std::size_t>(f)];
+}
+
+CourseFamily parse_course_family(std::string_view field, std::string_view name) {
+  for (std::size_t i = 0; i < kFamilyNames.size(); ++i)
+    if (name == kFamilyNames[i]) return static_cast<CourseFamily>(i);
+  std::vector<std::string> valid(kFamilyNames.begin(), kFamilyNames.end());
+  std::string list;
+  for (const auto& v : valid) list += (list.empty() ? "\"" : ", \"") + v + "\"";
+  throw InputError(std::string(field) + " = \"" + std::string(name) + "\": expected one of " + list +
+                   did_you_mean(name, valid));
+}
+
+std::vector<CourseFamily> all_course_families() {
+  return {CourseFamily::Forest, CourseFamily::WallGap, CourseFamily::Corridor,
+          CourseFamily::GoalClutter, CourseFamily::Mixed};
+}
+
+void CourseConfig::validate(const std::string& prefix) const {
+  require_in_range(prefix + ".density", density_per_m2, 0.0, 5.0);
+  require_in_range(prefix + ".gap", gap_m, 0.05, 20.0);
+  require_in_range(prefix + ".radius_min", radius_min_m, 0.01, 10.0);
+  require_in_range(prefix + ".radius_max", radius_max_m, radius_min_m, 10.0);
+  require_in_range(prefix + ".free_radius", free_radius_m, 0.1, 20.0);
+  require_in_range(prefix + ".field_margin", field_margin_m, 0.0, 100.0);
+  require_in_range(prefix + ".band_margin", band_margin_m, 0.1, 100.0);
+  require_in_range(prefix + ".wall_thickness", wall_thickness_m, 0.05, 5.0);
+  require_in_range(prefix + ".wall_overhang", wall_overhang_m, 0.0, 100.0);
+}
+
+double horizontal_gap(const Obstacle& a, const Obstacle& b) {
+  const Footprint fa = footprint(a), fb = footprint(b);
+  if (fa.disc && fb.disc) return std::hypot(fa.cx - fb.cx, fa.cy - fb.cy) - fa.r - fb.r;
+  if (fa.disc) return point_rect(fa.cx, fa.cy, fb.rect) - fa.r;
+  if (fb.disc) return point_rect(fb.cx, fb.cy, fa.rect) - fb.r;
+  return rect_rect(fa.rect, fb.rect);
+}
+
+CourseLayout generate_course(const CourseConfig& config, const Vec3& start_W, const Vec3& goal_W,
+                             std::uint64_t seed, std::uint64_t index) {
+  Builder b(config, start_W, goal_W, seed, index);
+  switch (config.family) {
+    case CourseFamily::Forest: forest(b); break;
+    case CourseFamily::WallGap: wall_gap(b); break;
+    case CourseFamily::Corridor: corridor(b); break;
+    case CourseFamily::GoalClutter: goal_clutter(b); break;
+    case CourseFamily::Mixed: mixed(b); break;
+  }
+  if (b.out.status == CourseStatus::Ok)
+    for (const Obstacle& o : b.out.obstacles)
+      AWQUAD_ASSERT(b.keeps_start_and_goal_free(o), "a course obstacle covers the start or the goal");
+  return b.out;
+}
+
+}  // namespace awquad::world
