@@ -7,8 +7,11 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <string>
+#include <vector>
 
 #include "awquad/actuation/mixer.hpp"
+#include "awquad/math/error.hpp"
 #include "awquad/model/rigid_body.hpp"
 #include "awquad/model/vehicle_params.hpp"
 
@@ -220,6 +223,159 @@ TEST(Mixer, SaturationExampleFullThrottle) {
   EXPECT_EQ(roll.s_app[2], 0.0);
   EXPECT_NEAR(roll.u_app[1], 0.025, 1e-15);  // half the torque survives
   EXPECT_NEAR(roll.u_app[0], 0.025 / vp.arm_length_m, 1e-13);
+}
+
+// ---- Rotor geometry as data (model::mixer_matrix_eq55, model::mixer_inverse_eq54) ----
+
+// The closed forms the mixer had before the geometry became data, typed in: eq. (55) and the
+// corrected eq. (54) for the X frame of arm l.
+Mat4 x_frame_M_closed_form(double k, double l, double b) {
+  Mat4 M;
+  M << k, k, k, k,              //
+      k * l, -k * l, -k * l, k * l,  //
+      k * l, k * l, -k * l, -k * l,  //
+      b, -b, b, -b;
+  return M;
+}
+Mat4 x_frame_M_inv_closed_form(double k, double l, double b) {
+  const double a = 1.0 / (4.0 * k), c = 1.0 / (4.0 * k * l), d = 1.0 / (4.0 * b);
+  Mat4 Mi;
+  Mi << a, c, c, d,  //
+      a, -c, c, -d,  //
+      a, -c, -c, d,  //
+      a, c, -c, -d;
+  return Mi;
+}
+
+std::vector<awquad::model::Rotor> plus_frame(double L) {
+  return {{Vec3(L, 0, 0), +1}, {Vec3(0, L, 0), -1}, {Vec3(-L, 0, 0), +1}, {Vec3(0, -L, 0), -1}};
+}
+
+void expect_entrywise_equal(const Mat4& a, const Mat4& b) {
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) EXPECT_EQ(a(r, c), b(r, c)) << "entry (" << r << ", " << c << ")";
+}
+
+TEST(RotorGeometry, DefaultXFrameGivesTodaysMatricesBitForBit) {
+  // Bit-identity of the paper's runs rests on this: the matrices derived from the default
+  // rotor positions equal the closed forms entry by entry (==, not a tolerance), for the
+  // paper's values and for others.
+  for (double scale : {1.0, 3.0, 0.2, 1.7}) {
+    VehicleParams vp;
+    vp.thrust_coeff *= scale;
+    vp.arm_length_m *= 1.0 / scale + 0.5;
+    vp.drag_coeff *= scale * scale;
+    SCOPED_TRACE(scale);
+    const double k = vp.thrust_coeff, l = vp.arm_length_m, b = vp.drag_coeff;
+    expect_entrywise_equal(awquad::model::mixer_matrix_eq55(vp), x_frame_M_closed_form(k, l, b));
+    const Mixer mx(vp);
+    expect_entrywise_equal(mx.M(), x_frame_M_closed_form(k, l, b));
+    expect_entrywise_equal(mx.M_inv(), x_frame_M_inv_closed_form(k, l, b));
+  }
+}
+
+TEST(RotorGeometry, ExplicitXFrameRotorsEqualTheDefault) {
+  VehicleParams def, expl;
+  const auto x = awquad::model::x_frame_rotors(expl.arm_length_m);
+  expl.rotors.assign(x.begin(), x.end());
+  expect_entrywise_equal(Mixer(expl).M(), Mixer(def).M());
+  expect_entrywise_equal(Mixer(expl).M_inv(), Mixer(def).M_inv());
+}
+
+TEST(RotorGeometry, PlusFrameClosedForm) {
+  VehicleParams vp;
+  const double L = 0.16758, k = vp.thrust_coeff, b = vp.drag_coeff;
+  vp.rotors = plus_frame(L);
+  EXPECT_NO_THROW(vp.validate());
+  const Mixer mx(vp);
+  // Front, right, rear, left: roll from the side rotors, pitch from front and rear.
+  Mat4 M;
+  M << k, k, k, k,          //
+      0, -k * L, 0, k * L,  //
+      k * L, 0, -k * L, 0,  //
+      b, -b, b, -b;
+  EXPECT_EQ((mx.M() - M).cwiseAbs().maxCoeff(), 0.0);
+  // The inverse: w_i^2 = T/(4k) + ... with 1/(2kL) on the two rotors of each torque axis.
+  Mat4 Mi;
+  const double a = 1 / (4 * k), c = 1 / (2 * k * L), d = 1 / (4 * b);
+  Mi << a, 0, c, d,  //
+      a, -c, 0, -d,  //
+      a, 0, -c, d,   //
+      a, c, 0, -d;
+  EXPECT_LT(((mx.M_inv() - Mi).cwiseQuotient(Mi.cwiseAbs() + Mat4::Constant(1.0))).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LT((mx.M() * mx.M_inv() - Mat4::Identity()).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LT((mx.M_inv() * mx.M() - Mat4::Identity()).cwiseAbs().maxCoeff(), 1e-12);
+}
+
+TEST(RotorGeometry, AsymmetricFrameInvertsExactly) {
+  // An H-like frame with unequal arms and the rotors off the x axis: the rows of M are not
+  // orthogonal, so the inverse comes from the LU path.
+  VehicleParams vp;
+  vp.rotors = {{Vec3(0.15, -0.10, -0.02), +1}, {Vec3(0.14, 0.11, -0.02), -1},
+               {Vec3(-0.10, 0.13, 0.0), +1}, {Vec3(-0.11, -0.12, 0.0), -1}};
+  EXPECT_NO_THROW(vp.validate());
+  const Mixer mx(vp);
+  EXPECT_LT((mx.M() * mx.M_inv() - Mat4::Identity()).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LT((mx.M_inv() * mx.M() - Mat4::Identity()).cwiseAbs().maxCoeff(), 1e-12);
+  // Rotor 1 alone: thrust k s, roll -y k s, pitch x k s, yaw +b s (spin +1).
+  const double s = 1e5, k = vp.thrust_coeff;
+  const Vec4 u = mx.M() * Vec4(s, 0, 0, 0);
+  EXPECT_DOUBLE_EQ(u[0], k * s);
+  EXPECT_DOUBLE_EQ(u[1], 0.10 * k * s);
+  EXPECT_DOUBLE_EQ(u[2], 0.15 * k * s);
+  EXPECT_DOUBLE_EQ(u[3], vp.drag_coeff * s);
+}
+
+std::string validation_error(const VehicleParams& vp) {
+  try {
+    vp.validate();
+  } catch (const awquad::InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(RotorGeometry, BadGeometryIsRejectedWithTheReason) {
+  VehicleParams vp;
+  vp.rotors = plus_frame(0.15);
+  vp.rotors[1].spin = +1;
+  vp.rotors[3].spin = +1;  // every rotor the same spin: yaw is a multiple of thrust
+  std::string e = validation_error(vp);
+  EXPECT_NE(e.find("vehicle.rotors: the mixer M of eq. (55) is singular (rank 3 of 4)"), std::string::npos) << e;
+  EXPECT_NE(e.find("every rotor has the same spin"), std::string::npos) << e;
+
+  vp.rotors = plus_frame(0.15);  // all on the x axis: no roll torque
+  for (auto& r : vp.rotors) r.position_B.y() = 0.0;
+  e = validation_error(vp);
+  EXPECT_NE(e.find("no rotor produces roll torque tau1"), std::string::npos) << e;
+  EXPECT_NE(e.find("every rotor has y = 0"), std::string::npos) << e;
+
+  vp.rotors = plus_frame(0.15);  // rotors on one line x = y: roll and pitch coupled
+  for (auto& r : vp.rotors) r.position_B.y() = r.position_B.x() + r.position_B.y();
+  for (auto& r : vp.rotors) r.position_B.x() = r.position_B.y();
+  e = validation_error(vp);
+  EXPECT_NE(e.find("is singular"), std::string::npos) << e;
+  EXPECT_NE(e.find("roll torque tau1, pitch torque tau2"), std::string::npos) << e;
+
+  vp.rotors = plus_frame(0.15);  // the centre of mass behind every rotor
+  for (auto& r : vp.rotors) r.position_B.x() += 0.5;
+  e = validation_error(vp);
+  EXPECT_NE(e.find("hovering needs rotor 1 at w^2 = "), std::string::npos) << e;
+
+  vp.rotors = plus_frame(0.15);
+  vp.rotors[2].spin = 0;
+  e = validation_error(vp);
+  EXPECT_NE(e.find("vehicle.rotors[2].spin = 0: expected 1"), std::string::npos) << e;
+
+  vp.rotors = plus_frame(0.15);
+  vp.rotors[0].position_B.z() = 1e3;
+  e = validation_error(vp);
+  EXPECT_NE(e.find("vehicle.rotors[0].position_B[2] = 1000: expected a value in [-100, 100]"), std::string::npos) << e;
+
+  vp.rotors = plus_frame(0.15);
+  vp.rotors.pop_back();
+  e = validation_error(vp);
+  EXPECT_NE(e.find("vehicle.rotors: 3 rotor(s) given: expected exactly 4"), std::string::npos) << e;
 }
 
 }  // namespace

@@ -136,6 +136,39 @@ TEST(ScenarioFile, OverridesApplyBeforeValidation) {
   EXPECT_THROW(parse_override("novalue"), InputError);
 }
 
+TEST(ScenarioFile, VehicleRotorsAreReadWrittenAndLocated) {
+  const std::string rotors =
+      "[[vehicle.rotors]]\nposition_B = [0.2, 0, 0]\nspin = 1\n"
+      "[[vehicle.rotors]]\nposition_B = [0, 0.2, 0]\nspin = -1\n"
+      "[[vehicle.rotors]]\nposition_B = [-0.2, 0, 0]\nspin = 1\n"
+      "[[vehicle.rotors]]\nposition_B = [0, -0.2, 0]\nspin = -1\n";
+  const sim::Scenario sc = read_scenario(rotors, "test.toml");
+  ASSERT_EQ(sc.vehicle.rotors.size(), 4u);
+  EXPECT_EQ(sc.vehicle.rotors[1].position_B, Vec3(0, 0.2, 0));
+  EXPECT_EQ(sc.vehicle.rotors[3].spin, -1);
+  const sim::Scenario back = read_scenario(write_scenario(sc), "resolved.toml");
+  ASSERT_EQ(back.vehicle.rotors.size(), 4u);
+  EXPECT_EQ(back.vehicle.rotors[2].position_B, sc.vehicle.rotors[2].position_B);
+  EXPECT_EQ(back.vehicle.rotors[2].spin, 1);
+  // The default (the X frame) writes no rotors, so resolved scenarios stay as they were.
+  EXPECT_EQ(write_scenario(paper_scenario()).find("rotors"), std::string::npos);
+
+  std::string e = error_of("[vehicle]\nmass = 1.0\n[[vehicle.rotors]]\nposition_B = [0.2, 0, 0]\nspin = 2\n");
+  EXPECT_NE(e.find("test.toml:5:8: vehicle.rotors[0].spin = 2: expected 1"), std::string::npos) << e;
+  e = error_of("[[vehicle.rotors]]\nspin = 1\n");
+  EXPECT_NE(e.find("vehicle.rotors[0].position_B: expected this key in every [[vehicle.rotors]] table"),
+            std::string::npos) << e;
+  e = error_of("[[vehicle.rotors]]\nposition_B = [0.2, 0, 0]\nspin = 1\nspinn = 1\n");
+  EXPECT_NE(e.find("unknown key \"vehicle.rotors[0].spinn\"; did you mean \"spin\"?"), std::string::npos) << e;
+  e = error_of(rotors.substr(0, rotors.rfind("[[")));
+  EXPECT_NE(e.find("test.toml:1:1: vehicle.rotors: 3 rotor(s) given: expected exactly 4"), std::string::npos) << e;
+  std::string same_spin = rotors;
+  for (auto p = same_spin.find("spin = -1"); p != std::string::npos; p = same_spin.find("spin = -1"))
+    same_spin.replace(p, 9, "spin = 1");
+  e = error_of(same_spin);
+  EXPECT_NE(e.find("test.toml:1:1: vehicle.rotors: the mixer M of eq. (55) is singular"), std::string::npos) << e;
+}
+
 TEST(Outputs, TraceCsvRoundTripsBitExactly) {
   sim::Trace t(3);
   for (std::size_t i = 0; i < t.size(); ++i) {

@@ -76,4 +76,23 @@ TEST(Extras, AllocatorsInTheLoopRespectTheRotorLimits) {
 }
 
 }  // namespace
+TEST(Extras, PlusFrameScenarioArrivesWithThePaperController) {
+  // scenarios/plus_frame.toml: the paper's vehicle, gains and controller with the rotors on
+  // the body axes. Every case arrives, and the saturated cases really use the other mixer
+  // (their traces differ from the X frame's).
+  const Scenario plus = io::load_scenario(std::string(AWQUAD_SOURCE_DIR) + "/scenarios/plus_frame.toml");
+  ASSERT_EQ(plus.vehicle.rotors.size(), 4u);
+  const Scenario paper = io::paper_scenario();
+  ASSERT_EQ(plus.cases.size(), paper.cases.size());
+  for (std::size_t i = 0; i < plus.cases.size(); ++i) {
+    const RunResult r = run_case(plus, plus.cases[i]);
+    SCOPED_TRACE(plus.cases[i].name);
+    EXPECT_EQ(r.metrics.outcome, Outcome::Arrived) << to_string(r.metrics.outcome);
+    EXPECT_GT(r.metrics.min_clearance_m, plus.simulation.collision_radius_m);
+    if (plus.cases[i].saturation) {
+      EXPECT_NE(io::trace_csv(r.trace), io::trace_csv(run_case(paper, paper.cases[i]).trace));
+    }
+  }
+}
+
 }  // namespace awquad::sim

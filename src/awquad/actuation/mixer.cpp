@@ -6,20 +6,11 @@
 
 namespace awquad::actuation {
 
-Mixer::Mixer(const model::VehicleParams& vp) {
-  const double k = vp.thrust_coeff, l = vp.arm_length_m, b = vp.drag_coeff;
-  // eq. (55)
-  M_ << k, k, k, k,              //
-      k * l, -k * l, -k * l, k * l,  //
-      k * l, k * l, -k * l, -k * l,  //
-      b, -b, b, -b;
-  // eq. (54) with the signs restored (paper_notes §2): the exact inverse of (55).
-  // w_i^2 = T/(4k) + s1 tau1/(4kl) + s2 tau2/(4kl) + s3 tau3/(4b)
-  const double a = 1.0 / (4.0 * k), c = 1.0 / (4.0 * k * l), d = 1.0 / (4.0 * b);
-  M_inv_ << a, c, c, d,  //
-      a, -c, c, -d,      //
-      a, -c, -c, d,      //
-      a, c, -c, -d;
+Mixer::Mixer(const model::VehicleParams& vp)
+    // eq. (55) from the rotor geometry, and eq. (54) with the signs restored (paper_notes §2):
+    // the exact inverse of (55). For the X frame w_i^2 = T/(4k) + s1 tau1/(4kl) + s2 tau2/(4kl)
+    // + s3 tau3/(4b).
+    : M_(model::mixer_matrix_eq55(vp)), M_inv_(model::mixer_inverse_eq54(M_)) {
   s_max_ = vp.rotor_speed_max * vp.rotor_speed_max;
   AWQUAD_ASSERT((M_ * M_inv_ - Mat4::Identity()).cwiseAbs().maxCoeff() < 1e-9,
                 "mixer inverse is not exact");

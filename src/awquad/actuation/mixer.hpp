@@ -2,8 +2,9 @@
 /// @file Rotor mixer and propeller-speed saturation, eqs. (54)-(55) and Remark 5.
 ///
 /// Channel vector u = [T, tau1, tau2, tau3] ([N], [N m] x3); rotor vector
-/// s = [w1^2, w2^2, w3^2, w4^2] [rad^2/s^2]. X frame, l the per-axis moment arm;
-/// rotors 1 and 3 give +b yaw torque, rotors 2 and 4 give -b (paper_notes §1).
+/// s = [w1^2, w2^2, w3^2, w4^2] [rad^2/s^2]. M comes from the rotor geometry of
+/// VehicleParams (model::mixer_matrix_eq55); by default the paper's X frame, l the per-axis
+/// moment arm, rotors 1 and 3 giving +b yaw torque and rotors 2 and 4 -b (paper_notes §1).
 #include "awquad/math/rotation.hpp"
 #include "awquad/model/vehicle_params.hpp"
 

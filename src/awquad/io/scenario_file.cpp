@@ -182,6 +182,27 @@ class Reader {
       }
     }
   }
+  /// An optional array of tables [[key]] held in a vector: when present it replaces the
+  /// vector, one default-constructed T per table read by body(reader, item); each table must
+  /// hold every key of `required`.
+  template <class T, class F>
+  void table_array(const char* key, std::vector<T>& items, std::initializer_list<const char*> required,
+                   F&& body) {
+    if (!t_.get(key)) {
+      known_.insert(key);
+      return;
+    }
+    items.clear();
+    array_of_tables(key, [&](Reader& sub, std::size_t) {
+      for (const char* k : required)
+        if (!sub.table().get(k))
+          throw InputError(fmt::format("{}: {}: expected this key in every [[{}]] table",
+                                       origin_.of(sub.table(), sub.key_path(k)), sub.key_path(k),
+                                       key_path(key)));
+      items.emplace_back();
+      body(sub, items.back());
+    });
+  }
   /// Rejects keys that no field consumed, suggesting the nearest valid one.
   void finish() const {
     for (auto&& [k, node] : t_) {
@@ -237,6 +258,19 @@ class Writer {
     body(w);
     t_.insert_or_assign(key, std::move(sub));
   }
+  /// Writes [[key]] tables, or nothing for an empty vector (its default).
+  template <class T, class F>
+  void table_array(const char* key, std::vector<T>& items, std::initializer_list<const char*>, F&& body) {
+    if (items.empty()) return;
+    toml::array a;
+    for (T& item : items) {
+      toml::table sub;
+      Writer w(sub);
+      body(w, item);
+      a.push_back(std::move(sub));
+    }
+    t_.insert_or_assign(key, std::move(a));
+  }
   toml::table& table() { return t_; }
 
  private:
@@ -254,6 +288,10 @@ void visit(V& v, model::VehicleParams& p) {
   v("rotor_speed_max", p.rotor_speed_max);
   v("inertia", p.inertia_diag);
   v("gravity", p.gravity);
+  v.table_array("rotors", p.rotors, {"position_B", "spin"}, [](auto& r, model::Rotor& rotor) {
+    r("position_B", rotor.position_B);
+    r("spin", rotor.spin);
+  });
 }
 
 template <class V>

@@ -1,22 +1,42 @@
 #pragma once
-/// @file Vehicle parameters of Section IV of the paper (paper_notes §3).
+/// @file Vehicle parameters of Section IV of the paper (paper_notes §3) and the rotor geometry
+/// that gives the mixer matrix M of eq. (55) and its inverse, the corrected eq. (54).
+#include <array>
 #include <string>
+#include <vector>
 
 #include "awquad/math/rotation.hpp"
 
 namespace awquad::model {
 
+/// Number of rotors: the channel vector [T, tau1, tau2, tau3] and the rotor vectors (squared
+/// speeds, traces) hold four entries, so M of eq. (55) is 4x4.
+inline constexpr int kRotorCount = 4;
+
+/// One rotor. Its thrust k w^2 acts along -z_B at position_B; its drag (reaction) torque on the
+/// body is spin * b w^2 about z_B.
+struct Rotor {
+  Vec3 position_B = Vec3::Zero();  ///< rotor hub in B (x forward, y right, z down) [m]
+  /// +1: the rotor turns counter-clockwise seen from above (its angular velocity points along
+  /// -z_B), so its reaction torque on the body is +b w^2 about z_B; -1: clockwise, -b w^2.
+  int spin = 1;
+};
+
 /// Physical parameters of the quadrotor. Defaults are the paper's (Section IV).
 struct VehicleParams {
   double mass_kg = 1.01;                       ///< m [kg]
-  double arm_length_m = 0.1185;                ///< l, per-axis thrust moment arm [m]
+  double arm_length_m = 0.1185;                ///< l, per-axis thrust moment arm of the X frame [m]
   double thrust_coeff = 7.5e-6;                ///< k, rotor thrust = k w^2 [N s^2/rad^2]
   double drag_coeff = 1.4e-7;                  ///< b, rotor yaw torque = b w^2 [N m s^2/rad^2]
   double rotor_speed_max = 628.0;              ///< w_max [rad/s]
   Vec3 inertia_diag{0.00585, 0.0054, 0.007};   ///< I = diag(I1, I2, I3) [kg m^2]
   double gravity = 9.81;                       ///< g [m/s^2] (paper_notes §1: a choice)
+  /// The rotors, in the order of the rotor vector s = [w1^2, ..., w4^2]. Empty: the paper's
+  /// X frame of arm_length_m (x_frame_rotors()). Otherwise exactly kRotorCount rotors.
+  std::vector<Rotor> rotors;
 
-  /// Throws InputError naming the field if a value is out of range.
+  /// Throws InputError naming the field if a value is out of range, or if the rotor geometry
+  /// gives a mixer M that cannot be inverted or cannot hover with non-negative rotor speeds.
   void validate(const std::string& prefix = "vehicle") const;
 
   /// Largest total thrust 4 k w_max^2 [N].
@@ -24,6 +44,24 @@ struct VehicleParams {
   /// Rotor speed at hover, sqrt(m g / (4 k)) [rad/s].
   double hover_rotor_speed() const;
   Mat3 inertia() const { return inertia_diag.asDiagonal(); }
+  /// The rotors in use: `rotors`, or the paper's X frame when it is empty.
+  std::array<Rotor, kRotorCount> rotor_layout() const;
 };
+
+/// The paper's X frame (Remark 5, paper_notes §1): rotors 1..4 at (l, -l), (l, l), (-l, l),
+/// (-l, -l) in B (front left, front right, rear right, rear left), z = 0, spins +1, -1, +1, -1.
+std::array<Rotor, kRotorCount> x_frame_rotors(double arm_length_m);
+
+/// M of eq. (55), u = M s with u = [T, tau1, tau2, tau3] and s the squared rotor speeds: column
+/// i is rotor i's [k, -y_i k, x_i k, spin_i b] (thrust along -z_B at (x_i, y_i, z_i); z_i does
+/// not enter). For the default X frame this is the paper's matrix entry for entry.
+Mat4 mixer_matrix_eq55(const VehicleParams& vp);
+
+/// M^-1, the corrected eq. (54). When the rows of M are mutually orthogonal and the non-zero
+/// entries of each row j have one magnitude (n_j of them; the X and plus frames), the closed
+/// form M^-1(i, j) = 1 / (n_j M(j, i)) (0 where M(j, i) = 0), which for the X frame is
+/// 1/(4k), ±1/(4kl), ±1/(4b) bit for bit; otherwise a partial-pivot LU inverse. M must be
+/// invertible (validate() checks it).
+Mat4 mixer_inverse_eq54(const Mat4& M);
 
 }  // namespace awquad::model
