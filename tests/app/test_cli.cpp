@@ -281,6 +281,48 @@ TEST(Cli, NoTraceSaysWhatItDrops) {
   fs::remove_all(out);
 }
 
+TEST(Cli, TraceColumnsSelectsAtRecordTime) {
+  const std::string out = temp_dir("trace_columns");
+  const std::vector<std::string> base = {"paper", "--set", "simulation.duration=0.3", "--no-figures",
+                                         "-q"};
+  const auto with = [&](std::vector<std::string> extra, const std::string& tag) {
+    std::vector<std::string> args = base;
+    args.insert(args.end(), extra.begin(), extra.end());
+    args.push_back("--out");
+    args.push_back(out + "/" + tag);
+    return run(args);
+  };
+  const std::string trace = "/case2_saturation_no_awc/trace.csv";
+  ASSERT_EQ(with({}, "default").status, 0);
+  // Every column (by "all", or by listing every group) is today's file byte for byte.
+  ASSERT_EQ(with({"--trace-columns", "all"}, "all").status, 0);
+  ASSERT_EQ(with({"--trace-columns",
+                  "time,state,commands,applied,rotors,wind,guidance,reference,awc,regimes"},
+                 "groups").status, 0);
+  const std::string full = awquad::test::read_text(out + "/default" + trace);
+  EXPECT_EQ(awquad::test::read_text(out + "/all" + trace), full);
+  EXPECT_EQ(awquad::test::read_text(out + "/groups" + trace), full);
+  // Names and groups, in any order: t first, then the chosen columns in file order.
+  Result r = with({"--trace-columns", "w1,awc ,tau2_cmd"}, "some");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string some = awquad::test::read_text(out + "/some" + trace);
+  EXPECT_EQ(some.substr(0, some.find('\n')),
+            "t,tau2_cmd,w1,T_nom,tau1_nom,tau2_nom,tau3_nom,T_beta,tau1_beta,tau2_beta,tau3_beta,T_A,"
+            "tau1_A,tau2_A,tau3_A,Dz_T,Dz_tau1,Dz_tau2,Dz_tau3,T_model");
+  EXPECT_EQ(std::count(some.begin(), some.end(), '\n'), std::count(full.begin(), full.end(), '\n'));
+  // An unknown name is a usage error before any work, with the nearest name.
+  r = with({"--trace-columns", "state,rotor"}, "bad");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_TRUE(has(r.err, "awquad: error: --trace-columns = \"state,rotor\": unknown column or group "
+                         "\"rotor\"")) << r.err;
+  EXPECT_TRUE(has(r.err, "did you mean \"rotors\"?")) << r.err;
+  EXPECT_FALSE(fs::exists(out + "/bad"));
+  r = with({"--trace-columns", "state", "--no-trace"}, "bad");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_TRUE(has(r.err, "--trace-columns selects the columns of the trace files: drop --no-trace")) << r.err;
+  fs::remove_all(out);
+}
+
 TEST(Cli, RunsOfDifferentScenariosDoNotShareTheDefaultOut) {
   // `awquad run A.toml` then `awquad run B.toml`, both without --out: B does not replace A's
   // outputs (the default is out/<scenario name>/); `awquad paper` keeps out/paper/.

@@ -67,7 +67,48 @@ def main():
                     if not (bits(got) == bits(want) or (math.isnan(got) and math.isnan(want))):
                         raise AssertionError(f"{case}/{name} row {k}: h5 {got!r} != csv {want!r}")
         print(f"{case}: {len(header)} columns x {len(body)} rows equal")
+    check_selected_columns(awquad, work)
     shutil.rmtree(work, ignore_errors=True)
+
+
+# --trace-columns state,rotors,T_cmd with --trace-every 10: t plus exactly these columns, in file
+# order, in both files; their values are those of the full trace at rows 0, 10, 20, ... and the
+# last. The names are typed in from docs/trace.md's groups.
+SELECTED = (["t", "x", "y", "z", "vx", "vy", "vz", "phi", "theta", "psi", "p", "q", "r"]
+            + ["w1", "w2", "w3", "w4", "T_cmd", "qw", "qx", "qy", "qz"]
+            + ["w1_cmd", "w2_cmd", "w3_cmd", "w4_cmd", "any_sat", "dist"])
+
+
+def check_selected_columns(awquad, work):
+    full, sel = os.path.join(work, "full"), os.path.join(work, "sel")
+    common = ["paper", "--no-figures", "-q", "--set", "simulation.duration=1.005"]
+    subprocess.run([awquad] + common + ["--out", full], check=True, timeout=120)
+    subprocess.run([awquad] + common + ["--out", sel, "--trace-format", "both", "--trace-every", "10",
+                    "--trace-columns", "state,rotors,T_cmd"], check=True, timeout=120)
+    case = "case3_saturation_awc"
+    with open(os.path.join(full, case, "trace.csv"), newline="") as f:
+        rows = list(csv.reader(f))
+    fheader, fbody = rows[0], rows[1:]
+    want_header = [c for c in fheader if c in SELECTED]
+    assert sorted(want_header) == sorted(SELECTED), sorted(set(SELECTED) - set(want_header))
+    keep = list(range(0, len(fbody), 10))
+    if keep[-1] != len(fbody) - 1:
+        keep.append(len(fbody) - 1)
+    want = [[fbody[k][fheader.index(c)] for c in want_header] for k in keep]
+    with open(os.path.join(sel, case, "trace.csv"), newline="") as f:
+        rows = list(csv.reader(f))
+    assert rows[0] == want_header, rows[0]
+    assert rows[1:] == want, "selected CSV values differ from the full trace's"
+    with h5py.File(os.path.join(sel, case, "trace.h5"), "r") as h:
+        g = h["trace"]
+        assert list(g.attrs["columns"]) == want_header
+        assert sorted(g.keys()) == sorted(want_header), sorted(g.keys())
+        for j, name in enumerate(want_header):
+            values = g[name][()]
+            assert len(values) == len(keep), (name, len(values), len(keep))
+            for r, k in enumerate(keep):
+                assert bits(float(values[r])) == bits(float(fbody[k][fheader.index(name)])), (name, k)
+    print(f"--trace-columns: {len(want_header)} of {len(fheader)} columns x {len(keep)} rows, CSV and HDF5")
 
 
 if __name__ == "__main__":

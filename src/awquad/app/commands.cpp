@@ -28,6 +28,7 @@
 #include "awquad/report/report.hpp"
 #include "awquad/io/scenario_file.hpp"
 #include "awquad/sim/resolve_gains.hpp"
+#include "awquad/study/progress.hpp"
 #include "awquad/math/error.hpp"
 #include "awquad/math/user_text.hpp"
 #include "awquad/version.hpp"
@@ -83,6 +84,7 @@ struct RunArgs {
   std::vector<std::string> case_list;  // --cases a,b,c (names or 1-based indices)
   std::string out_dir;
   int trace_every = 1;
+  std::string trace_columns;  // --trace-columns: names and groups; empty = every column
   bool no_trace = false;
   std::vector<std::string> sets;
   std::string gains;  // empty, "scenario" or "design"
@@ -124,6 +126,11 @@ int run_scenario(RunArgs a) {
     if (const std::string why = report::video_unavailable(report::ReportOptions{}); !why.empty())
       throw InputError(why);
   }
+  // Checked before any work: an unknown name is exit 2 with did-you-mean.
+  const std::vector<std::size_t> columns =
+      a.trace_columns.empty() ? io::all_trace_columns() : sim::select_trace_columns(a.trace_columns);
+  if (!a.trace_columns.empty() && a.no_trace)
+    throw InputError("--trace-columns selects the columns of the trace files: drop --no-trace");
   const auto ov = overrides_of(a);
   sim::Scenario sc =
       a.scenario_path.empty() ? io::paper_scenario(ov) : io::load_scenario(a.scenario_path, ov);
@@ -165,7 +172,6 @@ int run_scenario(RunArgs a) {
   const bool trace_files = !a.no_trace && a.format != "mat";
   const bool trace_in_memory = !a.no_trace && (!a.no_figures || a.format != "csv");
   const io::TraceFormat tf = io::parse_trace_format(a.trace_format);
-  const std::vector<std::size_t> columns = io::all_trace_columns();
 
   try {
     // One all-or-nothing set (io/output_stage.hpp): staged, then moved into a.out_dir with
@@ -174,6 +180,13 @@ int run_scenario(RunArgs a) {
     io::OutputStage stage(a.out_dir, "summary.json", &g_stop);
     input.end();
     const auto t0 = std::chrono::steady_clock::now();
+    // Progress of the simulation on a terminal only (never into a file or pipe, never with -q),
+    // erased before the table is printed.
+    std::size_t total_steps = 0;
+    for (std::size_t i = 0; i < cases.size(); ++i) total_steps += static_cast<std::size_t>(sc.simulation.control_steps());
+    study::ProgressReporter progress(total_steps, "control steps",
+                                     !a.quiet && ::isatty(STDERR_FILENO) ? study::ProgressReporter::Mode::Transient
+                                                                         : study::ProgressReporter::Mode::Off);
     struct CaseRun {
       sim::RunResult result;
       std::vector<std::unique_ptr<io::TraceSink>> sinks;  // closed once the summary is known
@@ -188,6 +201,7 @@ int run_scenario(RunArgs a) {
         sim::RunOptions opt;
         opt.record_trace = trace_in_memory;
         opt.stop_requested = &g_stop;
+        opt.steps_done = &progress.counter();
         std::optional<io::TraceThinner> thin;
         if (trace_files) {
           const std::string dir = stage.staging() + "/" + cs.name;
@@ -205,6 +219,7 @@ int run_scenario(RunArgs a) {
         if (thin) thin->finish();
       });
     });
+    progress.finish();
     std::vector<sim::RunResult> runs;
     for (auto& cr : done) runs.push_back(std::move(cr.result));
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -256,6 +271,10 @@ void add_run_options(CLI::App* cmd, RunArgs& a) {
       ->check(CLI::Range(1, 4096));
   cmd->add_option("--trace-every", a.trace_every, "Write every N-th trace row (thins long runs)")
       ->check(CLI::Range(1, 1000000));
+  cmd->add_option("--trace-columns", a.trace_columns,
+                  "Columns of trace.csv / trace.h5: a comma list of column names and groups "
+                  "(all, time, state, commands, applied, rotors, wind, guidance, reference, awc, "
+                  "regimes; docs/trace.md); t is always kept (default: all)");
 
   cmd->add_flag("--no-trace", a.no_trace,
                 "Do not record or write traces (so no figures and no report.html; not with "

@@ -191,6 +191,7 @@ const StepView& ClosedLoop::step() {
   // 1. Faults at t_k end the run; the row at t_k is still recorded.
   const double clearance = md.world.signed_distance(x.p_W);
   std::optional<Outcome> fault;
+  if (opt_.steps_done && (k & 255) == 0 && k > 0) opt_.steps_done->fetch_add(256, std::memory_order_relaxed);
   if (opt_.stop_requested && (k & 255) == 0 && opt_.stop_requested->load(std::memory_order_relaxed))
     fault = Outcome::Interrupted;
   else if (!state_finite(x) || x.v_W.norm() > S.max_speed_m_s ||
@@ -321,7 +322,7 @@ const RunMetrics& ClosedLoop::run() {
 RunResult run_case(const Scenario& sc, const CaseSpec& cs, const RunOptions& opt) {
   RunResult res;
   res.case_spec = cs;
-  ClosedLoop loop(sc, cs, LoopOptions{opt.stop_requested});
+  ClosedLoop loop(sc, cs, LoopOptions{opt.stop_requested, opt.steps_done});
   TraceRecorder recorder(res.trace);
   if (opt.record_trace) loop.add_observer(recorder);
   // Streams each row to opt.on_row as it is filled (a trace file written while the run goes).

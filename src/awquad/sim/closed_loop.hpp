@@ -36,6 +36,8 @@ struct LoopOptions {
   /// When set and true, the run stops at the next control step with outcome Interrupted
   /// (checked every 256 steps).
   const std::atomic<bool>* stop_requested = nullptr;
+  /// When set, 256 is added every 256 control steps (at the stop poll): progress of a run.
+  std::atomic<std::size_t>* steps_done = nullptr;
 };
 
 /// One case of a validated scenario, steppable. The model part (scenario copy, world, sensor,
@@ -123,6 +125,8 @@ struct RunOptions {
   std::function<void(const TraceRow&)> on_row;
   /// When set and true, the run stops at the next control step with outcome Interrupted.
   const std::atomic<bool>* stop_requested = nullptr;
+  /// When set, counts control steps done (in blocks of 256; LoopOptions::steps_done).
+  std::atomic<std::size_t>* steps_done = nullptr;
 };
 
 /// Runs one case of a validated scenario: a ClosedLoop stepped to the end, with a

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "awquad/math/error.hpp"
+#include "awquad/math/user_text.hpp"
 
 namespace awquad::sim {
 
@@ -54,8 +55,8 @@ std::vector<std::size_t> select_trace_columns(std::string_view list, std::string
     for (std::size_t i = 0; i < cols.size(); ++i)
       if (item == "all" || item == cols[i].group || item == cols[i].name) keep[i] = found = true;
     if (!found)
-      throw InputError(std::string(field) + " = \"" + std::string(list) + "\": unknown column or group \"" +
-                       std::string(item) + "\"; expected column names or groups (all, " +
+      throw InputError(std::string(field) + " = \"" + user_text(list) + "\": unknown column or group \"" +
+                       user_text(item) + "\"; expected column names or groups (all, " +
                        [&] {
                          std::string s;
                          for (const auto& g : trace_groups()) s += (s.empty() ? "" : ", ") + g;

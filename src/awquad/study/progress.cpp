@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace awquad::study {
@@ -46,6 +47,14 @@ std::string ProgressReporter::status(std::size_t done, std::size_t total, double
 void ProgressReporter::draw(bool final) {
   const std::size_t d = done();
   const std::string st = status(d, total_, elapsed_s(), what_);
+  if (mode_ == Mode::Transient) {
+    if (final)
+      fmt::print(out_, "\r\x1b[K");
+    else
+      fmt::print(out_, "\rawquad: {}\x1b[K", status(std::min(d, total_), total_, elapsed_s(), what_));
+    std::fflush(out_);
+    return;
+  }
   if (mode_ == Mode::Terminal) {
     constexpr int width = 30;
     const int filled =
@@ -59,8 +68,12 @@ void ProgressReporter::draw(bool final) {
 }
 
 void ProgressReporter::loop() {
-  const auto period = std::chrono::duration<double>(mode_ == Mode::Terminal ? 0.2 : line_period_s_);
+  const auto period = std::chrono::duration<double>(
+      mode_ == Mode::Transient ? 0.1 : mode_ == Mode::Terminal ? 0.2 : line_period_s_);
   std::unique_lock<std::mutex> lock(mu_);
+  // A transient line appears only for work that takes a while.
+  if (mode_ == Mode::Transient && cv_.wait_for(lock, std::chrono::milliseconds(500), [this] { return stop_; }))
+    return;
   while (!stop_) {
     if (cv_.wait_for(lock, period, [this] { return stop_; })) break;
     draw(false);

@@ -13,7 +13,9 @@ namespace awquad::study {
 
 class ProgressReporter {
  public:
-  enum class Mode { Auto, Terminal, Lines, Off };
+  /// Transient: a status line on a terminal, redrawn at most 10 times a second from 0.5 s on,
+  /// and erased at finish() (for paper/run/compare, whose output follows on stdout).
+  enum class Mode { Auto, Terminal, Lines, Off, Transient };
   /// Starts reporting `total` units of work on `out` (Auto: Terminal when out is a tty).
   /// `line_period_s`: the interval between plain lines.
   ProgressReporter(std::size_t total, std::string what, Mode mode = Mode::Auto,
@@ -24,6 +26,8 @@ class ProgressReporter {
 
   /// One unit done (thread-safe, lock-free).
   void tick() { done_.fetch_add(1, std::memory_order_relaxed); }
+  /// The counter of units done, for work that counts itself (sim::RunOptions::steps_done).
+  std::atomic<std::size_t>& counter() { return done_; }
   /// Stops the reporter and prints the final line.
   void finish();
   std::size_t done() const { return done_.load(std::memory_order_relaxed); }
