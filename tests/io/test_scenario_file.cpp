@@ -10,6 +10,7 @@
 #include "awquad/io/outputs.hpp"
 #include "awquad/io/scenario_file.hpp"
 #include "awquad/math/error.hpp"
+#include "awquad/world/course.hpp"
 
 namespace awquad::io {
 namespace {
@@ -83,6 +84,49 @@ TEST(ScenarioFile, WriteThenReadIsIdentity) {
   EXPECT_EQ(write_scenario(b), text);
   EXPECT_EQ(b.vehicle.thrust_coeff, a.vehicle.thrust_coeff);
   EXPECT_EQ(b.obstacles.size(), a.obstacles.size());
+}
+
+TEST(ScenarioFile, ACourseAddsItsLayoutAndTheResolvedFileGeneratesItAgain) {
+  const std::string text =
+      "[course]\nenabled = true\nfamily = \"forest\"\nseed = 9\nlayout = 4\n"
+      "[[obstacles]]\ntype = \"sphere\"\ncenter = [10.0, 10.0, 2.0]\nradius = 0.5\n";
+  const sim::Scenario a = read_scenario(text, "course.toml");
+  world::CourseConfig cfg;  // the defaults, as the file does not set them
+  const world::CourseLayout L = world::generate_course(cfg, a.start_W, a.goal_W, 9, 4);
+  ASSERT_FALSE(L.obstacles.empty());
+  ASSERT_EQ(a.obstacles.size(), 1 + L.obstacles.size());  // the file's sphere, then the layout
+  EXPECT_EQ(a.course_obstacle_count, L.obstacles.size());
+  for (std::size_t i = 0; i < L.obstacles.size(); ++i)
+    EXPECT_EQ(world::describe(a.obstacles[1 + i]), world::describe(L.obstacles[i]));
+  // The resolved file keeps the [course] table and only the file's own obstacle...
+  const std::string resolved = write_scenario(a);
+  EXPECT_NE(resolved.find("[course]"), std::string::npos);
+  const sim::Scenario b = read_scenario(resolved, "resolved.toml");
+  // ...and reads back to the same world.
+  ASSERT_EQ(b.obstacles.size(), a.obstacles.size());
+  for (std::size_t i = 0; i < a.obstacles.size(); ++i)
+    EXPECT_EQ(world::describe(b.obstacles[i]), world::describe(a.obstacles[i]));
+  EXPECT_EQ(write_scenario(b), resolved);
+  // Another layout is another world.
+  const sim::Scenario c = read_scenario(text, "course.toml", {parse_override("course.layout=5")});
+  EXPECT_NE(world::describe(c.obstacles[1]), world::describe(a.obstacles[1]));
+}
+
+TEST(ScenarioFile, WithoutACourseTheResolvedFileHasNoCourseTable) {
+  EXPECT_EQ(write_scenario(paper_scenario()).find("course"), std::string::npos);
+}
+
+TEST(ScenarioFile, CourseErrorsAreLocated) {
+  std::string e = error_of("[course]\nenabled = true\n\ngap = -1.0\n");
+  EXPECT_NE(e.find("test.toml:4:7"), std::string::npos) << e;
+  EXPECT_NE(e.find("course.gap = -1"), std::string::npos) << e;
+  e = error_of("[course]\nenabled = true\nfamily = \"forrest\"\n");
+  EXPECT_NE(e.find("test.toml:3:10"), std::string::npos) << e;
+  EXPECT_NE(e.find("forest"), std::string::npos) << e;
+  // A wall needs room for the free radius on both sides of it.
+  e = error_of("[course]\nenabled = true\nfamily = \"wall_gap\"\nfree_radius = 3.0\n");
+  EXPECT_NE(e.find("test.toml:3:10"), std::string::npos) << e;
+  EXPECT_NE(e.find("too close"), std::string::npos) << e;
 }
 
 TEST(ScenarioFile, UnknownKeySuggestsNearest) {

@@ -72,7 +72,7 @@ TEST(ShippedStudies, EveryStudyFileIsTested) {
     if (e.path().extension() == ".toml" && read(e.path()).find("\n[study]") != std::string::npos)
       found.push_back(e.path().stem().string());
   std::sort(found.begin(), found.end());
-  EXPECT_EQ(found, (std::vector<std::string>{"K_a", "K_abar", "gust_direction", "gust_magnitude"}));
+  EXPECT_EQ(found, (std::vector<std::string>{"K_a", "K_abar", "course_forest", "gust_direction", "gust_magnitude"}));
 }
 
 // Runs the study's documented command with its swept key shrunk to its two end values.
@@ -105,8 +105,12 @@ TEST_P(ShippedStudy, RunsAtATinySizeAndWritesItsTable) {
     EXPECT_EQ(rows[r][0], std::to_string((r - 1) / 3));
     EXPECT_EQ(std::stod(rows[r][1]), std::stod(r <= 3 ? first : last));
     EXPECT_GT(std::stod(rows[r][distance]), 0.0);
-    EXPECT_EQ(rows[r][end_time], "2");
     const std::string& o = rows[r][outcome];
+    // A run ends at the duration unless it ends early (a fault, or arrival with stop_at_arrival).
+    if (o == "timeout") {
+      EXPECT_EQ(rows[r][end_time], "2");
+    }
+    EXPECT_LE(std::stod(rows[r][end_time]), 2.0);
     EXPECT_TRUE(o == "arrived" || o == "timeout" || o == "collision" || o == "diverged" || o == "flipped") << o;
   }
   // The study's fixed settings are recorded with the run.
@@ -117,7 +121,7 @@ TEST_P(ShippedStudy, RunsAtATinySizeAndWritesItsTable) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Studies, ShippedStudy,
-                         ::testing::Values("gust_magnitude", "gust_direction", "K_a", "K_abar"));
+                         ::testing::Values("gust_magnitude", "gust_direction", "K_a", "K_abar", "course_forest"));
 
 TEST(SweepCommand, ShardsMergeToTheUnshardedResultAndPlotsAreMade) {
   ASSERT_STRNE(AWQUAD_BIN, "");

@@ -1,5 +1,7 @@
 #include "awquad/io/scenario_file.hpp"
 
+#include "awquad/math/assert.hpp"
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -13,6 +15,7 @@
 #include "awquad/io/key_path.hpp"
 #include "awquad/io/paper_toml.hpp"  // generated from scenarios/paper.toml
 #include "awquad/math/user_text.hpp"
+#include "awquad/math/assert.hpp"
 #include "awquad/math/error.hpp"
 
 namespace awquad::io {
@@ -462,6 +465,26 @@ void visit_common(V& v, sim::Scenario& sc) {
       r("seed", sc.state_noise.seed);
     });
   });
+  v.section("course", [&](auto& s) {  // docs/course.md
+    using F = world::CourseFamily;
+    auto& c = sc.course;
+    s("enabled", c.enabled);
+    s.enumeration("family", c.config.family,
+                  EnumNames<F>{{"forest", F::Forest}, {"wall_gap", F::WallGap},
+                               {"corridor", F::Corridor}, {"goal_clutter", F::GoalClutter},
+                               {"mixed", F::Mixed}});
+    s("density", c.config.density_per_m2);
+    s("gap", c.config.gap_m);
+    s("radius_min", c.config.radius_min_m);
+    s("radius_max", c.config.radius_max_m);
+    s("free_radius", c.config.free_radius_m);
+    s("field_margin", c.config.field_margin_m);
+    s("band_margin", c.config.band_margin_m);
+    s("wall_thickness", c.config.wall_thickness_m);
+    s("wall_overhang", c.config.wall_overhang_m);
+    s("seed", c.seed);
+    s("layout", c.layout);
+  });
   v.section("design", [&](auto& s) {
     s.enumeration("gains", sc.gain_design.source,
                   EnumNames<sim::GainSource>{{"scenario", sim::GainSource::Scenario},
@@ -739,6 +762,7 @@ sim::Scenario read_scenario(std::string_view text, const std::string& source,
   sim::Scenario sc = read_tree(root, origin);
   try {
     sc.validate();
+    sim::expand_course(sc);  // after validate: the course's settings are valid
   } catch (const InputError& e) {
     // Messages start with the key path ("vehicle.mass = ..."): prefix its location.
     const std::string msg = e.what();
@@ -763,6 +787,10 @@ std::string write_scenario(const sim::Scenario& sc_in) {
   toml::table root;
   Writer w(root);
   visit_common(w, sc);
+  if (!sc.course.enabled) root.erase("course");  // only a scenario with a course says so
+  // A course's obstacles are not written: reading the [course] table generates them again.
+  AWQUAD_ASSERT(sc.course_obstacle_count <= sc.obstacles.size(), "more course obstacles than obstacles");
+  sc.obstacles.resize(sc.obstacles.size() - sc.course_obstacle_count);
   toml::array obs;
   for (const world::Obstacle& o : sc.obstacles) obs.push_back(write_obstacle(o));
   root.insert("obstacles", std::move(obs));

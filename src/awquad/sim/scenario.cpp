@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include <fmt/format.h>
+
 #include "awquad/design/conditions.hpp"
 #include "awquad/math/error.hpp"
 #include "awquad/math/names.hpp"
@@ -55,6 +57,7 @@ void Scenario::validate() const {
   drag.validate("drag");
   turbulence.validate("turbulence");
   gust_1cos.validate("gust_1cos");
+  course.validate("course");
   range_noise.validate("noise.range");
   state_noise.validate("noise.state");
   // The design's own bounds on K_omega (design::VariableBounds): a value outside them has no
@@ -134,6 +137,17 @@ const CaseSpec& Scenario::find_case(const std::string& key) const {
   for (std::size_t i = 0; i < cases.size(); ++i)
     names += (i ? ", " : "") + std::to_string(i + 1) + " (" + cases[i].name + ")";
   throw InputError("case \"" + user_text(key) + "\": expected one of " + names + " or all");
+}
+
+void expand_course(Scenario& sc) {
+  if (!sc.course.enabled || sc.course_obstacle_count > 0) return;
+  const world::CourseLayout L =
+      world::generate_course(sc.course.config, sc.start_W, sc.goal_W, sc.course.seed, sc.course.layout);
+  if (L.status != world::CourseStatus::Ok)
+    throw InputError(fmt::format("course.family = \"{}\": {}",
+                                 world::course_family_name(sc.course.config.family), L.message));
+  sc.obstacles.insert(sc.obstacles.end(), L.obstacles.begin(), L.obstacles.end());
+  sc.course_obstacle_count = L.obstacles.size();
 }
 
 }  // namespace awquad::sim

@@ -13,6 +13,7 @@
 #include "awquad/model/aerodynamics.hpp"
 #include "awquad/model/rotor_dynamics.hpp"
 #include "awquad/model/vehicle_params.hpp"
+#include "awquad/world/course.hpp"
 #include "awquad/world/gusts.hpp"
 #include "awquad/world/noise.hpp"
 #include "awquad/world/range_sensor.hpp"
@@ -92,6 +93,12 @@ struct Scenario {
   world::RangeNoiseConfig range_noise;     ///< range-sensor noise and dropout
   world::StateNoiseConfig state_noise;     ///< noise on the state the controller sees
   std::vector<CaseSpec> cases = paper_cases();
+  /// An obstacle course (docs/course.md): when enabled, expand_course() appends the layout's
+  /// obstacles to `obstacles`.
+  world::CourseSettings course;
+  /// How many of the last `obstacles` expand_course() generated (a written scenario keeps only
+  /// the others and the [course] table, so reading it back generates them again).
+  std::size_t course_obstacle_count = 0;
 
   /// Validates every part; also geometry (start/goal outside obstacles).
   void validate() const;
@@ -100,5 +107,10 @@ struct Scenario {
   /// Finds a case by name or 1-based index ("1", "2", "3"); throws InputError if absent.
   const CaseSpec& find_case(const std::string& key) const;
 };
+
+/// Appends the obstacles of the scenario's course layout (when course.enabled and not yet
+/// expanded) and sets course_obstacle_count. sc.course must be valid. Throws InputError
+/// "course.family = ...: ..." when the family does not fit between the start and the goal.
+void expand_course(Scenario& sc);
 
 }  // namespace awquad::sim

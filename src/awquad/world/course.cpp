@@ -283,6 +283,10 @@ void CourseConfig::validate(const std::string& prefix) const {
   require_in_range(prefix + ".wall_overhang", wall_overhang_m, 0.0, 100.0);
 }
 
+void CourseSettings::validate(const std::string& prefix) const {
+  if (enabled) config.validate(prefix);
+}
+
 double horizontal_gap(const Obstacle& a, const Obstacle& b) {
   const Footprint fa = footprint(a), fb = footprint(b);
   if (fa.disc && fb.disc) return std::hypot(fa.cx - fb.cx, fa.cy - fb.cy) - fa.r - fb.r;

@@ -61,6 +61,18 @@ struct CourseConfig {
   void validate(const std::string& prefix = "course") const;
 };
 
+/// A scenario's [course] table: when enabled, layout `layout` of the course seeded with `seed`
+/// is added to the scenario's own obstacles (sim::expand_course), between its start and goal.
+struct CourseSettings {
+  bool enabled = false;
+  CourseConfig config;
+  std::uint64_t seed = 1;    ///< the course's seed
+  std::uint64_t layout = 0;  ///< which layout of the course
+
+  /// config.validate(prefix) when enabled.
+  void validate(const std::string& prefix = "course") const;
+};
+
 /// Status of one generated layout.
 enum class CourseStatus {
   Ok,
