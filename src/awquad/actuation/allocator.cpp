@@ -134,4 +134,20 @@ ActuatorOutput apply_allocation(const Mixer& mixer, const AllocationConfig& conf
   return mixer.output(u_cmd, mixer.M_inv() * u_cmd, s_app, mixer.M() * s_app);
 }
 
+std::unique_ptr<Allocator> make_allocator(const Mixer& mixer, const AllocationConfig& config,
+                                          bool saturation) {
+  if (!saturation) return std::make_unique<UnsaturatedAllocator>(mixer);
+  switch (config.strategy) {
+    case AllocationStrategy::Clip:
+      return std::make_unique<ClipAllocator>(mixer);
+    case AllocationStrategy::Px4:
+      return std::make_unique<Px4Allocator>(mixer, /*airmode=*/false, config.px4_yaw_headroom);
+    case AllocationStrategy::Px4Airmode:
+      return std::make_unique<Px4Allocator>(mixer, /*airmode=*/true, config.px4_yaw_headroom);
+    case AllocationStrategy::Uniform:
+      return std::make_unique<UniformAllocator>(mixer);
+  }
+  AWQUAD_ASSERT(false, "unknown allocation strategy");
+}
+
 }  // namespace awquad::actuation

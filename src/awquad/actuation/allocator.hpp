@@ -39,6 +39,7 @@
 /// thrust, [N m] for torques), so the step changes only that channel of M s. PX4 skips rotors
 /// whose normalised effectiveness is below 0.2; every entry of a column of the symmetric X
 /// mixer has the same magnitude, so that test never fires here and is omitted.
+#include <memory>
 #include <string>
 #include <string_view>
 
@@ -77,5 +78,75 @@ Vec4 allocate(const Mixer& mixer, AllocationStrategy strategy, const Vec4& u_cmd
 /// mixer.apply(u_cmd, true). (An unsaturated run, case 1, keeps using mixer.apply(u, false).)
 ActuatorOutput apply_allocation(const Mixer& mixer, const AllocationConfig& config,
                                 const Vec4& u_cmd);
+
+/// The allocator interface: what the closed loop applies a controller's command through.
+/// apply() returns Mixer::output's record (u_cmd, s_cmd = M^-1 u_cmd, s_app, w_app, u_app,
+/// deadzone Dz = u_cmd - u_app, any_rotor_saturated) and must not allocate.
+class Allocator {
+ public:
+  virtual ~Allocator() = default;
+  virtual ActuatorOutput apply(const Vec4& u_cmd) const = 0;
+  /// True when the achieved channels are M clip(M^-1 u), rotor by rotor (or nothing saturates):
+  /// the deadzone the exact AWC loop solve (control::solve_awc_loop) assumes. A controller
+  /// paired with an allocator that does not admit it closes its AWC loop otherwise.
+  virtual bool admits_exact_awc_loop() const { return false; }
+};
+
+/// Case 1: rotors that do not saturate; the command is applied as M M^-1 u (Mixer::apply(u, false)).
+class UnsaturatedAllocator final : public Allocator {
+ public:
+  explicit UnsaturatedAllocator(const Mixer& mixer) : mixer_(mixer) {}
+  ActuatorOutput apply(const Vec4& u_cmd) const override { return mixer_.apply(u_cmd, false); }
+  bool admits_exact_awc_loop() const override { return true; }
+
+ private:
+  Mixer mixer_;
+};
+
+/// The paper's saturation: rotor-by-rotor clip (Remark 5), Mixer::apply(u, true).
+class ClipAllocator final : public Allocator {
+ public:
+  explicit ClipAllocator(const Mixer& mixer) : mixer_(mixer) {}
+  ActuatorOutput apply(const Vec4& u_cmd) const override { return mixer_.apply(u_cmd, true); }
+  bool admits_exact_awc_loop() const override { return true; }
+
+ private:
+  Mixer mixer_;
+};
+
+/// PX4's sequential desaturation, airmode off (px4) or roll/pitch airmode (px4_airmode).
+class Px4Allocator final : public Allocator {
+ public:
+  Px4Allocator(const Mixer& mixer, bool airmode, double yaw_headroom)
+      : mixer_(mixer),
+        config_{airmode ? AllocationStrategy::Px4Airmode : AllocationStrategy::Px4, yaw_headroom} {}
+  ActuatorOutput apply(const Vec4& u_cmd) const override {
+    return apply_allocation(mixer_, config_, u_cmd);
+  }
+
+ private:
+  Mixer mixer_;
+  AllocationConfig config_;
+};
+
+/// The Crazyflie's uniform shift down by the excess of the largest rotor.
+class UniformAllocator final : public Allocator {
+ public:
+  explicit UniformAllocator(const Mixer& mixer) : mixer_(mixer) {
+    config_.strategy = AllocationStrategy::Uniform;
+  }
+  ActuatorOutput apply(const Vec4& u_cmd) const override {
+    return apply_allocation(mixer_, config_, u_cmd);
+  }
+
+ private:
+  Mixer mixer_;
+  AllocationConfig config_;
+};
+
+/// The allocator of a case: UnsaturatedAllocator when the rotors do not saturate, else the
+/// one `config` names (built once per loop, not per step).
+std::unique_ptr<Allocator> make_allocator(const Mixer& mixer, const AllocationConfig& config,
+                                          bool saturation);
 
 }  // namespace awquad::actuation

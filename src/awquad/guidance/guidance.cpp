@@ -78,4 +78,24 @@ GuidanceCommand velocity_command_eq45(const GuidanceParams& gp, const Vec3& p_W,
   return c;
 }
 
+GuidanceRegistry& guidance_registry() {
+  // Built on first use, never destroyed.
+  static GuidanceRegistry& reg = *[] {
+    auto* r = new GuidanceRegistry("guidance");
+    r->add({kPaperGuidanceKind,
+            "the paper's potential field, eqs. (45)-(50); settings in [guidance]",
+            {},
+            [](const GuidanceSettings& s) -> std::unique_ptr<Guidance> {
+              return std::make_unique<PotentialFieldGuidance>(s.potential_field);
+            }});
+    return r;
+  }();
+  return reg;
+}
+
+void register_guidance(std::string name, std::string doc, PartSchema params,
+                       GuidanceFactory make) {
+  guidance_registry().add({std::move(name), std::move(doc), std::move(params), std::move(make)});
+}
+
 }  // namespace awquad::guidance

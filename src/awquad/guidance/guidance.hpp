@@ -1,8 +1,15 @@
 #pragma once
-/// @file Potential-field guidance of Section III-B, eqs. (45)-(50), from [14].
+/// @file Guidance: the interface the closed loop asks for a velocity command (Guidance), the
+/// registry a scenario names one from (`[guidance] kind`), and the paper's potential-field
+/// guidance of Section III-B, eqs. (45)-(50), from [14] (PotentialFieldGuidance, the default).
+#include <functional>
+#include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "awquad/math/params.hpp"
+#include "awquad/math/registry.hpp"
 #include "awquad/math/rotation.hpp"
 
 namespace awquad::guidance {
@@ -48,5 +55,62 @@ struct GuidanceCommand {
 GuidanceCommand velocity_command_eq45(const GuidanceParams& gp, const Vec3& p_W,
                                       const Mat3& R_WB, const Vec3& goal_W,
                                       const std::vector<Vec3>& points_B);
+
+/// What a guidance law is given at control step k (valid during the call). SI, W z down.
+struct GuidanceInput {
+  double t_s;                          ///< t_k [s]
+  const Vec3& p_W;                     ///< position the vehicle knows [m]
+  const Mat3& R_WB;                    ///< attitude the vehicle knows (body to world)
+  const Vec3& goal_W;                  ///< goal [m]
+  const std::vector<Vec3>& points_B;   ///< obstacle points in B within sensing_radius_m() [m]
+};
+
+/// The guidance interface (abstract): a velocity command for the controller every control
+/// step. command() must not allocate.
+class Guidance {
+ public:
+  virtual ~Guidance() = default;
+  /// A new run starts.
+  virtual void reset() {}
+  /// The command for [t_k, t_k+1); vel_c_W drives the controller, the other fields are for
+  /// the trace (zero if the law has no such terms).
+  virtual GuidanceCommand command(const GuidanceInput& in) = 0;
+  /// Obstacle points farther than this from the vehicle cannot change the command, so the
+  /// loop does not pass them (it keeps a relative margin of 1e-9 on the square for rounding)
+  /// [m]. Default: all points are passed.
+  virtual double sensing_radius_m() const { return std::numeric_limits<double>::infinity(); }
+};
+
+/// The paper's guidance: eq. (45) with (47)-(50).
+class PotentialFieldGuidance final : public Guidance {
+ public:
+  explicit PotentialFieldGuidance(const GuidanceParams& gp) : gp_(gp) {}
+  GuidanceCommand command(const GuidanceInput& in) override {
+    return velocity_command_eq45(gp_, in.p_W, in.R_WB, in.goal_W, in.points_B);
+  }
+  /// A point farther than the largest semi-axis of the outer ellipsoid E_o is outside it
+  /// whatever the attitude, so it has no potential (47).
+  double sensing_radius_m() const override { return gp_.outer_axes_m.maxCoeff(); }
+
+ private:
+  GuidanceParams gp_;
+};
+
+/// The scenario name of the paper's guidance, the default kind.
+inline constexpr const char* kPaperGuidanceKind = "potential_field";
+
+/// What a guidance factory is given.
+struct GuidanceSettings {
+  const GuidanceParams& potential_field;  ///< the scenario's [guidance] keys (the paper's)
+  double control_dt_s;                    ///< control period [s]
+  const PartParams& params;                   ///< [guidance.params] resolved against the schema
+};
+using GuidanceFactory = std::function<std::unique_ptr<Guidance>(const GuidanceSettings&)>;
+using GuidanceRegistry = Registry<GuidanceFactory>;
+
+/// The process-wide registry of guidance laws ("potential_field" already in it).
+GuidanceRegistry& guidance_registry();
+/// Registers a guidance law under `name` (a safe name); throws InputError if taken or unsafe.
+void register_guidance(std::string name, std::string doc, PartSchema params, GuidanceFactory make);
 
 }  // namespace awquad::guidance

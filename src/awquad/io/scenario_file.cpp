@@ -203,6 +203,22 @@ class Reader {
       body(sub, items.back());
     });
   }
+  /// A table of numbers under `key` (a part's [<part>.params]); the keys are checked against
+  /// the part's schema by Scenario::validate().
+  void number_table(const char* key, PartParamValues& v) {
+    if (const toml::node* n = get(key)) {
+      auto t = n->as_table();
+      if (!t) fail(*n, key, fmt::format("expected a table [{}] of numbers, found {}", key_path(key), type_name(*n)));
+      v.clear();
+      Reader sub(*t, key_path(key), origin_);
+      for (auto&& [k, node] : *t) {
+        const std::string name(k.str());
+        double d = 0.0;
+        sub(name.c_str(), d);
+        v[name] = d;
+      }
+    }
+  }
   /// Rejects keys that no field consumed, suggesting the nearest valid one.
   void finish() const {
     for (auto&& [k, node] : t_) {
@@ -271,6 +287,12 @@ class Writer {
     }
     t_.insert_or_assign(key, std::move(a));
   }
+  void number_table(const char* key, PartParamValues& v) {
+    if (v.empty()) return;
+    toml::table sub;
+    for (const auto& [k, d] : v) sub.insert_or_assign(k, d);
+    t_.insert_or_assign(key, std::move(sub));
+  }
   toml::table& table() { return t_; }
 
  private:
@@ -323,6 +345,30 @@ void visit(V& v, control::ControllerConfig& c) {
                 EnumNames<AwcLoop>{{"exact", AwcLoop::Exact},
                                    {"one_sample_delay", AwcLoop::OneSampleDelay}});
   v("measured_acceleration", c.measured_acceleration);
+}
+
+/// `kind` and `params` of a pluggable part, in its section. The resolved scenario names a part
+/// other than the paper's with every parameter (defaults included); the paper's part, which
+/// has no parameters, is not written (the paper's resolved scenario stays as it was).
+template <class V, class Registry>
+void visit_part(V& v, sim::PartChoice& c, const char* paper_kind, const Registry& reg,
+                const char* prefix) {
+  if constexpr (std::is_same_v<V, Writer>) {
+    if (c.kind == paper_kind && c.params.empty()) return;
+    v("kind", c.kind);
+    PartParamValues resolved = c.params;
+    if (const auto* e = reg.get(c.kind)) {
+      try {
+        const PartParams p = PartParams::resolve(e->params, c.params, prefix, c.kind);
+        for (const auto& [k, d] : p.values()) resolved[k] = d;
+      } catch (const InputError&) {  // not validated yet (a --set being applied): as given
+      }
+    }
+    v.number_table("params", resolved);
+  } else {
+    v("kind", c.kind);
+    v.number_table("params", c.params);
+  }
 }
 
 template <class V>
@@ -398,8 +444,16 @@ void visit_common(V& v, sim::Scenario& sc) {
   });
   v.section("vehicle", [&](auto& s) { visit(s, sc.vehicle); });
   v.section("gains", [&](auto& s) { visit(s, sc.controller.gains); });
-  v.section("controller", [&](auto& s) { visit(s, sc.controller); });
-  v.section("guidance", [&](auto& s) { visit(s, sc.guidance); });
+  v.section("controller", [&](auto& s) {
+    visit(s, sc.controller);
+    visit_part(s, sc.controller_choice, control::kPaperControllerKind, control::controller_registry(),
+               "controller.params");
+  });
+  v.section("guidance", [&](auto& s) {
+    visit(s, sc.guidance);
+    visit_part(s, sc.guidance_choice, guidance::kPaperGuidanceKind, guidance::guidance_registry(),
+               "guidance.params");
+  });
   v.section("sensor", [&](auto& s) { visit(s, sc.sensor); });
   v.section("wind", [&](auto& s) { visit(s, sc.wind); });
   v.section("mission", [&](auto& s) {

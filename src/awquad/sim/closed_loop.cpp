@@ -4,7 +4,7 @@
 
 #include "awquad/actuation/allocator.hpp"
 #include "awquad/actuation/mixer.hpp"
-#include "awquad/control/awc_controller.hpp"
+#include "awquad/control/controller_registry.hpp"
 #include "awquad/design/conditions.hpp"
 #include "awquad/guidance/guidance.hpp"
 #include "awquad/math/assert.hpp"
@@ -72,18 +72,36 @@ bool state_finite(const model::RigidBodyState& x) {
 struct ClosedLoop::Model {
   Model(const Scenario& s, const CaseSpec& c)
       : sc(s), cs(c), world(sc.obstacles), sensor(sc.sensor), mixer(sc.vehicle),
-        alloc{cs.allocation, sc.px4_yaw_headroom} {}
+        allocator(actuation::make_allocator(
+            mixer, actuation::AllocationConfig{cs.allocation, sc.px4_yaw_headroom}, cs.saturation)) {}
   const Scenario sc;
   const CaseSpec cs;
   const world::World world;
   const world::RangeSensor sensor;
   const actuation::Mixer mixer;
-  const actuation::AllocationConfig alloc;
+  const std::unique_ptr<const actuation::Allocator> allocator;
 
   /// What the case's controller is built from.
   control::ControllerContext controller_context() const {
     return {sc.vehicle, mixer, sc.simulation.control_dt(), cs.saturation, cs.awc,
-            /*exact_awc_loop=*/cs.allocation == actuation::AllocationStrategy::Clip};
+            allocator->admits_exact_awc_loop()};
+  }
+  /// The scenario's controller ([controller] kind) for this case.
+  std::unique_ptr<control::Controller> make_controller() const {
+    const auto& e = control::controller_registry().find("controller.kind", sc.controller_choice.kind);
+    const PartParams params = sc.controller_params();
+    std::unique_ptr<control::Controller> c = e.make(controller_context(), {sc.controller, params});
+    AWQUAD_ASSERT(c != nullptr, "a controller factory returned no controller");
+    return c;
+  }
+  /// The scenario's guidance ([guidance] kind).
+  std::unique_ptr<guidance::Guidance> make_guidance() const {
+    const auto& e = guidance::guidance_registry().find("guidance.kind", sc.guidance_choice.kind);
+    const PartParams params = sc.guidance_params();
+    std::unique_ptr<guidance::Guidance> g =
+        e.make({sc.guidance, sc.simulation.control_dt(), params});
+    AWQUAD_ASSERT(g != nullptr, "a guidance factory returned no guidance");
+    return g;
   }
 };
 
@@ -112,15 +130,16 @@ struct ClosedLoop::State {
 
 ClosedLoop::ClosedLoop(const Scenario& sc, const CaseSpec& cs, const LoopOptions& opt)
     : model_(std::make_unique<Model>(sc, cs)), opt_(opt) {
-  owned_ctrl_ =
-      std::make_unique<control::AwcController>(model_->controller_context(), model_->sc.controller);
+  owned_ctrl_ = model_->make_controller();
   ctrl_ = owned_ctrl_.get();
+  guidance_ = model_->make_guidance();
   reset();
 }
 
 ClosedLoop::ClosedLoop(const Scenario& sc, const CaseSpec& cs, control::Controller& controller,
                        const LoopOptions& opt)
     : model_(std::make_unique<Model>(sc, cs)), ctrl_(&controller), opt_(opt) {
+  guidance_ = model_->make_guidance();
   reset();
 }
 
@@ -144,6 +163,7 @@ void ClosedLoop::reset() {
   x_.p_W = sc.start_W;
   x_.q_WB = quaternion_from_euler(sc.start_euler);
   ctrl_->reset(x_);
+  guidance_->reset();
   view_ = StepView{};
   metrics_ = RunMetrics{};
   k_ = 0;
@@ -223,7 +243,7 @@ const StepView& ClosedLoop::step() {
   // Only points that can lie in the outer ellipsoid E_o matter to (48): a point farther than
   // its largest semi-axis is outside whatever the attitude (the margin covers rounding), so
   // the guidance result is bit-identical and far points are not re-expressed.
-  const double far_m = sc.guidance.outer_axes_m.maxCoeff();
+  const double far_m = guidance_->sensing_radius_m();
   const double far_sq = far_m * far_m * (1.0 + 1e-9);
   s.points_B.clear();
   for (const Vec3& P : s.points_W) {
@@ -248,8 +268,7 @@ const StepView& ClosedLoop::step() {
   // 3.-5. Guidance (45) -> controller (9), (27) -> rotors (54), (55).
   const actuation::Mixer& mixer = md.mixer;
   if (!fault) {
-    v.guidance = guidance::velocity_command_eq45(sc.guidance, x_meas.p_W, R_meas, sc.goal_W,
-                                                 s.points_B);
+    v.guidance = guidance_->command({t, x_meas.p_W, R_meas, sc.goal_W, s.points_B});
     // Ideal accelerometer: the plant's acceleration under the thrust last applied and the wind.
     v.accel_meas_W =
         model::translational_acceleration_eq3(sc.vehicle, R_WB, s.last_thrust_N, f_ext_W);
@@ -259,9 +278,7 @@ const StepView& ClosedLoop::step() {
     in.vel_c_W = v.guidance.vel_c_W;
     in.accel_meas_W = v.accel_meas_W;
     v.control = ctrl_->step(in);
-    v.actuators = (cs.saturation && cs.allocation != actuation::AllocationStrategy::Clip)
-                      ? actuation::apply_allocation(mixer, md.alloc, v.control.u_cmd)
-                      : mixer.apply(v.control.u_cmd, cs.saturation);
+    v.actuators = md.allocator->apply(v.control.u_cmd);
     ctrl_->commit(v.actuators);
     s.last_thrust_N = v.actuators.u_app[0];
   } else {

@@ -23,6 +23,7 @@
 
 #include "awquad/actuation/mixer.hpp"
 #include "awquad/control/controller.hpp"
+#include "awquad/guidance/guidance.hpp"
 #include "awquad/sim/metrics.hpp"
 #include "awquad/sim/observers.hpp"
 #include "awquad/sim/scenario.hpp"
@@ -44,7 +45,9 @@ struct LoopOptions {
 class ClosedLoop {
  public:
   /// sc must be validated (Scenario::validate()); the loop keeps its own copy of sc and cs.
-  /// The controller is the scenario's (the paper's AWC controller), owned by the loop.
+  /// The controller is the scenario's ([controller] kind: the paper's AWC controller by
+  /// default), built through control::controller_registry() and owned by the loop; so is the
+  /// guidance ([guidance] kind).
   ClosedLoop(const Scenario& sc, const CaseSpec& cs, const LoopOptions& opt = {});
   /// The same with a controller of the caller's (not owned: it must outlive the loop); the
   /// loop calls its reset() on every reset() of the loop, then step() and commit() per step.
@@ -98,6 +101,7 @@ class ClosedLoop {
   std::unique_ptr<State> st_;
   std::unique_ptr<control::Controller> owned_ctrl_;  ///< null when the caller's is used
   control::Controller* ctrl_ = nullptr;
+  std::unique_ptr<guidance::Guidance> guidance_;      ///< the scenario's [guidance] kind
   LoopOptions opt_;
   std::vector<StepObserver*> observers_;
   model::RigidBodyState x_;

@@ -47,6 +47,8 @@ void Scenario::validate() const {
   vehicle.validate("vehicle");
   controller.validate("controller");
   guidance.validate("guidance");
+  (void)controller_params();
+  (void)guidance_params();
   sensor.validate();
   wind.validate("wind");
   simulation.validate("simulation");
@@ -125,6 +127,16 @@ std::vector<std::string> Scenario::warnings() const {
                 format_value(guidance.outer_axes_m.maxCoeff()) +
                 " m): obstacles are seen only once inside E_o");
   return w;
+}
+
+PartParams Scenario::controller_params() const {
+  const auto& e = control::controller_registry().find("controller.kind", controller_choice.kind);
+  return PartParams::resolve(e.params, controller_choice.params, "controller.params", e.name);
+}
+
+PartParams Scenario::guidance_params() const {
+  const auto& e = guidance::guidance_registry().find("guidance.kind", guidance_choice.kind);
+  return PartParams::resolve(e.params, guidance_choice.params, "guidance.params", e.name);
 }
 
 const CaseSpec& Scenario::find_case(const std::string& key) const {

@@ -9,6 +9,7 @@
 
 #include "awquad/actuation/allocator.hpp"
 #include "awquad/control/awc_controller.hpp"
+#include "awquad/control/controller_registry.hpp"
 #include "awquad/guidance/guidance.hpp"
 #include "awquad/model/aerodynamics.hpp"
 #include "awquad/model/rotor_dynamics.hpp"
@@ -69,12 +70,21 @@ struct GainDesignSettings {
   std::optional<double> fixed_K_omega_thrust;    ///< fix K_omega (z) in (40), e.g. 0.9019
 };
 
+/// A pluggable part named by a scenario: `[controller] kind = "..."` with `[controller.params]`
+/// (the same for [guidance]); the kind is looked up in the part's registry.
+struct PartChoice {
+  std::string kind;
+  PartParamValues params;  ///< as given (checked against the kind's schema by validate())
+};
+
 struct Scenario {
   std::string name = "paper";
   std::string description;
   model::VehicleParams vehicle;
-  control::ControllerConfig controller;
-  guidance::GuidanceParams guidance;
+  control::ControllerConfig controller;  ///< [controller] and [gains]: the paper controller's
+  guidance::GuidanceParams guidance;     ///< [guidance]: the potential field's
+  PartChoice controller_choice{control::kPaperControllerKind, {}};  ///< [controller] kind, params
+  PartChoice guidance_choice{guidance::kPaperGuidanceKind, {}};     ///< [guidance] kind, params
   world::RangeSensorConfig sensor;
   world::RectangularGust wind;
   std::vector<world::Obstacle> obstacles;
@@ -97,6 +107,10 @@ struct Scenario {
   void validate() const;
   /// Legal but suspicious settings (e.g. a vehicle that cannot hover); the run still goes on.
   std::vector<std::string> warnings() const;
+  /// The chosen parts' parameters resolved against their schemas (throw InputError as
+  /// validate() does).
+  PartParams controller_params() const;
+  PartParams guidance_params() const;
   /// Finds a case by name or 1-based index ("1", "2", "3"); throws InputError if absent.
   const CaseSpec& find_case(const std::string& key) const;
 };

@@ -1,0 +1,25 @@
+# The example's own acceptance: its CLI flies cascaded_pid.toml (the paper's flight) with the
+# cascaded PID controller and the vehicle arrives at the goal without a collision.
+# usage: cmake -DEXE=... -DSCENARIO=... -DWORK=... -P check.cmake
+file(REMOVE_RECURSE ${WORK})
+execute_process(COMMAND ${EXE} run ${SCENARIO} --no-figures -q --out ${WORK}
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "awquad_cascaded_pid run failed (${rc}):\n${err}\n${out}")
+endif()
+file(READ ${WORK}/summary.json summary)
+string(JSON outcome GET "${summary}" cases 0 outcome)
+string(JSON clearance GET "${summary}" cases 0 min_clearance_m)
+string(JSON arrival GET "${summary}" cases 0 arrival_time_s)
+message(STATUS "cascaded_pid: outcome ${outcome}, arrival ${arrival} s, min clearance ${clearance} m")
+if(NOT outcome STREQUAL "arrived")
+  message(FATAL_ERROR "the cascaded PID controller did not arrive: outcome ${outcome}\n${summary}")
+endif()
+if(NOT clearance GREATER 0.15)
+  message(FATAL_ERROR "min clearance ${clearance} m is within the collision radius 0.15 m")
+endif()
+# The resolved scenario names the controller and its parameters (round trip).
+file(READ ${WORK}/scenario.toml resolved)
+if(NOT resolved MATCHES "kind = \"cascaded_pid\"" OR NOT resolved MATCHES "kp_rate = 20")
+  message(FATAL_ERROR "the resolved scenario.toml does not name the controller:\n${resolved}")
+endif()
