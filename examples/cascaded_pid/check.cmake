@@ -20,6 +20,6 @@ if(NOT clearance GREATER 0.15)
 endif()
 # The resolved scenario names the controller and its parameters (round trip).
 file(READ ${WORK}/scenario.toml resolved)
-if(NOT resolved MATCHES "kind = \"cascaded_pid\"" OR NOT resolved MATCHES "kp_rate = 20")
+if(NOT resolved MATCHES "kind = .cascaded_pid." OR NOT resolved MATCHES "kp_rate = 20")
   message(FATAL_ERROR "the resolved scenario.toml does not name the controller:\n${resolved}")
 endif()

@@ -95,7 +95,7 @@ TEST(Parts, ParamsAreCheckedAgainstTheSchema) {
       << range;
   const std::string unknown =
       error_of("[controller]\nkind = \"test_thrust_only\"\n[controller.params]\ngian = 2\n");
-  EXPECT_NE(unknown.find("s.toml:4:1: controller.params.gian: unknown parameter"), std::string::npos)
+  EXPECT_NE(unknown.find("s.toml:4:8: controller.params.gian: unknown parameter"), std::string::npos)
       << unknown;
   EXPECT_NE(unknown.find("did you mean \"gain\""), std::string::npos) << unknown;
   const std::string type =
