@@ -9,6 +9,7 @@
 #include <memory>
 #include <unistd.h>
 #include <cstdio>
+#include <random>
 #include <cstdlib>
 #include <fstream>
 #include <functional>
@@ -107,22 +108,71 @@ std::string shell_quote(const std::string& s) {
 
 }  // namespace
 
+sim::Scenario clutter_scenario(int n, std::uint64_t seed) {
+  sim::Scenario sc = io::paper_scenario();
+  std::mt19937_64 g(seed);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  const auto uni = [&](double lo, double hi) { return lo + (hi - lo) * u01(g); };
+  const Vec3 a = sc.start_W, b = sc.goal_W;
+  const Vec3 mid = 0.5 * (a + b);
+  const auto distance_to_line = [&](const Vec3& p) {
+    const Vec3 ab = b - a;
+    const double t = std::clamp((p - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+    return (p - (a + t * ab)).norm();
+  };
+  while (static_cast<int>(sc.obstacles.size()) < n + 1) {
+    const Vec3 c(mid.x() + uni(-25.0, 25.0), mid.y() + uni(-25.0, 25.0), uni(0.5, 3.5));
+    const double kind = u01(g);
+    world::Obstacle o;
+    double reach = 0.0;  // farthest point from the centre
+    if (kind < 1.0 / 3.0) {
+      const Vec3 size(uni(0.2, 0.8), uni(0.2, 0.8), uni(0.2, 0.8));
+      o = world::Box{c, size};
+      reach = 0.5 * size.norm();
+    } else if (kind < 2.0 / 3.0) {
+      const double r = uni(0.05, 0.3), h = uni(0.5, 3.0);
+      o = world::Cylinder{c, r, h};
+      reach = std::hypot(r, 0.5 * h);
+    } else {
+      const double r = uni(0.1, 0.4);
+      o = world::Sphere{c, r};
+      reach = r;
+    }
+    if (distance_to_line(c) < reach + 2.5) continue;
+    sc.obstacles.push_back(o);
+  }
+  sc.name = fmt::format("clutter{}", n);
+  sc.validate();
+  return sc;
+}
+
 const std::vector<std::string>& probe_names() {
-  static const std::vector<std::string> names = {"paper-step", "paper-ray"};
+  static const std::vector<std::string> names = {
+      "paper-step",        "paper-ray",        "clutter1000-step",
+      "clutter1000-ray",   "clutter10000-step", "clutter10000-ray"};
   return names;
 }
 
 int run_probe(const std::string& name) {
-  const sim::Scenario sc = io::paper_scenario();
+  if (std::find(probe_names().begin(), probe_names().end(), name) == probe_names().end()) {
+    fmt::print(stderr, "awquad bench: unknown probe '{}'\n", name);
+    return 2;
+  }
+  const sim::Scenario sc = name.rfind("clutter10000-", 0) == 0  ? clutter_scenario(10000)
+                           : name.rfind("clutter1000-", 0) == 0 ? clutter_scenario(1000)
+                                                                 : io::paper_scenario();
   const sim::CaseSpec& case3 = sc.cases.at(2);
   double units = 0.0;
-  if (name == "paper-step") {
+  const std::string what = name.substr(name.find('-') + 1);
+  if (what == "step") {
     sim::RunOptions no_trace;
     no_trace.record_trace = false;
     sim::RunResult r;
     awquad_probe_region([&] { r = sim::run_case(sc, case3, no_trace); });
     units = static_cast<double>(r.metrics.control_steps);
-  } else if (name == "paper-ray") {
+    fmt::print(stderr, "awquad bench: probe {}: {} after {} control steps\n", name,
+               sim::to_string(r.metrics.outcome), r.metrics.control_steps);
+  } else if (what == "ray") {
     const auto poses = scan_poses(sc, case3);
     const world::World w(sc.obstacles);
     const world::RangeSensor sensor(sc.sensor);
@@ -137,9 +187,6 @@ int run_probe(const std::string& name) {
     });
     units = static_cast<double>(poses.size() * sensor.ray_count());
     g_sink = g_sink + static_cast<double>(n_hits);
-  } else {
-    fmt::print(stderr, "awquad bench: unknown probe '{}'\n", name);
-    return 2;
   }
   fmt::print("units {}\n", units);
   return 0;
@@ -188,6 +235,19 @@ std::vector<Figure> count_instructions(const std::string& exe, bool verbose) {
   }
   std::error_code ec;
   std::filesystem::remove_all(dir, ec);
+  // The clutter targets as instruction ratios: per control step against the paper's scene.
+  const auto per = [&](const std::string& probe) {
+    for (const Figure& f : out)
+      if (f.name == "instructions: " + probe) return f.best;
+    return std::nan("");
+  };
+  for (const char* n : {"clutter1000", "clutter10000"}) {
+    Figure f;
+    f.name = fmt::format("instructions: {}-step / paper-step", n);
+    f.unit = "x";
+    f.best = f.median = per(std::string(n) + "-step") / per("paper-step");
+    out.push_back(f);
+  }
   return out;
 }
 
@@ -311,6 +371,38 @@ std::vector<Figure> run_benchmarks(const BenchOptions& opt, bool verbose) {
     std::filesystem::remove_all(dir, ec);
   }
 
+  // (e) Clutter: case 3 (30 s) in clutter_scenario(1000) and (10000) against the paper's one
+  // obstacle, the three runs interleaved within each repetition; ratios of the time per
+  // control step (best against best, median against median).
+  say("clutter (1,000 and 10,000 obstacles)");
+  {
+    const sim::Scenario c1k = clutter_scenario(1000), c10k = clutter_scenario(10000);
+    const sim::Scenario* scenes[3] = {&sc, &c1k, &c10k};
+    std::vector<double> per_step[3];
+    sim::RunMetrics last[3];
+    for (int r = 0; r < opt.repeats; ++r)
+      for (int i = 0; i < 3; ++i) {
+        const auto t0 = Clock::now();
+        const sim::RunResult res = sim::run_case(*scenes[i], scenes[i]->cases.at(2), no_trace);
+        per_step[i].push_back(seconds_since(t0) / static_cast<double>(res.metrics.control_steps));
+        last[i] = res.metrics;
+      }
+    for (auto& v : per_step) std::sort(v.begin(), v.end());
+    for (int i = 1; i < 3; ++i) {
+      Figure f;
+      f.name = fmt::format("(e) clutter: {} obstacles over 50 m x 50 m against the paper's one, "
+                           "time per control step",
+                           i == 1 ? "1,000" : "10,000");
+      f.unit = "x";
+      f.best = per_step[i].front() / per_step[0].front();
+      f.median = per_step[i][per_step[i].size() / 2] / per_step[0][per_step[0].size() / 2];
+      f.note = fmt::format("case 3: {} control steps, {}; paper: {} steps, {}",
+                           last[i].control_steps, sim::to_string(last[i].outcome),
+                           last[0].control_steps, sim::to_string(last[0].outcome));
+      out.push_back(f);
+    }
+  }
+
   // The paper run: three 30 s cases, default sensor, no traces and no figures.
   say("paper run");
   {
@@ -384,6 +476,7 @@ std::string figures_markdown(const std::vector<Figure>& figures) {
     const auto num = [&](double v) {
       if (f.unit == "s") return fmt::format("{:.3f}", v);
       if (f.unit.rfind("instr", 0) == 0) return fmt::format("{:.1f}", v);
+      if (f.unit == "x") return fmt::format("{:.2f}", v);
       return fmt::format("{:.4g}", v);
     };
     s += fmt::format("| {}{} | {} | {} | {} |\n", f.name, f.note.empty() ? "" : " (" + f.note + ")",

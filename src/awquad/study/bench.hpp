@@ -1,8 +1,11 @@
 #pragma once
 /// @file `awquad bench`: end-to-end throughput figures (docs/performance.md). The
 /// micro-benchmarks of the parts are Google Benchmark programs in bench/.
+#include <cstdint>
 #include <string>
 #include <vector>
+
+#include "awquad/sim/scenario.hpp"
 
 namespace awquad::study {
 
@@ -29,10 +32,18 @@ struct BenchOptions {
 /// throughput over `jobs` threads. Progress goes to stderr when `verbose`.
 std::vector<Figure> run_benchmarks(const BenchOptions& opt, bool verbose);
 
+/// The paper scenario with `n` obstacles (a third each boxes, cylinders, spheres, 0.1-0.8 m
+/// across, cylinders up to 3 m tall) scattered uniformly over a 50 m x 50 m field about the
+/// mission (centres 0.5-3.5 m below the origin), none within 2.5 m of the start-goal line,
+/// besides the paper's pillar (obstacle 0). Seeded: the same scene every time.
+sim::Scenario clutter_scenario(int n, std::uint64_t seed = 15);
+
 /// The instruction probes: each runs one fixed piece of work inside the function
 /// `awquad_probe_region`, which callgrind counts alone (`--toggle-collect`). Names:
 /// "paper-step" (paper case 3, 30 s, run_case; unit: control steps) and "paper-ray" (the 1501
-/// scans of that run, replayed at its poses; unit: rays).
+/// scans of that run, replayed at its poses; unit: rays); "clutter1000-step",
+/// "clutter10000-step", "clutter1000-ray" and "clutter10000-ray", the same in
+/// clutter_scenario(1000) and clutter_scenario(10000).
 const std::vector<std::string>& probe_names();
 
 /// Runs the named probe in this process and prints "units <n>" to stdout (the work counted).

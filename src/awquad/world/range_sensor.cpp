@@ -2,7 +2,9 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <string>
 
@@ -14,6 +16,20 @@ namespace {
 
 // Relative slack when counting grid steps, so 360 / 5 gives exactly 72 azimuths despite rounding.
 constexpr double kGridSlack = 1e-9;
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr std::uint32_t kRaysPerLeaf = 8;
+constexpr int kMaxConeDepth = 64;
+/// Slack of the cone tests, in cosine (and relative distance): far above the rounding of the
+/// rotations, so no ray that can hit is skipped.
+constexpr double kConeSlack = 1e-9;
+
+/// Per-thread work arrays of a scan: the directions in W in tree order, the nearest range
+/// per ray, the obstacles in range.
+struct ScanWork {
+  std::vector<double> dx, dy, dz, best;
+  std::vector<std::uint32_t> near;
+};
 
 /// Throws unless lo < value <= hi and finite.
 void require_in_half_open(const std::string& field, double value, double lo, double hi) {
@@ -116,15 +132,119 @@ RangeSensor::RangeSensor(const RangeSensorConfig& config) : config_(config) {
   }
   AWQUAD_ASSERT(!dirs_B_.empty() && dirs_B_.size() <= RangeSensorConfig::max_ray_count,
                 "RangeSensor: ray count out of range after validation");
+  const auto n = static_cast<std::uint32_t>(dirs_B_.size());
+  perm_.resize(n);
+  for (std::uint32_t i = 0; i < n; ++i) perm_[i] = i;
+  cones_.reserve(2 * (n / kRaysPerLeaf + 1));
+  build_cones(0, n);
+  pos_.resize(n);
+  bx_.resize(n);
+  by_.resize(n);
+  bz_.resize(n);
+  for (std::uint32_t j = 0; j < n; ++j) {
+    pos_[perm_[j]] = j;
+    bx_[j] = dirs_B_[perm_[j]].x();
+    by_[j] = dirs_B_[perm_[j]].y();
+    bz_[j] = dirs_B_[perm_[j]].z();
+  }
+}
+
+std::uint32_t RangeSensor::build_cones(std::uint32_t begin, std::uint32_t end) {
+  const auto index = static_cast<std::uint32_t>(cones_.size());
+  cones_.emplace_back();
+  Vec3 sum = Vec3::Zero(), lo = Vec3::Constant(kInf), hi = Vec3::Constant(-kInf);
+  for (std::uint32_t j = begin; j < end; ++j) {
+    const Vec3& d = dirs_B_[perm_[j]];
+    sum += d;
+    lo = lo.cwiseMin(d);
+    hi = hi.cwiseMax(d);
+  }
+  ConeNode node;
+  node.begin = begin;
+  node.end = end;
+  node.axis_B = sum.norm() > 1e-6 ? Vec3(sum.normalized()) : dirs_B_[perm_[begin]];
+  double cos_half = 1.0;
+  for (std::uint32_t j = begin; j < end; ++j)
+    cos_half = std::min(cos_half, node.axis_B.dot(dirs_B_[perm_[j]]));
+  node.cos_half = std::max(-1.0, cos_half - kConeSlack);
+  node.sin_half = std::sqrt(std::max(0.0, 1.0 - node.cos_half * node.cos_half));
+  cones_[index] = node;
+  if (end - begin <= kRaysPerLeaf) return index;
+  // Median split along the widest spread of the directions (ties by index: deterministic).
+  int axis = 0;
+  (hi - lo).maxCoeff(&axis);
+  const std::uint32_t mid = begin + (end - begin) / 2;
+  std::nth_element(perm_.begin() + begin, perm_.begin() + mid, perm_.begin() + end,
+                   [&](std::uint32_t a, std::uint32_t b) {
+                     const double ca = dirs_B_[a][axis], cb = dirs_B_[b][axis];
+                     return ca < cb || (ca == cb && a < b);
+                   });
+  build_cones(begin, mid);
+  const std::uint32_t right = build_cones(mid, end);
+  cones_[index].right = right;
+  return index;
 }
 
 void RangeSensor::scan(const World& world, const Vec3& p_W, const Mat3& R_WB,
                        std::vector<Vec3>& hits_B) const {
   hits_B.clear();
-  for (const Vec3& dir_B : dirs_B_) {
-    const Vec3 dir_W = R_WB * dir_B;
-    const std::optional<double> range_m = world.raycast(p_W, dir_W, config_.range_max_m);
-    if (range_m && *range_m >= config_.range_min_m) hits_B.push_back(*range_m * dir_B);
+  thread_local ScanWork w;
+  const std::size_t n = dirs_B_.size();
+  if (w.dx.size() < n) {
+    w.dx.resize(n);
+    w.dy.resize(n);
+    w.dz.resize(n);
+    w.best.resize(n);
+  }
+  // Room for every obstacle of the world (at least 256): obstacles_near never grows it.
+  if (w.near.capacity() < world.obstacles().size() || w.near.capacity() < 256)
+    w.near.reserve(std::max<std::size_t>(256, world.obstacles().size()));
+  double* dx = w.dx.data();
+  double* dy = w.dy.data();
+  double* dz = w.dz.data();
+  double* best = w.best.data();
+  rotate_rays(R_WB, bx_.data(), by_.data(), bz_.data(), n, dx, dy, dz, best);
+  const RaySoA rays{dx, dy, dz, best};
+  const double range_max = config_.range_max_m;
+  // Every obstacle with a point within range (the directions are unit up to rounding).
+  world.obstacles_near(p_W, range_max * (1.0 + 1e-6) + 1e-9, w.near);
+  const std::vector<FlatObstacle>& flat = world.flat_obstacles();
+  for (const std::uint32_t idx : w.near) {  // increasing index: World::raycast's tie rule
+    const FlatObstacle& f = flat[idx];
+    const Vec3 c_B = R_WB.transpose() * (f.center_W - p_W);
+    const double D = c_B.norm();
+    const double rho = f.bound_radius_m;
+    if (D <= rho * (1.0 + kConeSlack) + kConeSlack) {  // the sensor is inside the ball
+      cast_rays(f, p_W, rays, 0, n, range_max);
+      continue;
+    }
+    // A ray meets the ball iff its angle to c_B is <= beta, sin(beta) = rho / D; a cone of
+    // half-angle alpha holds such a ray only if angle(axis, c_B) <= alpha + beta.
+    const double sin_b = rho / D;
+    const double cos_b = std::sqrt(std::max(0.0, 1.0 - sin_b * sin_b));
+    std::uint32_t stack[kMaxConeDepth];
+    int top = 0;
+    stack[top++] = 0;
+    while (top > 0) {
+      const std::uint32_t i = stack[--top];
+      const ConeNode& c = cones_[i];
+      const bool meets = c.cos_half <= -cos_b ||  // alpha + beta >= pi
+                         c.axis_B.dot(c_B) >=
+                             D * (c.cos_half * cos_b - c.sin_half * sin_b - kConeSlack);
+      if (!meets) continue;
+      if (c.right == 0) {
+        cast_rays(f, p_W, rays, c.begin, c.end, range_max);
+        continue;
+      }
+      AWQUAD_ASSERT(top + 2 <= kMaxConeDepth, "RangeSensor::scan: cone tree too deep");
+      stack[top++] = c.right;
+      stack[top++] = i + 1;
+    }
+  }
+  const double range_min = config_.range_min_m;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double s = best[pos_[i]];
+    if (s <= range_max && s >= range_min) hits_B.push_back(s * dirs_B_[i]);
   }
 }
 

@@ -6,6 +6,7 @@
 /// are fixed unit vectors in B; a scan at pose (p_W, R_WB) casts origin p_W, direction
 /// R_WB * dir_B, and reports the hit points in B.
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 #include "awquad/math/rotation.hpp"
@@ -64,13 +65,32 @@ class RangeSensor {
   /// One scan from pose (p_W [m], R_WB): clears hits_B and appends, for every ray whose first
   /// surface hit lies at a range in [range_min_m, range_max_m], the body-frame hit point
   /// range * dir_B [m] (in ray order). A ray whose first hit is closer than range_min_m reports
-  /// nothing (blind zone). Does not allocate once hits_B.capacity() >= ray_count()
-  /// (call hits_B.reserve(ray_count()) at start-up).
+  /// nothing (blind zone). The ranges are those of world.raycast(p_W, R_WB * dir_B,
+  /// range_max_m), bit for bit, found by batches: only the obstacles within range
+  /// (World::obstacles_near), each tested only against the groups of rays whose cone can
+  /// meet its bounding ball, in vectorised loops (ray_batch.hpp). Does not allocate once
+  /// hits_B.capacity() >= ray_count() (call hits_B.reserve(ray_count()) at start-up) and this
+  /// thread has scanned once with as many rays and a world of at least as many obstacles
+  /// (or at most 256; the per-thread work arrays then have their size).
   void scan(const World& world, const Vec3& p_W, const Mat3& R_WB, std::vector<Vec3>& hits_B) const;
 
  private:
+  /// A node of a tree over the rays: rays perm_[begin, end) (contiguous), all within the cone
+  /// of half-angle acos(cos_half) about axis_B; a leaf (right == 0) or children this + 1 and
+  /// `right`.
+  struct ConeNode {
+    Vec3 axis_B = Vec3::UnitX();
+    double cos_half = -1.0, sin_half = 0.0;
+    std::uint32_t begin = 0, end = 0, right = 0;
+  };
+  std::uint32_t build_cones(std::uint32_t begin, std::uint32_t end);
+
   RangeSensorConfig config_;
   std::vector<Vec3> dirs_B_;
+  std::vector<std::uint32_t> perm_;  ///< ray index at each position of the tree order
+  std::vector<std::uint32_t> pos_;   ///< position in the tree order of each ray index
+  std::vector<double> bx_, by_, bz_;  ///< dirs_B_ in tree order, one array per coordinate
+  std::vector<ConeNode> cones_;
 };
 
 }  // namespace awquad::world

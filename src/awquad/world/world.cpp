@@ -9,16 +9,141 @@
 #include "awquad/math/assert.hpp"
 
 namespace awquad::world {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr std::uint32_t kLeafSize = 4;
+constexpr int kMaxDepth = 64;  // a median split halves the count: depth <= log2(n) + 1
+
+/// Squared Euclidean distance from p to the box [lo, hi] (0 inside).
+double box_distance_sq(const Vec3& p, const Vec3& lo, const Vec3& hi) {
+  double d2 = 0.0;
+  for (int i = 0; i < 3; ++i) {
+    const double e = std::max({lo[i] - p[i], 0.0, p[i] - hi[i]});
+    d2 += e * e;
+  }
+  return d2;
+}
+
+}  // namespace
 
 World::World(std::vector<Obstacle> obstacles) : obstacles_(std::move(obstacles)) {
   for (std::size_t i = 0; i < obstacles_.size(); ++i)
     validate(obstacles_[i], "obstacles[" + std::to_string(i) + "]");
+  AWQUAD_ASSERT(obstacles_.size() < (std::size_t{1} << 31), "World: too many obstacles");
+  flat_.reserve(obstacles_.size());
+  for (const Obstacle& o : obstacles_) flat_.push_back(flatten(o));
+  order_.resize(obstacles_.size());
+  for (std::uint32_t i = 0; i < order_.size(); ++i) order_[i] = i;
+  if (!order_.empty()) {
+    nodes_.reserve(2 * order_.size() / kLeafSize + 2);
+    build(0, static_cast<std::uint32_t>(order_.size()));
+  }
+}
+
+std::uint32_t World::build(std::uint32_t first, std::uint32_t count) {
+  const auto index = static_cast<std::uint32_t>(nodes_.size());
+  nodes_.emplace_back();
+  Vec3 lo = Vec3::Constant(kInf), hi = Vec3::Constant(-kInf);
+  Vec3 clo = Vec3::Constant(kInf), chi = Vec3::Constant(-kInf);
+  for (std::uint32_t k = first; k < first + count; ++k) {
+    const FlatObstacle& f = flat_[order_[k]];
+    lo = lo.cwiseMin(f.bound_lo_W);
+    hi = hi.cwiseMax(f.bound_hi_W);
+    clo = clo.cwiseMin(f.center_W);
+    chi = chi.cwiseMax(f.center_W);
+  }
+  nodes_[index].lo_W = lo;
+  nodes_[index].hi_W = hi;
+  if (count <= kLeafSize) {
+    nodes_[index].first = first;
+    nodes_[index].count = count;
+    return index;
+  }
+  // Median split along the widest spread of the centres (ties by index: deterministic).
+  int axis = 0;
+  (chi - clo).maxCoeff(&axis);
+  const std::uint32_t half = count / 2;
+  const auto begin = order_.begin() + first;
+  std::nth_element(begin, begin + half, begin + count, [&](std::uint32_t a, std::uint32_t b) {
+    const double ca = flat_[a].center_W[axis], cb = flat_[b].center_W[axis];
+    return ca < cb || (ca == cb && a < b);
+  });
+  build(first, half);
+  const std::uint32_t right = build(first + half, count - half);
+  nodes_[index].right = right;
+  return index;
+}
+
+double World::signed_distance_all(const Vec3& p_W) const {
+  double d = kInf;
+  for (const Obstacle& o : obstacles_) d = std::min(d, world::signed_distance(o, p_W));
+  return d;
 }
 
 double World::signed_distance(const Vec3& p_W) const {
-  double d = std::numeric_limits<double>::infinity();
-  for (const Obstacle& o : obstacles_) d = std::min(d, world::signed_distance(o, p_W));
-  return d;
+  if (nodes_.empty()) return kInf;
+  if (!p_W.allFinite()) return signed_distance_all(p_W);
+  // A primitive's signed distance is at least the distance to its (padded) box when p_W is
+  // outside the box; a node is skipped when that bound exceeds the best found by a margin far
+  // above rounding. Equal minima have equal bits, except +0 and -0: those (p_W exactly on a
+  // surface) take the loop in index order.
+  const double margin = 1e-9 * (1.0 + p_W.cwiseAbs().maxCoeff());
+  double best = kInf;
+  std::uint32_t stack[kMaxDepth];
+  int top = 0;
+  stack[top++] = 0;
+  while (top > 0) {
+    const Node& n = nodes_[stack[--top]];
+    const double lb = std::sqrt(box_distance_sq(p_W, n.lo_W, n.hi_W));
+    if (lb > 0.0 && lb > best + margin * (1.0 + std::abs(best))) continue;
+    if (n.count > 0) {
+      for (std::uint32_t k = n.first; k < n.first + n.count; ++k) {
+        const double d = world::signed_distance(obstacles_[order_[k]], p_W);
+        best = std::min(best, d);
+      }
+      continue;
+    }
+    const auto left = static_cast<std::uint32_t>(&n - nodes_.data()) + 1;
+    const double dl = box_distance_sq(p_W, nodes_[left].lo_W, nodes_[left].hi_W);
+    const double dr = box_distance_sq(p_W, nodes_[n.right].lo_W, nodes_[n.right].hi_W);
+    AWQUAD_ASSERT(top + 2 <= kMaxDepth, "World::signed_distance: hierarchy too deep");
+    // The nearer child on top: it is visited first and tightens `best` soonest.
+    if (dl <= dr) {
+      stack[top++] = n.right;
+      stack[top++] = left;
+    } else {
+      stack[top++] = left;
+      stack[top++] = n.right;
+    }
+  }
+  if (best == 0.0) return signed_distance_all(p_W);
+  return best;
+}
+
+void World::obstacles_near(const Vec3& p_W, double radius_m, std::vector<std::uint32_t>& out) const {
+  out.clear();
+  if (nodes_.empty()) return;
+  const double r2 = radius_m * radius_m;
+  std::uint32_t stack[kMaxDepth];
+  int top = 0;
+  stack[top++] = 0;
+  while (top > 0) {
+    const std::uint32_t i = stack[--top];
+    const Node& n = nodes_[i];
+    if (!(box_distance_sq(p_W, n.lo_W, n.hi_W) <= r2)) continue;
+    if (n.count > 0) {
+      for (std::uint32_t k = n.first; k < n.first + n.count; ++k) {
+        const FlatObstacle& f = flat_[order_[k]];
+        if (box_distance_sq(p_W, f.bound_lo_W, f.bound_hi_W) <= r2) out.push_back(order_[k]);
+      }
+      continue;
+    }
+    AWQUAD_ASSERT(top + 2 <= kMaxDepth, "World::obstacles_near: hierarchy too deep");
+    stack[top++] = n.right;
+    stack[top++] = i + 1;
+  }
+  std::sort(out.begin(), out.end());
 }
 
 std::optional<double> World::raycast(const Vec3& origin_W, const Vec3& dir_W,

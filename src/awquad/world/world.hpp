@@ -1,11 +1,18 @@
 #pragma once
 /// @file The static obstacle world: a list of primitives (see obstacle.hpp) with signed-distance
 /// and ray queries over their union. World frame W is z-down (NED-like), lengths in metres.
+///
+/// A bounding-volume hierarchy over the primitives' (padded) bounding boxes answers the
+/// queries a step makes without visiting every primitive: the signed distance (nearest first,
+/// pruned by box distance) and the primitives within the sensor range of a scan. Both return
+/// exactly what the loop over every primitive returns (docs/performance.md).
+#include <cstdint>
 #include <optional>
 #include <vector>
 
 #include "awquad/math/rotation.hpp"
 #include "awquad/world/obstacle.hpp"
+#include "awquad/world/ray_batch.hpp"
 
 namespace awquad::world {
 
@@ -18,20 +25,44 @@ class World {
   explicit World(std::vector<Obstacle> obstacles);
 
   const std::vector<Obstacle>& obstacles() const { return obstacles_; }
+  /// The obstacles in flat form (ray_batch.hpp), same order.
+  const std::vector<FlatObstacle>& flat_obstacles() const { return flat_; }
 
   /// Euclidean signed distance [m] from p_W to the nearest obstacle surface (negative inside);
   /// +infinity if there are no obstacles. This is the minimum of the exact per-primitive signed
   /// distances, so it is exact everywhere outside the obstacles and inside any single obstacle;
   /// inside a region where obstacles overlap its magnitude is a lower bound on the depth.
+  /// Visits only the primitives whose bounding boxes could be nearer than the nearest found
+  /// so far; the result has the bits of the minimum over every primitive in index order.
   double signed_distance(const Vec3& p_W) const;
+
+  /// Replaces `out` with the indices, in increasing order, of the obstacles whose padded
+  /// bounding box meets the closed ball of radius_m about p_W: a superset of the obstacles
+  /// with a point within radius_m of p_W. Does not allocate once out.capacity() >= the
+  /// number of obstacles.
+  void obstacles_near(const Vec3& p_W, double radius_m, std::vector<std::uint32_t>& out) const;
 
   /// Distance [m] along the ray origin_W + s * dir_W (dir_W a unit vector in W),
   /// 0 <= s <= max_range_m, to the first obstacle surface hit; std::nullopt if none.
   /// A ray starting inside (or on the surface of) an obstacle returns 0. Does not allocate.
+  /// Tests every obstacle in index order: the reference that RangeSensor::scan's batched
+  /// casting reproduces bit for bit.
   std::optional<double> raycast(const Vec3& origin_W, const Vec3& dir_W, double max_range_m) const;
 
  private:
+  /// A node of the hierarchy: a padded box holding obstacles order_[first, first + count)
+  /// (a leaf, count > 0) or two children, this node + 1 and `right` (count == 0).
+  struct Node {
+    Vec3 lo_W, hi_W;
+    std::uint32_t first = 0, count = 0, right = 0;
+  };
+  std::uint32_t build(std::uint32_t first, std::uint32_t count);
+  double signed_distance_all(const Vec3& p_W) const;
+
   std::vector<Obstacle> obstacles_;
+  std::vector<FlatObstacle> flat_;
+  std::vector<Node> nodes_;
+  std::vector<std::uint32_t> order_;  ///< obstacle indices, grouped by leaf
 };
 
 }  // namespace awquad::world
