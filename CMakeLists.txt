@@ -48,6 +48,35 @@ function(awquad_add_library name)
           ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 endfunction()
 
+# The Python module `awquad` (python/, docs/python.md): pybind11 (Debian's pybind11-dev) for
+# Debian's /usr/bin/python3 when it exists (a pyenv or venv python3 on PATH lacks Debian's numpy,
+# pytest, dask). ON by default when both are found, except in sanitizer builds (an instrumented
+# module cannot be imported by an uninstrumented interpreter). The module links the static
+# libraries, so they are then compiled as position-independent code.
+if(EXISTS /usr/bin/python3 AND NOT DEFINED Python3_EXECUTABLE)
+  set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python interpreter of the awquad module and its tests")
+endif()
+find_package(Python3 COMPONENTS Interpreter Development.Module QUIET)
+if(Python3_FOUND)
+  find_package(pybind11 CONFIG QUIET)
+endif()
+set(AWQUAD_PYTHON_DEFAULT OFF)
+if(PROJECT_IS_TOP_LEVEL AND Python3_FOUND AND pybind11_FOUND AND NOT CMAKE_CXX_FLAGS MATCHES "-fsanitize")
+  set(AWQUAD_PYTHON_DEFAULT ON)
+endif()
+option(AWQUAD_BUILD_PYTHON "Build the Python module awquad (pybind11)" ${AWQUAD_PYTHON_DEFAULT})
+if(AWQUAD_BUILD_PYTHON)
+  if(NOT pybind11_FOUND)
+    message(FATAL_ERROR "AWQUAD_BUILD_PYTHON needs pybind11 and the Python headers "
+                        "(Debian: pybind11-dev python3-dev; scripts/install-deps.sh)")
+  endif()
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+  set(AWQUAD_PYTHON_BUILD_DIR ${PROJECT_BINARY_DIR}/python)
+  set(AWQUAD_PYTHON_INSTALL_DIR
+      lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/site-packages
+      CACHE STRING "Where cmake --install puts the Python package awquad, relative to the prefix")
+endif()
+
 # Dependencies point one way, in this order: each library may use only those before it.  Only io/report know file formats.
 set(AWQUAD_LIBS math model actuation control guidance world design sim io study report app)
 set(AWQUAD_SKIP_LIBS "" CACHE STRING "Developer aid: libraries to leave out of the build")
@@ -57,6 +86,10 @@ foreach(lib IN LISTS AWQUAD_LIBS)
     add_subdirectory(src/awquad/${lib})
   endif()
 endforeach()
+
+if(AWQUAD_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 
 # ---- cmake --install: the binary, the libraries with their headers, the CMake package, the data.
 install(DIRECTORY src/awquad DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.hpp")

@@ -15,6 +15,8 @@ PKGS=(
   libeigen3-dev libtomlplusplus-dev libcli11-dev libfmt-dev libtbb-dev
   libsdpa-dev libmatio-dev libhdf5-dev zlib1g-dev libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-h5py
+  python3-dev pybind11-dev python3-pybind11 python3-numpy python3-pytest python3-distributed
+  python3-pandas python3-matplotlib
   gnuplot-nox fonts-dejavu-core fonts-liberation ffmpeg
   chromium
   clang libclang-rt-14-dev

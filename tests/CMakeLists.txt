@@ -18,6 +18,7 @@ endforeach()
 
 # Tests of the awquad binary and package as a whole (not one library's).
 add_subdirectory(trace_hdf5)
+add_subdirectory(python)  # the Python module (label "python")
 
 # find_package(awquad) from another project, against a `cmake --install` into a temporary prefix.
 add_test(NAME install_consumer

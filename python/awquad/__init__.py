@@ -1,0 +1,365 @@
+"""awquad: the quadrotor anti-windup simulator from Python (docs/python.md).
+
+    import awquad
+    sc = awquad.Scenario.paper()
+    sc.set("wind.magnitude", 3.0)           # the keys, checks and messages of `--set`
+    r = awquad.run(sc, case=3)              # one case; r.metrics, r.trace, r.units
+    table = awquad.paper()                  # the three cases of Table I
+    sim = awquad.ClosedLoop(sc, case=3)     # step by step
+    res = awquad.sweep("studies/gust_magnitude.toml", client=None)   # or a dask Client
+
+Numbers are those of the `awquad` CLI bit for bit: the same C++ runs them (awquad._core).
+"""
+from __future__ import annotations
+
+import copy
+import json
+import math
+import os
+import tomllib
+
+from . import _core
+from ._core import InputError, OutputError, Study, trace_columns
+
+__all__ = [
+    "Scenario", "Study", "InputError", "OutputError", "Result", "Results", "ClosedLoop",
+    "SweepResult", "run", "run_cases", "paper", "design", "sweep", "trace_columns", "units",
+]
+__version__ = _core.__version__
+
+Scenario = _core.Scenario
+
+
+# ---- Scenarios ----------------------------------------------------------------------------------
+
+def _toml_key(k: str) -> str:
+    bare = k and all(ch.isalnum() or ch in "_-" for ch in k)
+    return k if bare else _toml_value(k)
+
+
+def _toml_value(v) -> str:
+    """A Python value as TOML text, as one would write it after `--set KEY=`."""
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, int):
+        return str(v)
+    if isinstance(v, float):
+        if math.isnan(v):
+            return "nan"
+        if math.isinf(v):
+            return "inf" if v > 0 else "-inf"
+        return repr(v)  # shortest round-trip form: the same double as the CLI's
+    if isinstance(v, str):
+        out = ['"']
+        for ch in v:
+            if ch in '"\\':
+                out.append("\\" + ch)
+            elif ord(ch) < 0x20 or ord(ch) == 0x7F:
+                out.append("\\u%04X" % ord(ch))
+            else:
+                out.append(ch)
+        out.append('"')
+        return "".join(out)
+    if isinstance(v, dict):
+        return "{" + ", ".join(f"{_toml_key(k)} = {_toml_value(x)}" for k, x in v.items()) + "}"
+    if hasattr(v, "tolist"):  # numpy arrays and scalars
+        return _toml_value(v.tolist())
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    raise TypeError(f"cannot write a {type(v).__name__} as a scenario value")
+
+
+def _scenario_set(self, key: str, value):
+    """Sets one key, exactly as `--set KEY=VALUE` does (the same key syntax, e.g.
+    "wind.magnitude", "gains.K_a[0]", "obstacles[1].radius"; the same checks). Raises
+    InputError with the CLI's message; on an error the scenario is unchanged. Returns self."""
+    self._set_toml(key, _toml_value(value))
+    return self
+
+
+def _scenario_update(self, values: dict):
+    """Sets several keys at once, as several `--set`s on one command line (checked together:
+    e.g. simulation.dt and simulation.control_rate_hz that only fit with each other). Returns
+    self; on an error nothing changes."""
+    self._set_toml_many([(k, _toml_value(v)) for k, v in values.items()])
+    return self
+
+
+def _scenario_get(self, key: str):
+    """The resolved value of a dotted key ("wind.magnitude", "obstacles[0].radius")."""
+    node = tomllib.loads(self.to_toml())
+    for part in key.replace("]", "").replace("[", ".").split("."):
+        node = node[int(part)] if isinstance(node, list) else node[part]
+    return node
+
+
+def _scenario_repr(self):
+    return f"<awquad.Scenario {self.name!r} from {self.source}, {len(self.overrides)} override(s)>"
+
+
+_scenario_load = Scenario.load
+_study_load = Study.load
+
+
+def _load_scenario(path) -> "Scenario":
+    """Reads a scenario file (TOML); errors name the file, line and column."""
+    return _scenario_load(os.fspath(path))
+
+
+def _load_study(path) -> "Study":
+    """Reads a study file ([study] table; docs/scaling.md)."""
+    return _study_load(os.fspath(path))
+
+
+Scenario.load = staticmethod(_load_scenario)
+Study.load = staticmethod(_load_study)
+Scenario.set = _scenario_set
+Scenario.get = _scenario_get
+Scenario.update = _scenario_update
+Scenario.__repr__ = _scenario_repr
+
+
+def _scenario_of(sc) -> Scenario:
+    if sc is None:
+        return Scenario.paper()
+    if isinstance(sc, Scenario):
+        return sc
+    if isinstance(sc, (str, os.PathLike)):
+        return Scenario.load(os.fspath(sc))
+    raise TypeError("expected an awquad.Scenario, a scenario file path or None (the paper's)")
+
+
+def units() -> dict:
+    """Unit of every trace column, e.g. units()["T_cmd"] == "N"."""
+    return dict(zip(_core.trace_columns(), _core.trace_units()))
+
+
+# ---- Runs ---------------------------------------------------------------------------------------
+
+class Result:
+    """One case's run: `metrics` (dict, the case's entry of summary.json), `trace` (dict of
+    numpy arrays, one per trace.csv column, views of one buffer), `units`, `to_pandas()`."""
+
+    def __init__(self, case, metrics, trace_2d, summary_json=None):
+        self.case = case
+        self.metrics = metrics
+        self.summary_json = summary_json  # == the CLI's summary.json for this case alone
+        self._array = trace_2d
+        names = _core.trace_columns()
+        self.trace = {} if trace_2d is None else {n: trace_2d[i] for i, n in enumerate(names)}
+        self.units = units()
+
+    @property
+    def outcome(self) -> str:
+        return self.metrics["outcome"]
+
+    @property
+    def distance_m(self) -> float:
+        return self.metrics["distance_m"]
+
+    def to_pandas(self):
+        """The trace as a pandas DataFrame (needs pandas), one column per trace column."""
+        import pandas as pd
+        if self._array is None:
+            raise ValueError("this run recorded no trace (trace=False)")
+        return pd.DataFrame(self._array.T, columns=_core.trace_columns())
+
+    def __repr__(self):
+        return (f"<awquad.Result {self.case}: {self.outcome}, distance {self.distance_m:.4f} m, "
+                f"{len(next(iter(self.trace.values()))) if self.trace else 0} trace rows>")
+
+
+class Results:
+    """Several cases of one scenario: `runs` (case name -> Result), `table` (table.md),
+    `table_csv`, `summary_json` (== the CLI's summary.json, byte for byte)."""
+
+    def __init__(self, summary_json, table_md, table_csv, names, arrays):
+        self.summary_json = summary_json
+        self.table = table_md
+        self.table_csv = table_csv
+        self.summary = json.loads(summary_json)
+        metrics = self.summary["cases"]
+        self.runs = {}
+        for i, n in enumerate(names):
+            self.runs[n] = Result(n, metrics[i], arrays[i] if arrays else None)
+
+    def __getitem__(self, key):
+        if isinstance(key, int):
+            return list(self.runs.values())[key - 1]
+        return self.runs[key]
+
+    def __iter__(self):
+        return iter(self.runs.values())
+
+    def __len__(self):
+        return len(self.runs)
+
+    def to_pandas(self):
+        """One row per case: the metrics (flat), as table.csv has them."""
+        import pandas as pd
+        return pd.DataFrame([{k: v for k, v in r.metrics.items() if k != "regimes"} for r in self])
+
+    def __repr__(self):
+        return self.table
+
+
+def run_cases(scenario=None, cases=None, trace: bool = True, jobs: int = 0) -> Results:
+    """Runs several cases (None: all of the scenario's) in parallel on `jobs` threads (0: all
+    cores), as `awquad run SCENARIO --cases ...`. The GIL is released; Ctrl-C interrupts."""
+    sc = _scenario_of(scenario)
+    keys = None if cases is None else list(cases)
+    return Results(*_core._run_cases(sc, keys, trace, jobs))
+
+
+def run(scenario=None, case=3, trace: bool = True) -> Result:
+    """Runs one case (1-based index or name) of a scenario (None: the paper's), as
+    `awquad run SCENARIO --case CASE`: the same numbers bit for bit. The GIL is released
+    while it runs (threads run cases in parallel); Ctrl-C raises KeyboardInterrupt."""
+    rs = run_cases(scenario, [case], trace=trace, jobs=1)
+    r = next(iter(rs))
+    r.summary_json = rs.summary_json
+    return r
+
+
+def paper(trace: bool = True, jobs: int = 0) -> Results:
+    """`awquad paper`: the three cases of Table I on the paper scenario."""
+    return run_cases(Scenario.paper(), None, trace=trace, jobs=jobs)
+
+
+# ---- Stepping -----------------------------------------------------------------------------------
+
+class ClosedLoop:
+    """One case as a steppable closed loop (sim::ClosedLoop):
+
+        sim = awquad.ClosedLoop(sc, case=3)
+        while not sim.done:
+            sim.step()
+            x = sim.state            # dict: p_W, v_W, q_WB (w, x, y, z), omega_B
+        sim.outcome, sim.metrics
+
+    `last_row()` is the last step's trace row (as run() records it), `step_n(n)` takes n steps
+    (all the rest for n < 0) without returning to Python.
+    """
+
+    def __init__(self, scenario=None, case=3):
+        key = str(case)
+        self._loop = _core._ClosedLoop(_scenario_of(scenario), key)
+        self.reset = self._loop.reset
+        self.step = self._loop.step
+        self.step_n = self._loop.step_n
+        self.last_row = self._loop.last_row
+
+    time = property(lambda self: self._loop.time, doc="time of the state [s]")
+    done = property(lambda self: self._loop.done)
+    outcome = property(lambda self: self._loop.outcome)
+    state = property(lambda self: self._loop.state, doc="true state at `time` (SI, W z down)")
+    steps_taken = property(lambda self: self._loop.steps_taken)
+    case = property(lambda self: self._loop.case)
+
+    @property
+    def metrics(self) -> dict:
+        """Figures of merit so far (final once done), as Result.metrics."""
+        return json.loads(self._loop._metrics_json())["cases"][0]
+
+    columns = staticmethod(trace_columns)
+
+
+# ---- Design -------------------------------------------------------------------------------------
+
+def design(scenario=None, fix_K_omega_attitude=None, fix_K_omega_thrust=None, margin=0.0) -> dict:
+    """`awquad design`: solves LMIs (21) and (40) with SDPA for the scenario's vehicle mass.
+    Returns design.json as a dict (status, gains K_omega_i, K_a_i, K_omega_z, K_abar, the LMI
+    eigenvalues under "attitude_lmi21" / "thrust_lmi40") plus "text", the CLI's printout."""
+    sc = None if scenario is None else _scenario_of(scenario)
+    js, text = _core._design(sc, fix_K_omega_attitude, fix_K_omega_thrust, float(margin))
+    d = json.loads(js)
+    d["text"] = text
+    return d
+
+
+# ---- Sweeps -------------------------------------------------------------------------------------
+
+class SweepResult:
+    """A finished sweep: `csv` (== the CLI's results.csv, byte for byte), `header`, `rows`,
+    `to_pandas()`, `write(dir)` (results.csv, sweep.toml, scenario.toml as `awquad sweep
+    --no-plots` writes them)."""
+
+    def __init__(self, study, header, rows, scenario_toml):
+        self.study = study
+        self.header = header
+        self.rows = rows
+        self.scenario_toml = scenario_toml
+        self.csv = header + "".join(rows)
+
+    def to_pandas(self):
+        import io
+        import pandas as pd
+        return pd.read_csv(io.StringIO(self.csv))
+
+    def write(self, out_dir):
+        os.makedirs(out_dir, exist_ok=True)
+        files = {"results.csv": self.csv, "scenario.toml": self.scenario_toml,
+                 "sweep.toml": _core._sweep_toml(self.study, self.rows)}
+        for name, text in files.items():
+            with open(os.path.join(out_dir, name), "w", encoding="utf-8", newline="") as f:
+                f.write(text)
+
+    def __len__(self):
+        return len(self.rows)
+
+
+def _study_of(study) -> Study:
+    if isinstance(study, Study):
+        return study
+    if isinstance(study, (str, os.PathLike)):
+        return Study.load(os.fspath(study))
+    if isinstance(study, dict):
+        st = Study()
+        for k, v in study.items():
+            if not hasattr(st, k):
+                raise InputError(f"study: unknown key \"{k}\" (expected name, description, "
+                                 "scenario, sets, params, cases, random, seed)")
+            setattr(st, k, v)
+        return st
+    raise TypeError("expected an awquad.Study, a study file path or a dict of its keys")
+
+
+def _shard_task(study, index, count, jobs):
+    """One shard on a Dask worker (module-level so that workers import it by name)."""
+    header, rows, scenario_toml = _core._run_shard(study, index, count, jobs)
+    return header, rows, scenario_toml
+
+
+def sweep(study, client=None, shards=None, jobs: int = 0) -> SweepResult:
+    """Runs a study (a study file path, an awquad.Study or a dict of its [study] keys).
+
+    client=None: here, on `jobs` threads (0: all cores), as `awquad sweep --study`.
+    client=a dask.distributed.Client: `shards` tasks (default: one per worker), each the CLI's
+    `--shard I/N`, run on the cluster's workers and merged as `awquad merge` does. Either way
+    the result's `csv` equals the CLI's results.csv byte for byte. Workers need awquad
+    importable and the scenario file readable (a shared file system; docs/scaling.md).
+    """
+    st = _study_of(study)
+    if client is None:
+        header, rows, scen = _core._run_shard(st, 0, 1, jobs)
+        return SweepResult(st, header, rows, scen)
+    # Workers may run elsewhere: send the scenario path as an absolute one.
+    shipped = copy.copy(st)
+    if shipped.scenario:
+        shipped.scenario = os.path.abspath(shipped.scenario)
+    n = shards or max(1, len(client.scheduler_info().get("workers", {})))
+    futures = [client.submit(_shard_task, shipped, i, n, jobs, pure=False) for i in range(n)]
+    try:
+        parts = client.gather(futures)
+    except KeyboardInterrupt:
+        client.cancel(futures)
+        raise
+    header, scen = parts[0][0], parts[0][2]
+    for h, _, s in parts[1:]:
+        if h != header or s != scen:
+            raise RuntimeError("sweep: the shards disagree on the header or the scenario "
+                               "(different awquad versions on the workers?)")
+    # Rows are sorted by (sample, case) within a shard and sample s is in shard s % n: a stable
+    # sort on the sample index keeps each sample's case order.
+    rows = sorted((r for _, rs, _ in parts for r in rs), key=lambda r: int(r.split(",", 1)[0]))
+    return SweepResult(st, header, rows, scen)

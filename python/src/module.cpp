@@ -1,0 +1,493 @@
+// awquad._core: the compiled part of the Python module `awquad` (pybind11; docs/python.md).
+//
+// It binds the library as it is: scenarios are read by io::read_scenario (the `--set`
+// overrides, their validation and messages are the CLI's), runs are sim::run_case, metrics
+// and tables are io::summary_json / io::table_markdown, sweeps are study::run_sweep on one
+// shard. The pure-Python part (python/awquad/__init__.py) builds dicts, numpy views, pandas
+// frames and the Dask submission on top.
+//
+// The GIL is released while C++ runs. Long calls (runs, sweeps) run on a worker thread while
+// the calling thread waits without the GIL and, between waits, runs Python's signal handlers
+// (PyErr_CheckSignals): a KeyboardInterrupt sets the loop's stop_requested flag, the worker
+// stops at its next check and the KeyboardInterrupt is re-raised.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <atomic>
+#include <chrono>
+#include <future>
+#include <memory>
+#include <oneapi/tbb/info.h>
+#include <oneapi/tbb/parallel_for.h>
+#include <oneapi/tbb/task_arena.h>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "awquad/design/paper_lmis.hpp"
+#include "awquad/io/input_file.hpp"
+#include "awquad/io/memory_budget.hpp"
+#include "awquad/io/outputs.hpp"
+#include "awquad/io/scenario_file.hpp"
+#include "awquad/math/error.hpp"
+#include "awquad/sim/closed_loop.hpp"
+#include "awquad/sim/resolve_gains.hpp"
+#include "awquad/sim/trace.hpp"
+#include "awquad/study/sweep.hpp"
+#include "awquad/version.hpp"
+
+namespace py = pybind11;
+using namespace awquad;
+
+namespace {
+
+// ---- Scenarios -------------------------------------------------------------------------------
+
+/// A scenario as the CLI builds one: TOML text, the name of its source in messages, and the
+/// `--set` overrides applied in order; `resolved` is io::read_scenario of the three.
+struct PyScenario {
+  std::string text;
+  std::string source;
+  std::vector<io::Override> overrides;
+  sim::Scenario resolved;
+
+  static PyScenario make(std::string text, std::string source, std::vector<io::Override> ov = {}) {
+    PyScenario s{std::move(text), std::move(source), std::move(ov), {}};
+    s.resolved = io::read_scenario(s.text, s.source, s.overrides);
+    return s;
+  }
+  /// `--set key=value` with value as TOML text; on an error nothing changes.
+  void set(const std::string& key, const std::string& toml_value) {
+    std::vector<io::Override> ov = overrides;
+    ov.push_back({key, toml_value});
+    resolved = io::read_scenario(text, source, ov);
+    overrides = std::move(ov);
+  }
+  /// Several `--set`s at once, in order (each is checked against the scenario they make).
+  void set_many(const std::vector<std::pair<std::string, std::string>>& kv) {
+    std::vector<io::Override> ov = overrides;
+    for (const auto& [k, v] : kv) ov.push_back({k, v});
+    resolved = io::read_scenario(text, source, ov);
+    overrides = std::move(ov);
+  }
+  /// The scenario a run uses: gains designed by the LMIs when [design] gains = "design".
+  sim::Scenario for_run() const {
+    sim::Scenario sc = resolved;
+    sim::resolve_gains(sc);
+    return sc;
+  }
+};
+
+// ---- Interruptible calls ------------------------------------------------------------------------
+
+/// Runs f() on a worker thread; the caller waits without the GIL and runs the Python signal
+/// handlers whenever woken (every 50 ms). On a Python exception from them (KeyboardInterrupt)
+/// `stop` is set, f is waited for and the exception is re-raised.
+template <class F>
+auto call_interruptible(F&& f, std::atomic<bool>& stop) -> decltype(f()) {
+  auto fut = std::async(std::launch::async, std::forward<F>(f));
+  for (;;) {
+    std::future_status st;
+    {
+      py::gil_scoped_release nogil;
+      st = fut.wait_for(std::chrono::milliseconds(50));
+    }
+    if (st == std::future_status::ready) return fut.get();
+    if (PyErr_CheckSignals() != 0) {
+      stop.store(true);
+      {
+        py::gil_scoped_release nogil;
+        fut.wait();
+      }
+      try {
+        (void)fut.get();
+      } catch (...) {  // the run's own outcome does not matter any more
+      }
+      throw py::error_already_set();
+    }
+  }
+}
+
+// ---- Traces as column-major buffers ---------------------------------------------------------------
+
+/// The trace of one run, column-major: column c is data[c*capacity, c*capacity + rows).
+struct ColumnTrace {
+  std::vector<double> data;
+  std::size_t capacity = 0;
+  std::size_t rows = 0;
+  void reserve(std::size_t max_rows) {
+    capacity = max_rows;
+    data.assign(sim::trace_columns().size() * capacity, 0.0);
+  }
+  void add(const sim::TraceRow& r) {
+    const auto& cols = sim::trace_columns();
+    if (rows == capacity) {  // never with capacity = control_steps() + 1; kept safe anyway
+      ColumnTrace bigger;
+      bigger.reserve(std::max<std::size_t>(2 * capacity, 16));
+      for (std::size_t c = 0; c < cols.size(); ++c)
+        std::copy_n(&data[c * capacity], rows, &bigger.data[c * bigger.capacity]);
+      bigger.rows = rows;
+      *this = std::move(bigger);
+    }
+    for (std::size_t c = 0; c < cols.size(); ++c) data[c * capacity + rows] = r.*(cols[c].member);
+    ++rows;
+  }
+};
+
+/// A 2-D numpy array (columns x rows) viewing the buffer, which a capsule owns: no copy, and
+/// no Python object per element.
+py::array to_numpy(ColumnTrace&& t) {
+  auto* owned = new ColumnTrace(std::move(t));
+  py::capsule keep(owned, [](void* p) { delete static_cast<ColumnTrace*>(p); });
+  const auto ncols = static_cast<py::ssize_t>(sim::trace_columns().size());
+  const auto item = static_cast<py::ssize_t>(sizeof(double));
+  return py::array(py::dtype::of<double>(), {ncols, static_cast<py::ssize_t>(owned->rows)},
+                   {static_cast<py::ssize_t>(owned->capacity) * item, item}, owned->data.data(),
+                   keep);
+}
+
+// ---- Runs ---------------------------------------------------------------------------------------
+
+struct CasesOutput {
+  std::string summary_json;  // == the CLI's summary.json for the same cases
+  std::string table_md;      // == table.md
+  std::string table_csv;     // == table.csv
+  std::vector<std::string> names;
+  std::vector<ColumnTrace> traces;  // empty when not recorded
+  bool interrupted = false;
+};
+
+/// Runs the given cases of sc (validated, gains resolved) in parallel on at most `jobs`
+/// threads, as `awquad run --case ...` does.
+CasesOutput run_cases(const sim::Scenario& sc, const std::vector<sim::CaseSpec>& cases, bool trace,
+                      int jobs, const std::atomic<bool>& stop) {
+  CasesOutput out;
+  std::vector<sim::RunResult> runs(cases.size());
+  if (trace) out.traces.resize(cases.size());
+  const int n = jobs > 0 ? jobs : tbb::info::default_concurrency();
+  tbb::task_arena arena(n);
+  arena.execute([&] {
+    tbb::parallel_for(std::size_t{0}, cases.size(), [&](std::size_t i) {
+      sim::RunOptions opt;
+      opt.record_trace = false;
+      opt.stop_requested = &stop;
+      if (trace) {
+        ColumnTrace& t = out.traces[i];
+        t.reserve(static_cast<std::size_t>(sc.simulation.control_steps()) + 1);
+        opt.on_row = [&t](const sim::TraceRow& r) { t.add(r); };
+      }
+      runs[i] = sim::run_case(sc, cases[i], opt);
+    });
+  });
+  out.interrupted = stop.load();
+  for (const auto& r : runs) out.names.push_back(r.case_spec.name);
+  out.summary_json = io::summary_json(sc, runs);
+  out.table_md = io::table_markdown(sc, runs);
+  out.table_csv = io::table_csv(runs);
+  return out;
+}
+
+std::string case_key(const py::handle& h) {
+  if (py::isinstance<py::int_>(h) && !py::isinstance<py::bool_>(h))
+    return std::to_string(h.cast<long long>());
+  return h.cast<std::string>();
+}
+
+py::tuple run_cases_py(const PyScenario& s, const py::object& case_keys, bool trace, int jobs) {
+  const sim::Scenario sc = s.for_run();
+  std::vector<sim::CaseSpec> cases;
+  if (case_keys.is_none()) {
+    cases = sc.cases;
+  } else {
+    for (const auto& k : case_keys) {
+      cases.push_back(sc.find_case(case_key(k)));
+      for (std::size_t j = 0; j + 1 < cases.size(); ++j)
+        if (cases[j].name == cases.back().name)
+          throw InputError("case \"" + cases.back().name + "\" is given twice");
+    }
+  }
+  // The CLI's memory check (the traces are held): the same message for a run too long to hold.
+  io::RunMemoryPlan mem;
+  mem.cases = cases.size();
+  mem.record_trace = trace;
+  mem.csv = false;
+  mem.jobs = static_cast<std::size_t>(jobs > 0 ? jobs : tbb::info::default_concurrency());
+  io::check_run_memory(sc, mem);
+  std::atomic<bool> stop{false};
+  CasesOutput out = call_interruptible([&] { return run_cases(sc, cases, trace, jobs, stop); }, stop);
+  py::list arrays;
+  for (auto& t : out.traces) arrays.append(to_numpy(std::move(t)));
+  return py::make_tuple(out.summary_json, out.table_md, out.table_csv, out.names, arrays);
+}
+
+// ---- Stepping -----------------------------------------------------------------------------------
+
+/// sim::ClosedLoop of one case, for a Python loop.
+class PyClosedLoop {
+ public:
+  PyClosedLoop(const PyScenario& s, const std::string& key)
+      : sc_(s.for_run()), cs_(sc_.find_case(key)) {
+    sim::LoopOptions opt;
+    opt.stop_requested = &stop_;
+    loop_ = std::make_unique<sim::ClosedLoop>(sc_, cs_, opt);
+  }
+  void reset() { loop_->reset(); }
+  void step() {
+    if (loop_->done()) throw std::runtime_error("ClosedLoop.step(): the run is done; call reset()");
+    loop_->step();
+  }
+  /// Steps until done() or n steps (n < 0: until done), without the GIL; returns the count.
+  long step_n(long n) {
+    long k = 0;
+    py::gil_scoped_release nogil;
+    while (!loop_->done() && (n < 0 || k < n)) {
+      loop_->step();
+      ++k;
+    }
+    return k;
+  }
+  double time() const { return loop_->time(); }
+  bool done() const { return loop_->done(); }
+  long steps_taken() const { return loop_->steps_taken(); }
+  std::string outcome() const { return sim::to_string(loop_->outcome()); }
+  py::dict state() const {
+    const auto& x = loop_->state();
+    py::dict d;
+    d["p_W"] = vec(x.p_W);
+    d["v_W"] = vec(x.v_W);
+    py::array_t<double> q(4);
+    auto qm = q.mutable_unchecked<1>();
+    qm(0) = x.q_WB.w();
+    qm(1) = x.q_WB.x();
+    qm(2) = x.q_WB.y();
+    qm(3) = x.q_WB.z();
+    d["q_WB"] = q;
+    d["omega_B"] = vec(x.omega_B);
+    return d;
+  }
+  /// The last step's trace row (the row run() records for it), one double per column.
+  py::array_t<double> last_row() const {
+    sim::TraceRow r{};
+    sim::fill_trace_row(r, loop_->last_step());
+    const auto& cols = sim::trace_columns();
+    py::array_t<double> a(static_cast<py::ssize_t>(cols.size()));
+    auto m = a.mutable_unchecked<1>();
+    for (std::size_t c = 0; c < cols.size(); ++c) m(static_cast<py::ssize_t>(c)) = r.*(cols[c].member);
+    return a;
+  }
+  std::string metrics_json() const {
+    std::vector<sim::RunResult> runs(1);
+    runs[0].case_spec = cs_;
+    runs[0].metrics = loop_->metrics();
+    return io::summary_json(sc_, runs);
+  }
+  std::string case_name() const { return cs_.name; }
+
+ private:
+  static py::array_t<double> vec(const Vec3& v) {
+    py::array_t<double> a(3);
+    auto m = a.mutable_unchecked<1>();
+    for (py::ssize_t i = 0; i < 3; ++i) m(i) = v[static_cast<Eigen::Index>(i)];
+    return a;
+  }
+  sim::Scenario sc_;
+  sim::CaseSpec cs_;
+  std::atomic<bool> stop_{false};
+  std::unique_ptr<sim::ClosedLoop> loop_;
+};
+
+// ---- Design -------------------------------------------------------------------------------------
+
+py::tuple design_py(const PyScenario* s, std::optional<double> fix_att, std::optional<double> fix_thr,
+                    double margin) {
+  design::GainDesignRequest req;
+  req.mass_kg = s ? s->resolved.vehicle.mass_kg : io::paper_scenario().vehicle.mass_kg;
+  req.attitude.fixed_K_omega = fix_att;
+  req.thrust.fixed_K_omega = fix_thr;
+  req.attitude.margin = req.thrust.margin = margin;
+  req.validate();
+  design::GainDesignReport rep;
+  {
+    py::gil_scoped_release nogil;
+    rep = design::design_gains(req);
+  }
+  return py::make_tuple(io::design_json(rep, req.mass_kg), io::design_text(rep, req.mass_kg));
+}
+
+// ---- Sweeps -------------------------------------------------------------------------------------
+
+/// One shard of a study (the CLI's `--shard index/count`): results.csv header and rows,
+/// sweep.toml of the unsharded sweep for these rows when count == 1, and the base scenario.
+py::tuple run_shard_py(const study::StudyDefinition& def, std::size_t index, std::size_t count,
+                       int jobs) {
+  if (count == 0 || index >= count)
+    throw InputError("shard " + std::to_string(index) + "/" + std::to_string(count) +
+                     ": expected 0 <= index < count");
+  const study::Shard shard{index, count};
+  std::atomic<bool> stop{false};
+  struct Out {
+    std::string header, scenario_toml;
+    std::vector<std::string> rows;
+  };
+  Out out = call_interruptible(
+      [&] {
+        const study::Sweep sweep(def, jobs, shard);
+        study::RunSettings rs;
+        rs.jobs = jobs;
+        rs.shard = shard;
+        rs.stop_requested = &stop;
+        Out o;
+        try {
+          o.rows = study::run_sweep(sweep, rs);
+        } catch (const study::SweepInterrupted&) {
+        }
+        o.header = sweep.csv_header();
+        o.scenario_toml = sweep.base_scenario_toml();
+        return o;
+      },
+      stop);
+  return py::make_tuple(out.header, out.rows, out.scenario_toml);
+}
+
+/// sweep.toml of the unsharded sweep with these rows (what `awquad sweep` and `awquad merge`
+/// write).
+std::string sweep_toml_py(const study::StudyDefinition& def, const std::vector<std::string>& rows) {
+  const study::Sweep sweep(def, 1, study::Shard{0, std::size_t{1} << 30});
+  return sweep.sweep_toml(study::Shard{}, rows);
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "awquad compiled core (see the awquad package and docs/python.md)";
+  m.attr("__version__") = kVersion;
+
+  static py::exception<InputError> input_error(m, "InputError", PyExc_ValueError);
+  static py::exception<io::OutputError> output_error(m, "OutputError", PyExc_OSError);
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const InputError& e) {
+      PyErr_SetString(input_error.ptr(), e.what());
+    } catch (const io::OutputError& e) {
+      PyErr_SetString(output_error.ptr(), e.what());
+    }
+  });
+
+  py::class_<PyScenario>(m, "Scenario")
+      .def_static("paper",
+                  [] { return PyScenario::make(std::string(io::paper_scenario_toml()),
+                                               "<builtin scenarios/paper.toml>"); },
+                  "The paper scenario (scenarios/paper.toml, built in).")
+      .def_static("load",
+                  [](const std::string& path) {
+                    return PyScenario::make(io::read_input_file(path, "scenario file"), path);
+                  },
+                  py::arg("path"), "Reads a scenario file (TOML).")
+      .def_static("from_toml",
+                  [](const std::string& text, const std::string& source) {
+                    return PyScenario::make(text, source);
+                  },
+                  py::arg("text"), py::arg("source") = "<string>",
+                  "Reads a scenario from TOML text; `source` names it in error messages.")
+      .def("_set_toml", &PyScenario::set, py::arg("key"), py::arg("toml_value"))
+      .def("_set_toml_many", &PyScenario::set_many, py::arg("pairs"))
+      .def("to_toml", [](const PyScenario& s) { return io::write_scenario(s.resolved); },
+           "The fully resolved scenario (every key) as TOML, as `awquad scenario --resolved`.")
+      .def_property_readonly("name", [](const PyScenario& s) { return s.resolved.name; })
+      .def_property_readonly("cases",
+                             [](const PyScenario& s) {
+                               std::vector<std::string> n;
+                               for (const auto& c : s.resolved.cases) n.push_back(c.name);
+                               return n;
+                             })
+      .def_property_readonly("source", [](const PyScenario& s) { return s.source; })
+      .def_property_readonly("overrides",
+                             [](const PyScenario& s) {
+                               std::vector<std::string> o;
+                               for (const auto& ov : s.overrides) o.push_back(ov.key + "=" + ov.value);
+                               return o;
+                             })
+      .def("warnings", [](const PyScenario& s) { return s.resolved.warnings(); })
+      .def("copy", [](const PyScenario& s) { return s; })
+      .def(py::pickle(
+          [](const PyScenario& s) {
+            std::vector<std::pair<std::string, std::string>> ov;
+            for (const auto& o : s.overrides) ov.emplace_back(o.key, o.value);
+            return py::make_tuple(s.text, s.source, ov);
+          },
+          [](const py::tuple& t) {
+            std::vector<io::Override> ov;
+            for (const auto& [k, v] : t[2].cast<std::vector<std::pair<std::string, std::string>>>())
+              ov.push_back({k, v});
+            return PyScenario::make(t[0].cast<std::string>(), t[1].cast<std::string>(), ov);
+          }));
+
+  m.def("_run_cases", &run_cases_py, py::arg("scenario"), py::arg("cases"), py::arg("trace") = true,
+        py::arg("jobs") = 0);
+  m.def("trace_columns", [] {
+    std::vector<std::string> n;
+    for (const auto& c : sim::trace_columns()) n.emplace_back(c.name);
+    return n;
+  }, "Trace column names, in trace.csv order.");
+  m.def("trace_units", [] {
+    std::vector<std::string> u;
+    for (const auto& c : sim::trace_columns()) u.emplace_back(c.unit);
+    return u;
+  });
+  m.def("trace_groups", [] {
+    std::vector<std::string> g;
+    for (const auto& c : sim::trace_columns()) g.emplace_back(c.group);
+    return g;
+  });
+
+  py::class_<PyClosedLoop>(m, "_ClosedLoop")
+      .def(py::init<const PyScenario&, const std::string&>())
+      .def("reset", &PyClosedLoop::reset)
+      .def("step", &PyClosedLoop::step)
+      .def("step_n", &PyClosedLoop::step_n)
+      .def_property_readonly("time", &PyClosedLoop::time)
+      .def_property_readonly("done", &PyClosedLoop::done)
+      .def_property_readonly("steps_taken", &PyClosedLoop::steps_taken)
+      .def_property_readonly("outcome", &PyClosedLoop::outcome)
+      .def_property_readonly("state", &PyClosedLoop::state)
+      .def_property_readonly("case", &PyClosedLoop::case_name)
+      .def("last_row", &PyClosedLoop::last_row)
+      .def("_metrics_json", &PyClosedLoop::metrics_json);
+
+  m.def("_design", &design_py, py::arg("scenario"), py::arg("fix_K_omega_attitude"),
+        py::arg("fix_K_omega_thrust"), py::arg("margin"));
+
+  py::class_<study::StudyDefinition>(m, "Study")
+      .def(py::init<>())
+      .def_static("load", &study::read_study_file, py::arg("path"), "Reads a study file.")
+      .def_readwrite("name", &study::StudyDefinition::name)
+      .def_readwrite("description", &study::StudyDefinition::description)
+      .def_readwrite("scenario", &study::StudyDefinition::scenario)
+      .def_readwrite("sets", &study::StudyDefinition::sets)
+      .def_readwrite("params", &study::StudyDefinition::params)
+      .def_readwrite("cases", &study::StudyDefinition::cases)
+      .def_readwrite("random", &study::StudyDefinition::random)
+      .def_readwrite("seed", &study::StudyDefinition::seed)
+      .def(py::pickle(
+          [](const study::StudyDefinition& d) {
+            return py::make_tuple(d.name, d.description, d.scenario, d.sets, d.params, d.cases,
+                                  d.random, d.seed);
+          },
+          [](const py::tuple& t) {
+            study::StudyDefinition d;
+            d.name = t[0].cast<std::string>();
+            d.description = t[1].cast<std::string>();
+            d.scenario = t[2].cast<std::string>();
+            d.sets = t[3].cast<std::vector<std::string>>();
+            d.params = t[4].cast<std::vector<std::string>>();
+            d.cases = t[5].cast<std::vector<std::string>>();
+            d.random = t[6].cast<std::uint64_t>();
+            d.seed = t[7].cast<std::uint64_t>();
+            return d;
+          }));
+  m.def("_run_shard", &run_shard_py, py::arg("study"), py::arg("index"), py::arg("count"),
+        py::arg("jobs") = 0);
+  m.def("_sweep_toml", &sweep_toml_py, py::arg("study"), py::arg("rows"));
+}
