@@ -19,10 +19,10 @@ import os
 import tomllib
 
 from . import _core
-from ._core import InputError, OutputError, Study, trace_columns
+from ._core import Controller, InputError, OutputError, PaperController, Study, trace_columns
 
 __all__ = [
-    "Scenario", "Study", "InputError", "OutputError", "Result", "Results", "ClosedLoop",
+    "Scenario", "Study", "Controller", "PaperController", "InputError", "OutputError", "Result", "Results", "ClosedLoop",
     "SweepResult", "run", "run_cases", "paper", "design", "sweep", "trace_columns", "units",
 ]
 __version__ = _core.__version__
@@ -211,11 +211,17 @@ def run_cases(scenario=None, cases=None, trace: bool = True, jobs: int = 0) -> R
     return Results(*_core._run_cases(sc, keys, trace, jobs))
 
 
-def run(scenario=None, case=3, trace: bool = True) -> Result:
+def run(scenario=None, case=3, trace: bool = True, controller=None) -> Result:
     """Runs one case (1-based index or name) of a scenario (None: the paper's), as
     `awquad run SCENARIO --case CASE`: the same numbers bit for bit. The GIL is released
-    while it runs (threads run cases in parallel); Ctrl-C raises KeyboardInterrupt."""
-    rs = run_cases(scenario, [case], trace=trace, jobs=1)
+    while it runs (threads run cases in parallel); Ctrl-C raises KeyboardInterrupt.
+
+    controller: an awquad.Controller (a Python subclass) that replaces the paper's controller
+    for this run; the C++ loop calls its step() every control period (in this thread)."""
+    if controller is not None:
+        rs = Results(*_core._run_with_controller(_scenario_of(scenario), case, controller, trace))
+    else:
+        rs = run_cases(scenario, [case], trace=trace, jobs=1)
     r = next(iter(rs))
     r.summary_json = rs.summary_json
     return r
@@ -238,12 +244,14 @@ class ClosedLoop:
         sim.outcome, sim.metrics
 
     `last_row()` is the last step's trace row (as run() records it), `step_n(n)` takes n steps
-    (all the rest for n < 0) without returning to Python.
+    (all the rest for n < 0) without returning to Python. `controller`: an awquad.Controller
+    that replaces the paper's (None): the loop calls its step() every period.
     """
 
-    def __init__(self, scenario=None, case=3):
+    def __init__(self, scenario=None, case=3, controller=None):
         key = str(case)
-        self._loop = _core._ClosedLoop(_scenario_of(scenario), key)
+        self._controller = controller
+        self._loop = _core._ClosedLoop(_scenario_of(scenario), key, controller)
         self.reset = self._loop.reset
         self.step = self._loop.step
         self.step_n = self._loop.step_n

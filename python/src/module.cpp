@@ -36,6 +36,7 @@
 #include "awquad/sim/trace.hpp"
 #include "awquad/study/sweep.hpp"
 #include "awquad/version.hpp"
+#include "controllers.hpp"
 
 namespace py = pybind11;
 using namespace awquad;
@@ -221,16 +222,55 @@ py::tuple run_cases_py(const PyScenario& s, const py::object& case_keys, bool tr
   return py::make_tuple(out.summary_json, out.table_md, out.table_csv, out.names, arrays);
 }
 
+/// One case flown by a Python controller, in the calling thread (the controller needs the
+/// GIL every step; a KeyboardInterrupt is raised in its step()).
+py::tuple run_with_controller_py(const PyScenario& s, const py::handle& key, const py::object& controller,
+                                 bool trace) {
+  const sim::Scenario sc = s.for_run();
+  const sim::CaseSpec cs = sc.find_case(case_key(key));
+  io::RunMemoryPlan mem;
+  mem.record_trace = trace;
+  mem.csv = false;
+  io::check_run_memory(sc, mem);
+  python::PyLoopController ctl(controller);
+  sim::ClosedLoop loop(sc, cs, ctl);
+  struct Recorder final : sim::StepObserver {
+    ColumnTrace t;
+    sim::TraceRow row{};
+    void on_step(const sim::StepView& v) override {
+      sim::fill_trace_row(row, v);
+      t.add(row);
+    }
+  } rec;
+  if (trace) {
+    rec.t.reserve(static_cast<std::size_t>(sc.simulation.control_steps()) + 1);
+    loop.add_observer(rec);
+  }
+  std::vector<sim::RunResult> runs(1);
+  runs[0].case_spec = cs;
+  runs[0].metrics = loop.run();
+  py::list arrays;
+  if (trace) arrays.append(to_numpy(std::move(rec.t)));
+  return py::make_tuple(io::summary_json(sc, runs), io::table_markdown(sc, runs), io::table_csv(runs),
+                        std::vector<std::string>{cs.name}, arrays);
+}
+
 // ---- Stepping -----------------------------------------------------------------------------------
 
 /// sim::ClosedLoop of one case, for a Python loop.
 class PyClosedLoop {
  public:
-  PyClosedLoop(const PyScenario& s, const std::string& key)
+  /// controller: None (the scenario's, the paper's AWC controller) or an awquad.Controller.
+  PyClosedLoop(const PyScenario& s, const std::string& key, const py::object& controller)
       : sc_(s.for_run()), cs_(sc_.find_case(key)) {
     sim::LoopOptions opt;
     opt.stop_requested = &stop_;
-    loop_ = std::make_unique<sim::ClosedLoop>(sc_, cs_, opt);
+    if (controller.is_none()) {
+      loop_ = std::make_unique<sim::ClosedLoop>(sc_, cs_, opt);
+    } else {
+      py_ctl_ = std::make_unique<python::PyLoopController>(controller);
+      loop_ = std::make_unique<sim::ClosedLoop>(sc_, cs_, *py_ctl_, opt);
+    }
   }
   void reset() { loop_->reset(); }
   void step() {
@@ -240,7 +280,9 @@ class PyClosedLoop {
   /// Steps until done() or n steps (n < 0: until done), without the GIL; returns the count.
   long step_n(long n) {
     long k = 0;
-    py::gil_scoped_release nogil;
+    // A Python controller needs the GIL every step: keep it then.
+    std::optional<py::gil_scoped_release> nogil;
+    if (!py_ctl_) nogil.emplace();
     while (!loop_->done() && (n < 0 || k < n)) {
       loop_->step();
       ++k;
@@ -294,6 +336,7 @@ class PyClosedLoop {
   sim::Scenario sc_;
   sim::CaseSpec cs_;
   std::atomic<bool> stop_{false};
+  std::unique_ptr<python::PyLoopController> py_ctl_;  // outlives loop_
   std::unique_ptr<sim::ClosedLoop> loop_;
 };
 
@@ -442,8 +485,22 @@ PYBIND11_MODULE(_core, m) {
     return g;
   });
 
+  py::class_<python::PyController, python::ControllerTrampoline>(m, "Controller")
+      .def(py::init<>())
+      .def("reset", &python::PyController::reset, py::arg("state"))
+      .def("step", &python::PyController::step, py::arg("state"), py::arg("vel_c_W"))
+      .def("commit", &python::PyController::commit, py::arg("actuators"));
+  py::class_<python::PaperController, python::PyController>(m, "PaperController")
+      .def(py::init([](const PyScenario& s, const py::handle& key) {
+             const sim::Scenario sc = s.for_run();
+             return std::make_unique<python::PaperController>(sc, sc.find_case(case_key(key)));
+           }),
+           py::arg("scenario"), py::arg("case") = 3);
+  m.def("_run_with_controller", &run_with_controller_py, py::arg("scenario"), py::arg("case"),
+        py::arg("controller"), py::arg("trace") = true);
+
   py::class_<PyClosedLoop>(m, "_ClosedLoop")
-      .def(py::init<const PyScenario&, const std::string&>())
+      .def(py::init<const PyScenario&, const std::string&, const py::object&>())
       .def("reset", &PyClosedLoop::reset)
       .def("step", &PyClosedLoop::step)
       .def("step_n", &PyClosedLoop::step_n)

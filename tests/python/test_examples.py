@@ -9,6 +9,7 @@ EXAMPLES = {
     "table1.py": (["--duration", "3"], ["fig2_top.png", "table.md"]),
     "sweep.py": (["--step", "1.5", "--duration", "3"], ["results.csv", "distance_vs_gust.png"]),
     "sweep.py --dask": (["--step", "1.5", "--duration", "3", "--dask", "2"], ["results.csv"]),
+    "custom_controller.py": (["--duration", "3"], ["trajectories.png"]),
 }
 
 
