@@ -138,15 +138,17 @@ def units() -> dict:
 
 class Result:
     """One case's run: `metrics` (dict, the case's entry of summary.json), `trace` (dict of
-    numpy arrays, one per trace.csv column, views of one buffer), `units`, `to_pandas()`."""
+    numpy arrays, one per trace.csv column: views of the columns of `array`, the recorded rows
+    x columns doubles, not copied), `units`, `to_pandas()`."""
 
     def __init__(self, case, metrics, trace_2d, summary_json=None):
         self.case = case
         self.metrics = metrics
         self.summary_json = summary_json  # == the CLI's summary.json for this case alone
         self._array = trace_2d
+        self.array = trace_2d  # rows x columns (awquad.trace_columns() order), or None
         names = _core.trace_columns()
-        self.trace = {} if trace_2d is None else {n: trace_2d[i] for i, n in enumerate(names)}
+        self.trace = {} if trace_2d is None else {n: trace_2d[:, i] for i, n in enumerate(names)}
         self.units = units()
 
     @property
@@ -162,7 +164,7 @@ class Result:
         import pandas as pd
         if self._array is None:
             raise ValueError("this run recorded no trace (trace=False)")
-        return pd.DataFrame(self._array.T, columns=_core.trace_columns())
+        return pd.DataFrame(self._array, columns=_core.trace_columns())
 
     def __repr__(self):
         return (f"<awquad.Result {self.case}: {self.outcome}, distance {self.distance_m:.4f} m, "

@@ -23,6 +23,7 @@
 #include <oneapi/tbb/task_arena.h>
 #include <optional>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "awquad/design/paper_lmis.hpp"
@@ -110,42 +111,39 @@ auto call_interruptible(F&& f, std::atomic<bool>& stop) -> decltype(f()) {
   }
 }
 
-// ---- Traces as column-major buffers ---------------------------------------------------------------
+// ---- Traces as numpy arrays ---------------------------------------------------------------------
 
-/// The trace of one run, column-major: column c is data[c*capacity, c*capacity + rows).
-struct ColumnTrace {
-  std::vector<double> data;
-  std::size_t capacity = 0;
-  std::size_t rows = 0;
-  void reserve(std::size_t max_rows) {
-    capacity = max_rows;
-    data.assign(sim::trace_columns().size() * capacity, 0.0);
-  }
-  void add(const sim::TraceRow& r) {
-    const auto& cols = sim::trace_columns();
-    if (rows == capacity) {  // never with capacity = control_steps() + 1; kept safe anyway
-      ColumnTrace bigger;
-      bigger.reserve(std::max<std::size_t>(2 * capacity, 16));
-      for (std::size_t c = 0; c < cols.size(); ++c)
-        std::copy_n(&data[c * capacity], rows, &bigger.data[c * bigger.capacity]);
-      bigger.rows = rows;
-      *this = std::move(bigger);
-    }
-    for (std::size_t c = 0; c < cols.size(); ++c) data[c * capacity + rows] = r.*(cols[c].member);
-    ++rows;
-  }
-};
+// A trace is the library's own recording (sim::Trace, one sim::TraceRow of doubles per row, in
+// registry order): the numpy array views it where it lies, owned by a capsule.
+#define AWQUAD_COUNT_COLUMN(name, unit, group, value) +1
+constexpr std::size_t kTraceColumns = 0 AWQUAD_TRACE_COLUMNS(AWQUAD_COUNT_COLUMN);
+#undef AWQUAD_COUNT_COLUMN
+static_assert(sizeof(sim::TraceRow) == kTraceColumns * sizeof(double) &&
+                  std::is_standard_layout_v<sim::TraceRow>,
+              "a TraceRow is its columns' doubles, in order, without padding");
 
-/// A 2-D numpy array (columns x rows) viewing the buffer, which a capsule owns: no copy, and
-/// no Python object per element.
-py::array to_numpy(ColumnTrace&& t) {
-  auto* owned = new ColumnTrace(std::move(t));
-  py::capsule keep(owned, [](void* p) { delete static_cast<ColumnTrace*>(p); });
-  const auto ncols = static_cast<py::ssize_t>(sim::trace_columns().size());
+/// Column c of the registry is the c-th double of a TraceRow (checked once at import).
+void check_row_layout() {
+  const auto& cols = sim::trace_columns();
+  sim::TraceRow r{};
+  const char* base = reinterpret_cast<const char*>(&r);
+  if (cols.size() != kTraceColumns) throw std::logic_error("trace registry: column count");
+  for (std::size_t c = 0; c < cols.size(); ++c)
+    if (reinterpret_cast<const char*>(&(r.*(cols[c].member))) - base !=
+        static_cast<std::ptrdiff_t>(c * sizeof(double)))
+      throw std::logic_error(std::string("trace registry: column out of place: ") + cols[c].name);
+}
+
+/// A 2-D numpy array (rows x columns) viewing the trace, which a capsule owns: no copy, and no
+/// Python object per element. trace[name] in Python is one column of it (a strided view).
+py::array to_numpy(sim::Trace&& t) {
+  auto* owned = new sim::Trace(std::move(t));
+  py::capsule keep(owned, [](void* p) { delete static_cast<sim::Trace*>(p); });
   const auto item = static_cast<py::ssize_t>(sizeof(double));
-  return py::array(py::dtype::of<double>(), {ncols, static_cast<py::ssize_t>(owned->rows)},
-                   {static_cast<py::ssize_t>(owned->capacity) * item, item}, owned->data.data(),
-                   keep);
+  return py::array(py::dtype::of<double>(),
+                   {static_cast<py::ssize_t>(owned->size()), static_cast<py::ssize_t>(kTraceColumns)},
+                   {static_cast<py::ssize_t>(sizeof(sim::TraceRow)), item},
+                   reinterpret_cast<const double*>(owned->data()), keep);
 }
 
 // ---- Runs ---------------------------------------------------------------------------------------
@@ -155,7 +153,7 @@ struct CasesOutput {
   std::string table_md;      // == table.md
   std::string table_csv;     // == table.csv
   std::vector<std::string> names;
-  std::vector<ColumnTrace> traces;  // empty when not recorded
+  std::vector<sim::Trace> traces;  // empty when not recorded
   bool interrupted = false;
 };
 
@@ -165,19 +163,13 @@ CasesOutput run_cases(const sim::Scenario& sc, const std::vector<sim::CaseSpec>&
                       int jobs, const std::atomic<bool>& stop) {
   CasesOutput out;
   std::vector<sim::RunResult> runs(cases.size());
-  if (trace) out.traces.resize(cases.size());
   const int n = jobs > 0 ? jobs : tbb::info::default_concurrency();
   tbb::task_arena arena(n);
   arena.execute([&] {
     tbb::parallel_for(std::size_t{0}, cases.size(), [&](std::size_t i) {
       sim::RunOptions opt;
-      opt.record_trace = false;
+      opt.record_trace = trace;
       opt.stop_requested = &stop;
-      if (trace) {
-        ColumnTrace& t = out.traces[i];
-        t.reserve(static_cast<std::size_t>(sc.simulation.control_steps()) + 1);
-        opt.on_row = [&t](const sim::TraceRow& r) { t.add(r); };
-      }
       runs[i] = sim::run_case(sc, cases[i], opt);
     });
   });
@@ -186,6 +178,8 @@ CasesOutput run_cases(const sim::Scenario& sc, const std::vector<sim::CaseSpec>&
   out.summary_json = io::summary_json(sc, runs);
   out.table_md = io::table_markdown(sc, runs);
   out.table_csv = io::table_csv(runs);
+  if (trace)
+    for (auto& r : runs) out.traces.push_back(std::move(r.trace));
   return out;
 }
 
@@ -234,23 +228,13 @@ py::tuple run_with_controller_py(const PyScenario& s, const py::handle& key, con
   io::check_run_memory(sc, mem);
   python::PyLoopController ctl(controller);
   sim::ClosedLoop loop(sc, cs, ctl);
-  struct Recorder final : sim::StepObserver {
-    ColumnTrace t;
-    sim::TraceRow row{};
-    void on_step(const sim::StepView& v) override {
-      sim::fill_trace_row(row, v);
-      t.add(row);
-    }
-  } rec;
-  if (trace) {
-    rec.t.reserve(static_cast<std::size_t>(sc.simulation.control_steps()) + 1);
-    loop.add_observer(rec);
-  }
   std::vector<sim::RunResult> runs(1);
+  sim::TraceRecorder rec(runs[0].trace);
+  if (trace) loop.add_observer(rec);
   runs[0].case_spec = cs;
   runs[0].metrics = loop.run();
   py::list arrays;
-  if (trace) arrays.append(to_numpy(std::move(rec.t)));
+  if (trace) arrays.append(to_numpy(std::move(runs[0].trace)));
   return py::make_tuple(io::summary_json(sc, runs), io::table_markdown(sc, runs), io::table_csv(runs),
                         std::vector<std::string>{cs.name}, arrays);
 }
@@ -405,6 +389,7 @@ std::string sweep_toml_py(const study::StudyDefinition& def, const std::vector<s
 PYBIND11_MODULE(_core, m) {
   m.doc() = "awquad compiled core (see the awquad package and docs/python.md)";
   m.attr("__version__") = kVersion;
+  check_row_layout();
 
   static py::exception<InputError> input_error(m, "InputError", PyExc_ValueError);
   static py::exception<io::OutputError> output_error(m, "OutputError", PyExc_OSError);

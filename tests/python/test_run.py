@@ -69,9 +69,10 @@ def test_trace_is_one_buffer_without_python_objects():
     r = awquad.run(sc, case=1)
     n = len(r.trace["t"])
     assert n == 2001
-    base = r.trace["t"].base
-    assert all(a.base is base for a in r.trace.values())  # views of one 2-D array
-    assert not r.trace["x"].flags.owndata and r.trace["x"].flags.c_contiguous
+    base = r.array
+    assert base.shape == (n, len(awquad.trace_columns()))
+    assert all(np.shares_memory(a, base) for a in r.trace.values())  # views of one 2-D array
+    assert not base.flags.owndata  # the C++ trace itself (owned by a capsule), not a copy
     assert base.nbytes == len(awquad.trace_columns()) * n * 8  # its doubles, nothing else
 
 
