@@ -115,6 +115,7 @@ struct ClosedLoop::State {
     hits_B.reserve(m.sensor.ray_count());
     points_W.reserve(m.sensor.ray_count());
     points_B.reserve(m.sensor.ray_count());
+    scan_work.reserve(m.sensor.ray_count(), m.world.obstacles().size());
   }
   control::ControlInput control_in;
   model::RotorDynamics rotors;
@@ -122,6 +123,7 @@ struct ClosedLoop::State {
   world::RangeNoise range_noise;
   world::StateNoise state_noise;
   std::vector<Vec3> hits_B, points_W, points_B;
+  world::RangeSensor::Workspace scan_work;  ///< the scan's arrays, sized at start-up
   std::uint64_t scan_index = 0;
   double next_scan_t = 0.0;
   double dist = 0.0;
@@ -234,7 +236,7 @@ const StepView& ClosedLoop::step() {
   // Sensing at its own rate (rays cast from the true pose); hits are kept in W using the
   // vehicle's own pose estimate and re-expressed in B at every step.
   if (t + 1e-12 >= s.next_scan_t) {
-    md.sensor.scan(md.world, x.p_W, R_WB, s.hits_B);
+    md.sensor.scan(md.world, x.p_W, R_WB, s.hits_B, s.scan_work);
     if (sc.range_noise.enabled()) s.range_noise.apply(s.hits_B, s.scan_index);
     ++s.scan_index;
     s.points_W.clear();

@@ -26,11 +26,6 @@ constexpr double kConeSlack = 1e-9;
 
 /// Per-thread work arrays of a scan: the directions in W in tree order, the nearest range
 /// per ray, the obstacles in range.
-struct ScanWork {
-  std::vector<double> dx, dy, dz, best;
-  std::vector<std::uint32_t> near;
-};
-
 /// Throws unless lo < value <= hi and finite.
 void require_in_half_open(const std::string& field, double value, double lo, double hi) {
   require_finite(field, value);
@@ -185,20 +180,29 @@ std::uint32_t RangeSensor::build_cones(std::uint32_t begin, std::uint32_t end) {
   return index;
 }
 
-void RangeSensor::scan(const World& world, const Vec3& p_W, const Mat3& R_WB,
-                       std::vector<Vec3>& hits_B) const {
-  hits_B.clear();
-  thread_local ScanWork w;
-  const std::size_t n = dirs_B_.size();
-  if (w.dx.size() < n) {
-    w.dx.resize(n);
-    w.dy.resize(n);
-    w.dz.resize(n);
-    w.best.resize(n);
+void RangeSensor::Workspace::reserve(std::size_t rays, std::size_t obstacles) {
+  if (dx.size() < rays) {
+    dx.resize(rays);
+    dy.resize(rays);
+    dz.resize(rays);
+    best.resize(rays);
   }
   // Room for every obstacle of the world (at least 256): obstacles_near never grows it.
-  if (w.near.capacity() < world.obstacles().size() || w.near.capacity() < 256)
-    w.near.reserve(std::max<std::size_t>(256, world.obstacles().size()));
+  if (near.capacity() < obstacles || near.capacity() < 256)
+    near.reserve(std::max<std::size_t>(256, obstacles));
+}
+
+void RangeSensor::scan(const World& world, const Vec3& p_W, const Mat3& R_WB,
+                       std::vector<Vec3>& hits_B) const {
+  thread_local Workspace w;
+  scan(world, p_W, R_WB, hits_B, w);
+}
+
+void RangeSensor::scan(const World& world, const Vec3& p_W, const Mat3& R_WB,
+                       std::vector<Vec3>& hits_B, Workspace& w) const {
+  hits_B.clear();
+  const std::size_t n = dirs_B_.size();
+  w.reserve(n, world.obstacles().size());
   double* dx = w.dx.data();
   double* dy = w.dy.data();
   double* dz = w.dz.data();

@@ -74,6 +74,19 @@ class RangeSensor {
   /// (or at most 256; the per-thread work arrays then have their size).
   void scan(const World& world, const Vec3& p_W, const Mat3& R_WB, std::vector<Vec3>& hits_B) const;
 
+  /// The work arrays of a scan (rotated ray directions, best ranges, the obstacles in range).
+  struct Workspace {
+    std::vector<double> dx, dy, dz, best;
+    std::vector<std::uint32_t> near;
+    /// Sizes the arrays for `rays` rays and a world of `obstacles` obstacles.
+    void reserve(std::size_t rays, std::size_t obstacles);
+  };
+  /// The same scan with caller-owned work arrays: it does not allocate once w.reserve(
+  /// ray_count(), world.obstacles().size()) and hits_B.reserve(ray_count()) were called (a
+  /// ClosedLoop does both at start-up). The overload above uses a per-thread Workspace.
+  void scan(const World& world, const Vec3& p_W, const Mat3& R_WB, std::vector<Vec3>& hits_B,
+            Workspace& w) const;
+
  private:
   /// A node of a tree over the rays: rays perm_[begin, end) (contiguous), all within the cone
   /// of half-angle acos(cos_half) about axis_B; a leaf (right == 0) or children this + 1 and
