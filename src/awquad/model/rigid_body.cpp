@@ -15,14 +15,19 @@ Vec3 angular_acceleration_eq4(const VehicleParams& vp, const Vec3& omega_B, cons
   return (tau_B - omega_B.cross(I_omega)).cwiseQuotient(vp.inertia_diag);
 }
 
+Vec3 plant_acceleration_W(const VehicleParams& vp, const RigidBodyState& x, const Mat3& R_WB,
+                          const PlantInput& u) {
+  Vec3 f_W = u.f_ext_W;
+  if (u.drag) f_W += drag_force_W(*u.drag, R_WB, x.v_W, u.wind_velocity_W);
+  return translational_acceleration_eq3(vp, R_WB, u.thrust_N, f_W);
+}
+
 RigidBodyDerivative rigid_body_derivative(const VehicleParams& vp, const RigidBodyState& x,
                                           const PlantInput& u) {
   RigidBodyDerivative d;
   d.p_dot_W = x.v_W;
   const Mat3 R_WB = x.R_WB();
-  Vec3 f_W = u.f_ext_W;
-  if (u.drag) f_W += drag_force_W(*u.drag, R_WB, x.v_W, u.wind_velocity_W);
-  d.v_dot_W = translational_acceleration_eq3(vp, R_WB, u.thrust_N, f_W);
+  d.v_dot_W = plant_acceleration_W(vp, x, R_WB, u);
   // q_dot = 1/2 q (x) (0, omega)
   const Quat w(0.0, x.omega_B.x(), x.omega_B.y(), x.omega_B.z());
   const Quat qd = x.q_WB * w;

@@ -49,6 +49,12 @@ Vec3 translational_acceleration_eq3(const VehicleParams& vp, const Mat3& R_WB, d
 /// Angular acceleration of eq. (4)/(5) [rad/s^2].
 Vec3 angular_acceleration_eq4(const VehicleParams& vp, const Vec3& omega_B, const Vec3& tau_B);
 
+/// The plant's translational acceleration at x under u: eq. (3) with the external force and,
+/// when u.drag is set, the drag on the air-relative velocity [m/s^2]. (The v_dot_W of
+/// rigid_body_derivative(); an ideal accelerometer reads it.)
+Vec3 plant_acceleration_W(const VehicleParams& vp, const RigidBodyState& x, const Mat3& R_WB,
+                          const PlantInput& u);
+
 RigidBodyDerivative rigid_body_derivative(const VehicleParams& vp, const RigidBodyState& x,
                                           const PlantInput& u);
 

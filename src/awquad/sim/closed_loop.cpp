@@ -272,9 +272,15 @@ const StepView& ClosedLoop::step() {
   const actuation::Mixer& mixer = md.mixer;
   if (!fault) {
     v.guidance = guidance_->command({t, x_meas.p_W, R_meas, sc.goal_W, s.points_B});
-    // Ideal accelerometer: the plant's acceleration under the thrust last applied and the wind.
-    v.accel_meas_W =
-        model::translational_acceleration_eq3(sc.vehicle, R_WB, s.last_thrust_N, f_ext_W);
+    // Ideal accelerometer: the plant's own acceleration at t_k (its eq. (3) with the wind, the
+    // drag and the thrust it sees now: the rotors' state with rotor dynamics, else the thrust
+    // applied over the last period).
+    const double thrust_now_N =
+        sc.rotor.enabled() ? (mixer.M() * s.rotors.s_rad2_s2())[0] : s.last_thrust_N;
+    v.accel_meas_W = model::plant_acceleration_W(
+        sc.vehicle, x, R_WB,
+        {thrust_now_N, Vec3::Zero(), f_ext_W, sc.drag.enabled() ? &sc.drag : nullptr,
+         wind_velocity_W});
     control::ControlInput& in = s.control_in;
     in.t_s = t;
     in.x = x_meas;
