@@ -31,6 +31,12 @@ target_compile_options(awquad_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshad
 if(AWQUAD_WERROR)
   target_compile_options(awquad_warnings INTERFACE -Werror)
 endif()
+# Code generation of project code. -fno-math-errno: no libm function here is read through errno,
+# so GCC may treat sin, cos, atan2, sqrt ... as pure (merging sin(x) and cos(x) into one sincos,
+# computing a repeated call once, inlining sqrt without its errno branch). The values are those
+# of the same libm calls: outputs are bit-identical (docs/performance.md). Baseline x86-64
+# code generation stays (no -march): bit-identical shards across CPUs.
+target_compile_options(awquad_warnings INTERFACE -fno-math-errno)
 
 # The one version number (project(VERSION) above), as a header every library can include.
 configure_file(src/awquad/version.hpp.in ${PROJECT_BINARY_DIR}/generated/awquad/version.hpp @ONLY)
