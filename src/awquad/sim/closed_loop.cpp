@@ -140,6 +140,10 @@ struct ClosedLoop::State {
   double dist = 0.0;
   double last_thrust_N = 0.0;
   StallDetector stall;  ///< [stall], when enabled
+  // With state noise: the measured state and its attitude at this step.
+  model::RigidBodyState x_meas;
+  Mat3 R_meas = Mat3::Identity();
+  Vec3 Phi_meas = Vec3::Zero();
 };
 
 ClosedLoop::ClosedLoop(const Scenario& sc, const CaseSpec& cs, const LoopOptions& opt)
@@ -162,7 +166,17 @@ ClosedLoop::~ClosedLoop() = default;
 const Scenario& ClosedLoop::scenario() const { return model_->sc; }
 const CaseSpec& ClosedLoop::case_spec() const { return model_->cs; }
 const actuation::Mixer& ClosedLoop::mixer() const { return model_->mixer; }
-const RunMetrics& ClosedLoop::metrics() const { return metrics_; }
+const RunMetrics& ClosedLoop::metrics() const {
+  if (!started_) {  // no step of this run yet: the observers still hold the last run's figures
+    metrics_ = RunMetrics{};
+    metrics_.outcome = outcome_;
+    return metrics_;
+  }
+  metrics_ = metrics_obs_.metrics();
+  metrics_.regimes = regime_obs_.stats();
+  metrics_.outcome = outcome_;
+  return metrics_;
+}
 double ClosedLoop::time() const {
   return static_cast<double>(k_) * model_->control_dt;
 }
@@ -180,6 +194,7 @@ void ClosedLoop::reset() {
   guidance_->reset();
   view_ = StepView{};
   metrics_ = RunMetrics{};
+  outcome_ = Outcome::Timeout;
   k_ = 0;
   started_ = false;
   done_ = false;
@@ -238,7 +253,7 @@ const StepView& ClosedLoop::step() {
   else if (std::abs(R_WB(2, 2)) < 1e-12 || R_WB(2, 2) < 0.0 || std::abs(Phi.x()) >= M_PI / 2 ||
            std::abs(Phi.y()) >= M_PI / 2)
     fault = Outcome::Flipped;
-  else if (sc.stall.enabled && !metrics_.arrival_time_s && goal_distance > S.arrival_radius_m &&
+  else if (sc.stall.enabled && !metrics_obs_.arrival_time_s() && goal_distance > S.arrival_radius_m &&
            s.stall.update(t, goal_distance, sc.stall.window_s, sc.stall.min_progress_m))
     fault = Outcome::Stalled;
   v.clearance_m = clearance;
@@ -247,8 +262,14 @@ const StepView& ClosedLoop::step() {
   v.fault = fault;
 
   // 2. Sense. What the vehicle knows of itself: the true state, or a noisy measurement of it.
-  const model::RigidBodyState x_meas = sc.state_noise.enabled() ? s.state_noise.measure(x) : x;
-  const Mat3 R_meas = sc.state_noise.enabled() ? x_meas.R_WB() : R_WB;
+  // (References: without state noise nothing is copied.)
+  const bool noisy_state = sc.state_noise.enabled();
+  if (noisy_state) {
+    s.x_meas = s.state_noise.measure(x);
+    s.R_meas = s.x_meas.R_WB();
+  }
+  const model::RigidBodyState& x_meas = noisy_state ? s.x_meas : x;
+  const Mat3& R_meas = noisy_state ? s.R_meas : R_WB;
 
   // Sensing at its own rate (rays cast from the true pose); hits are kept in W using the
   // vehicle's own pose estimate and re-expressed in B at every step.
@@ -301,7 +322,8 @@ const StepView& ClosedLoop::step() {
     in.vel_c_W = v.guidance.vel_c_W;
     in.accel_meas_W = v.accel_meas_W;
     // The attitude of x_meas, converted once per step (ControlInput::R_WB, ::Phi).
-    const Vec3 Phi_meas = sc.state_noise.enabled() ? euler_from_rotation(R_meas) : Phi;
+    if (noisy_state) s.Phi_meas = euler_from_rotation(R_meas);
+    const Vec3& Phi_meas = noisy_state ? s.Phi_meas : Phi;
     in.R_WB = &R_meas;
     in.Phi = &Phi_meas;
     v.control = ctrl_->step(in);
@@ -324,18 +346,20 @@ const StepView& ClosedLoop::step() {
   metrics_obs_.on_step(v);
   regime_obs_.on_step(v);
   for (StepObserver* o : observers_) o->on_step(v);
-  metrics_ = metrics_obs_.metrics();
-  metrics_.regimes = regime_obs_.stats();
   k_ = k + 1;
+  const bool arrived = metrics_obs_.arrival_time_s().has_value();
   if (fault) {
-    metrics_.outcome = *fault;
+    outcome_ = *fault;
     done_ = true;
   } else {
-    metrics_.outcome = metrics_.arrival_time_s ? Outcome::Arrived : Outcome::Timeout;
-    done_ = k == n_steps || (S.stop_at_arrival && metrics_.arrival_time_s);
+    outcome_ = arrived ? Outcome::Arrived : Outcome::Timeout;
+    done_ = k == n_steps || (S.stop_at_arrival && arrived);
   }
   if (done_) {
-    for (StepObserver* o : observers_) o->on_finish(metrics_);
+    if (!observers_.empty()) {
+      const RunMetrics& final_metrics = metrics();
+      for (StepObserver* o : observers_) o->on_finish(final_metrics);
+    }
     return v;
   }
 
@@ -361,7 +385,7 @@ const StepView& ClosedLoop::step() {
 
 const RunMetrics& ClosedLoop::run() {
   while (!done_) step();
-  return metrics_;
+  return metrics();
 }
 
 RunResult run_case(const Scenario& sc, const CaseSpec& cs, const RunOptions& opt) {

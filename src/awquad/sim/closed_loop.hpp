@@ -75,7 +75,7 @@ class ClosedLoop {
   /// stop_at_arrival.
   bool done() const { return done_; }
   /// The outcome so far: a fault, else Arrived once the goal was reached, else Timeout.
-  Outcome outcome() const { return metrics().outcome; }
+  Outcome outcome() const { return outcome_; }
 
   /// True state at time() (after the last step's integration) [SI, W z down].
   const model::RigidBodyState& state() const { return x_; }
@@ -85,7 +85,8 @@ class ClosedLoop {
   long steps_taken() const { return k_; }
   /// The last step's view (commands, actuator output, regimes...); before any step, zeros.
   const StepView& last_step() const { return view_; }
-  /// Figures of merit so far (final once done()).
+  /// Figures of merit so far (final once done()); formed from the observers when asked (the
+  /// reference stays valid until the next call or step).
   const RunMetrics& metrics() const;
 
   const Scenario& scenario() const;
@@ -110,7 +111,8 @@ class ClosedLoop {
   StepView view_;
   MetricsObserver metrics_obs_;
   RegimeObserver regime_obs_;
-  RunMetrics metrics_;
+  Outcome outcome_ = Outcome::Timeout;
+  mutable RunMetrics metrics_;  ///< what metrics() last formed
   long k_ = 0;
   bool started_ = false;
   bool done_ = false;

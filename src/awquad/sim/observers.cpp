@@ -9,6 +9,7 @@ void MetricsObserver::on_start(const RunInfo& info) {
   m_ = RunMetrics{};
   m_.min_clearance_m = INFINITY;
   arrival_radius_m_ = info.scenario->simulation.arrival_radius_m;
+  peak_abs_s_cmd_ = 0.0;
   saturated_steps_ = 0;
 }
 
@@ -22,15 +23,21 @@ void MetricsObserver::on_step(const StepView& v) {
   if (act.any_rotor_saturated) ++saturated_steps_;
   for (int i = 0; i < 4; ++i) {
     m_.peak_rotor_speed = std::max(m_.peak_rotor_speed, std::abs(act.w_app[i]));
-    m_.peak_rotor_speed_cmd =
-        std::max(m_.peak_rotor_speed_cmd, std::abs(actuation::signed_sqrt(act.s_cmd[i])));
+    peak_abs_s_cmd_ = std::max(peak_abs_s_cmd_, std::abs(act.s_cmd[i]));
   }
   m_.control_steps = v.k + 1;
   m_.end_time_s = v.t;
   m_.final_goal_distance_m = v.goal_distance_m;
   m_.distance_m = v.distance_m;
-  m_.saturated_percent = 100.0 * static_cast<double>(saturated_steps_) /
-                         static_cast<double>(std::max<long>(m_.control_steps, 1));
+}
+
+RunMetrics MetricsObserver::metrics() const {
+  RunMetrics m = m_;
+  // |signed_sqrt(s)| = sqrt(|s|), and the largest square root is the root of the largest.
+  m.peak_rotor_speed_cmd = std::sqrt(peak_abs_s_cmd_);
+  m.saturated_percent = 100.0 * static_cast<double>(saturated_steps_) /
+                        static_cast<double>(std::max<long>(m.control_steps, 1));
+  return m;
 }
 
 void RegimeObserver::on_start(const RunInfo& info) {
@@ -40,29 +47,41 @@ void RegimeObserver::on_start(const RunInfo& info) {
 
 void RegimeObserver::on_step(const StepView& v) {
   if (!v.opens_interval) return;
-  // Each time in seconds is its step count times the control period; only the counts that
-  // change are converted again (the others keep their value).
-  const auto seconds = [&](long count) { return static_cast<double>(count) * dt_c_; };
   bool any_remark = false, any_fail = false;
   for (int ch = 0; ch < 4; ++ch) {
     switch (v.regimes.regime[ch]) {
-      case design::Regime::Unsaturated: stats_.unsaturated_s[ch] = seconds(++unsat_[ch]); break;
-      case design::Regime::Sector: stats_.sector_s[ch] = seconds(++sector_[ch]); break;
+      case design::Regime::Unsaturated: ++unsat_[ch]; break;
+      case design::Regime::Sector: ++sector_[ch]; break;
       case design::Regime::Remark:
-        stats_.remark_s[ch] = seconds(++remark_[ch]);
+        ++remark_[ch];
         any_remark = true;
         break;
     }
     if (!v.regimes.online_ok[ch]) {
-      stats_.online_failed_s[ch] = seconds(++failed_[ch]);
+      ++failed_[ch];
       any_fail = true;
     }
   }
   if (any_remark) {
-    stats_.any_remark_s = seconds(++any_remark_);
-    if (!stats_.first_remark_s) stats_.first_remark_s = v.t;
+    ++any_remark_;
+    if (!first_remark_s_) first_remark_s_ = v.t;
   }
-  if (any_fail && !stats_.first_online_failure_s) stats_.first_online_failure_s = v.t;
+  if (any_fail && !first_online_failure_s_) first_online_failure_s_ = v.t;
+}
+
+RegimeStats RegimeObserver::stats() const {
+  const auto seconds = [&](long count) { return static_cast<double>(count) * dt_c_; };
+  RegimeStats s;
+  for (int ch = 0; ch < 4; ++ch) {
+    s.unsaturated_s[ch] = seconds(unsat_[ch]);
+    s.sector_s[ch] = seconds(sector_[ch]);
+    s.remark_s[ch] = seconds(remark_[ch]);
+    s.online_failed_s[ch] = seconds(failed_[ch]);
+  }
+  s.any_remark_s = seconds(any_remark_);
+  s.first_remark_s = first_remark_s_;
+  s.first_online_failure_s = first_online_failure_s_;
+  return s;
 }
 
 void TraceRecorder::on_start(const RunInfo& info) {

@@ -15,12 +15,18 @@ class MetricsObserver final : public StepObserver {
  public:
   void on_start(const RunInfo& info) override;
   void on_step(const StepView& v) override;
-  const RunMetrics& metrics() const { return m_; }
-  RunMetrics& metrics() { return m_; }
+  /// The figures so far (outcome left at its default: the loop sets it). The per-step work is
+  /// only comparisons and counts; the derived figures (the saturated share, the commanded
+  /// rotor-speed peak as the square root of the largest |s_cmd|) are formed here, with the
+  /// values the per-step formulas would give (sqrt is monotone and correctly rounded).
+  RunMetrics metrics() const;
+  /// First time within the arrival radius, if any [s].
+  const std::optional<double>& arrival_time_s() const { return m_.arrival_time_s; }
 
  private:
   RunMetrics m_;
   double arrival_radius_m_ = 0.0;
+  double peak_abs_s_cmd_ = 0.0;  ///< max |s_cmd,i| so far [rad^2/s^2]
   long saturated_steps_ = 0;
 };
 
@@ -31,14 +37,14 @@ class RegimeObserver final : public StepObserver {
  public:
   void on_start(const RunInfo& info) override;
   void on_step(const StepView& v) override;
-  /// Occupancy so far, in seconds.
-  const RegimeStats& stats() const { return stats_; }
+  /// Occupancy so far, in seconds: each step count times the control period.
+  RegimeStats stats() const;
 
  private:
   // Step counts behind RegimeStats (exact; converted to seconds with the control period).
   long unsat_[4] = {}, sector_[4] = {}, remark_[4] = {}, failed_[4] = {}, any_remark_ = 0;
   double dt_c_ = 0.0;
-  RegimeStats stats_;
+  std::optional<double> first_remark_s_, first_online_failure_s_;
 };
 
 /// The stall rule of StallSettings: a reference distance to the goal, lowered whenever the
