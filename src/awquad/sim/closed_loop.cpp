@@ -65,8 +65,11 @@ StepRegimes classify_step(const Scenario& sc, const CaseSpec& cs, const Vec3& Ph
 }
 
 bool state_finite(const model::RigidBodyState& x) {
-  return x.p_W.allFinite() && x.v_W.allFinite() && x.omega_B.allFinite() &&
-         x.q_WB.coeffs().allFinite();
+  // y - y is 0 for a finite y and NaN for an infinite or NaN one; a sum of zeros is 0 and a
+  // sum holding a NaN is NaN. One branch-free pass instead of four early-out scans.
+  const Vec3 z = (x.p_W - x.p_W) + (x.v_W - x.v_W) + (x.omega_B - x.omega_B);
+  const Eigen::Vector4d zq = x.q_WB.coeffs() - x.q_WB.coeffs();
+  return z.sum() + zq.sum() == 0.0;
 }
 
 }  // namespace
@@ -138,6 +141,7 @@ struct ClosedLoop::State {
   std::uint64_t scan_index = 0;
   double next_scan_t = 0.0;
   double dist = 0.0;
+  double speed_m_s = 0.0;  ///< |v_W| of the loop's state (kept with it: computed once)
   double last_thrust_N = 0.0;
   StallDetector stall;  ///< [stall], when enabled
   // With state noise: the measured state and its attitude at this step.
@@ -190,6 +194,7 @@ void ClosedLoop::reset() {
   x_ = model::RigidBodyState{};
   x_.p_W = sc.start_W;
   x_.q_WB = quaternion_from_euler(sc.start_euler);
+  st_->speed_m_s = x_.v_W.norm();
   ctrl_->reset(x_);
   guidance_->reset();
   view_ = StepView{};
@@ -245,7 +250,7 @@ const StepView& ClosedLoop::step() {
   if (opt_.steps_done && (k & 255) == 0 && k > 0) opt_.steps_done->fetch_add(256, std::memory_order_relaxed);
   if (opt_.stop_requested && (k & 255) == 0 && opt_.stop_requested->load(std::memory_order_relaxed))
     fault = Outcome::Interrupted;
-  else if (!state_finite(x) || x.v_W.norm() > S.max_speed_m_s ||
+  else if (!state_finite(x) || s.speed_m_s > S.max_speed_m_s ||
            x.omega_B.norm() > S.max_rate_rad_s || (x.p_W - sc.start_W).norm() > S.max_distance_m)
     fault = Outcome::Diverged;
   else if (clearance < S.collision_radius_m)
@@ -376,9 +381,10 @@ const StepView& ClosedLoop::step() {
       u.tau_B = u_rotor.tail<3>();
       s.rotors.step(v.actuators.w_app, dt);
     }
-    const double speed0 = x.v_W.norm();
+    const double speed0 = s.speed_m_s;
     x = model::rk4_step(sc.vehicle, x, u, dt);
-    s.dist += 0.5 * (speed0 + x.v_W.norm()) * dt;  // trapezoid on |v|
+    s.speed_m_s = x.v_W.norm();
+    s.dist += 0.5 * (speed0 + s.speed_m_s) * dt;  // trapezoid on |v|
   }
   return v;
 }
