@@ -3,6 +3,7 @@
 // controller borrowed by the loop flies exactly as the loop's own.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
 
 #include "awquad/control/awc_controller.hpp"
@@ -91,6 +92,42 @@ TEST(ControllerInterface, NonClipAllocatorClosesTheAwcLoopWithTheDelay) {
   const control::AwcController px4({vp, mixer, 1e-3, true, true, /*exact_awc_loop=*/false}, cfg);
   EXPECT_EQ(clip.config().awc_loop, control::AwcLoop::Exact);
   EXPECT_EQ(px4.config().awc_loop, control::AwcLoop::OneSampleDelay);
+}
+
+}  // namespace
+}  // namespace awquad::sim
+
+namespace awquad::sim {
+namespace {
+
+/// Hovers, then from step 5 on commands a roll torque that is not finite.
+class BadTorqueController final : public control::Controller {
+ public:
+  BadTorqueController(double weight_N, double bad) : weight_N_(weight_N), bad_(bad) {}
+  void reset(const model::RigidBodyState&) override { k_ = 0; }
+  const control::ControlOutput& step(const control::ControlInput&) override {
+    out_.u_cmd << weight_N_, (k_++ >= 5 ? bad_ : 0.0), 0.0, 0.0;
+    return out_;
+  }
+
+ private:
+  double weight_N_, bad_;
+  int k_ = 0;
+  control::ControlOutput out_;
+};
+
+TEST(ControllerInterface, ANonFiniteStateEndsTheRunAsDiverged) {
+  // The torque of step 5 makes the state after it non-finite (omega, then q): step 6 sees it.
+  // NaN speeds and rates compare false with the bounds, so only the finiteness check catches it.
+  const Scenario sc = io::paper_scenario({{"simulation.duration", "1.0"}});
+  for (const double bad : {std::nan(""), double(INFINITY), -double(INFINITY)}) {
+    BadTorqueController ctrl(sc.vehicle.mass_kg * sc.vehicle.gravity, bad);
+    ClosedLoop loop(sc, sc.cases.at(0), ctrl);
+    loop.run();
+    EXPECT_EQ(loop.outcome(), Outcome::Diverged) << bad;
+    EXPECT_EQ(loop.steps_taken(), 7) << bad;
+    EXPECT_EQ(loop.metrics().outcome, Outcome::Diverged) << bad;
+  }
 }
 
 }  // namespace
