@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <random>
 #include <string>
 #include <vector>
@@ -205,6 +206,37 @@ TEST(Mixer, SaturatedCommandClipsRotorByRotor) {
     EXPECT_EQ(mx.clip(s_cmd), s_app);
   }
   EXPECT_GT(n_sat, 250);  // the sample really exercises saturation
+}
+
+// Mixer::apply writes its products out (math/small_products.hpp) and builds the record in
+// place: every field must be the bits of the Eigen computation it replaced, typed in here.
+TEST(Mixer, ApplyEqualsTheEigenComputationBitForBit) {
+  const VehicleParams vp;
+  const Mixer mx(vp);
+  const double smax = mx.s_max();
+  std::mt19937 rng(14);
+  std::uniform_real_distribution<double> s(-0.6 * smax, 1.6 * smax);
+  const auto same = [](const Vec4& a, const Vec4& b) { return std::memcmp(&a, &b, sizeof a) == 0; };
+  for (int n = 0; n < 3000; ++n) {
+    const Vec4 u = mx.M() * Vec4(s(rng), s(rng), s(rng), s(rng));
+    for (const bool saturate : {true, false}) {
+      const auto out = mx.apply(u, saturate);
+      const Vec4 s_cmd = mx.M_inv() * u;
+      const Vec4 s_app = saturate ? Vec4(s_cmd.cwiseMax(0.0).cwiseMin(smax)) : s_cmd;
+      const Vec4 u_app = saturate ? Vec4(mx.M() * s_app) : u;
+      ASSERT_TRUE(same(out.u_cmd, u));
+      ASSERT_TRUE(same(out.s_cmd, s_cmd)) << n;
+      ASSERT_TRUE(same(out.s_app, s_app)) << n;
+      ASSERT_TRUE(same(out.u_app, u_app)) << n;
+      ASSERT_TRUE(same(out.deadzone, Vec4(u - u_app))) << n;
+      for (int i = 0; i < 4; ++i) {
+        const double w = s_app[i] >= 0.0 ? std::sqrt(s_app[i]) : -std::sqrt(-s_app[i]);
+        ASSERT_EQ(std::memcmp(&out.w_app[i], &w, sizeof w), 0) << n;
+      }
+      ASSERT_EQ(out.any_rotor_saturated, (s_cmd.array() < 0.0).any() || (s_cmd.array() > smax).any());
+      ASSERT_TRUE(same(mx.saturate(u), Vec4(mx.M() * Vec4(s_cmd.cwiseMax(0.0).cwiseMin(smax)))));
+    }
+  }
 }
 
 TEST(Mixer, SaturationExampleFullThrottle) {

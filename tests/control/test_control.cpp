@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <numbers>
 #include <random>
 #include <vector>
@@ -69,6 +70,27 @@ TEST(CompanionFilter, RepeatedPoleStepResponseAndDerivatives) {
         f.advance(1.0);
       }
       EXPECT_LT(worst, 1e-11) << "n = " << n << ", a = " << a;
+    }
+  }
+}
+
+// derivatives<N> reads the state directly: the same values as derivative(j, u), j < N, for
+// every order the reference model may have (the order-th derivative included when N = n + 1).
+TEST(CompanionFilter, DerivativesEqualsDerivativeOneByOne) {
+  std::mt19937 rng(16);
+  std::uniform_real_distribution<double> U(-2.0, 2.0);
+  for (int n = 3; n <= awquad::control::kMaxFilterOrder; ++n) {
+    CompanionFilter f = CompanionFilter::repeated_pole(n, 10.0, 1e-3);
+    f.reset(U(rng));
+    for (int k = 0; k < 50; ++k) {
+      const double u = U(rng);
+      double y[4];
+      f.derivatives(u, y);
+      for (int j = 0; j < 4; ++j) ASSERT_EQ(y[j], f.derivative(j, u)) << n << " " << j;
+      double y3[3];
+      f.derivatives(u, y3);
+      for (int j = 0; j < 3; ++j) ASSERT_EQ(y3[j], f.derivative(j, u));
+      f.advance(u);
     }
   }
 }
@@ -394,6 +416,32 @@ TEST(DesiredAttitude, Eq52AccelerationMatchesFiniteDifferences) {
 
 // ---------------------------------------------------------------------------------------------
 // Controller end to end.
+
+// The eq. (52) functions write their products out (mat3_times) and inline: they must give the
+// bits of the Eigen expressions they replaced, typed in here.
+TEST(DesiredAttitude, Eq52WrittenOutEqualsTheEigenProductsBitForBit) {
+  std::mt19937_64 rng(52);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  const auto same = [](const Vec3& a, const Vec3& b) { return std::memcmp(&a, &b, sizeof a) == 0; };
+  for (int k = 0; k < 20000; ++k) {
+    const Vec3 Phi(3.0 * U(rng), 1.5 * U(rng), 3.0 * U(rng));
+    const Vec3 Phi_dot(5.0 * U(rng), 5.0 * U(rng), 5.0 * U(rng));
+    const Vec3 Pd(U(rng), U(rng), U(rng)), Pd_dot(4.0 * U(rng), 4.0 * U(rng), 0.0),
+        Pd_ddot(40.0 * U(rng), 40.0 * U(rng), 0.0), K(1.0 + U(rng), 1.0, 2.0 + U(rng));
+    const awquad::EulerTrig trig(Phi);
+    const Mat3 Q = awquad::euler_rate_map_Q(Phi), Qd = awquad::euler_rate_map_Q_dot(Phi, Phi_dot);
+    const Vec3 w_eigen = Q * (Pd_dot - K.cwiseProduct(Phi - Pd));
+    const Vec3 wd_eigen = Qd * (Pd_dot - K.cwiseProduct(Phi - Pd)) +
+                          Q * (Pd_ddot - K.cwiseProduct(Phi_dot - Pd_dot));
+    ASSERT_TRUE(same(awquad::control::desired_angular_velocity_eq52(Phi, trig, Pd, Pd_dot, K),
+                     w_eigen))
+        << k;
+    ASSERT_TRUE(same(awquad::control::desired_angular_acceleration_eq52(Phi, trig, Phi_dot, Pd,
+                                                                        Pd_dot, Pd_ddot, K),
+                     wd_eigen))
+        << k;
+  }
+}
 
 TEST(Controller, HoverAtRestGivesWeightAndNoTorque) {
   const VehicleParams vp;

@@ -5,12 +5,15 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <numbers>
 #include <random>
 
+#include "awquad/math/euler_rate_maps.hpp"
 #include "awquad/math/jet.hpp"
 #include "awquad/math/rotation.hpp"
 #include "awquad/math/saturation.hpp"
+#include "awquad/math/small_products.hpp"
 
 namespace {
 
@@ -267,6 +270,86 @@ TEST(Saturation, SatAndDeadzoneSmallCases) {
 TEST(SaturationDeathTest, InvertedLimitsAbort) {
   GTEST_FLAG_SET(death_test_style, "threadsafe");
   EXPECT_DEATH((void)awquad::sat(0.0, 1.0, -1.0), "lower limit above upper limit");
+}
+
+}  // namespace
+
+namespace {
+
+// Bit-for-bit equality (-0 and +0 differ, a NaN equals the same NaN).
+template <class A, class B>
+bool same_bits(const A& a, const B& b) {
+  static_assert(sizeof(a) == sizeof(b));
+  return std::memcmp(&a, &b, sizeof a) == 0;
+}
+
+// Entries of every scale and sign, with exact zeros of both signs and ones mixed in (the
+// Euler-rate maps have constant 0 and 1 entries).
+double random_entry(std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  std::uniform_int_distribution<int> kind(0, 9), ex(-30, 30);
+  switch (kind(rng)) {
+    case 0: return 0.0;
+    case 1: return -0.0;
+    case 2: return 1.0;
+    default: return std::ldexp(U(rng), ex(rng));
+  }
+}
+
+TEST(SmallProducts, Mat3TimesEqualsEigensProductBitForBit) {
+  std::mt19937_64 rng(3);
+  int differs_from_left_to_right = 0;  // the inputs do tell the groupings apart
+  for (int k = 0; k < 20000; ++k) {
+    Mat3 A, B;  // column-major, like every Mat3 of the controller (a transposed, row-major
+                // operand takes another Eigen kernel with other groupings)
+    Vec3 v, w;
+    for (int i = 0; i < 9; ++i) A.data()[i] = random_entry(rng), B.data()[i] = random_entry(rng);
+    for (int i = 0; i < 3; ++i) v[i] = random_entry(rng), w[i] = random_entry(rng);
+    const Vec3 eigen = A * v;
+    ASSERT_TRUE(same_bits(awquad::mat3_times(A, v), eigen)) << k;
+    // The forms the controller replaced: a product with an expression, a sum of products.
+    const Vec3 eigen_expr = A * (v - w.cwiseProduct(v));
+    ASSERT_TRUE(same_bits(awquad::mat3_times(A, v - w.cwiseProduct(v)), eigen_expr)) << k;
+    const Vec3 eigen_sum = A * v + B * w;
+    ASSERT_TRUE(same_bits(Vec3(awquad::mat3_times(A, v) + awquad::mat3_times(B, w)), eigen_sum))
+        << k;
+    const double z_left = A(2, 0) * v[0] + A(2, 1) * v[1] + A(2, 2) * v[2];
+    differs_from_left_to_right += !same_bits(z_left, eigen[2]);
+  }
+  EXPECT_GT(differs_from_left_to_right, 100);
+}
+
+TEST(SmallProducts, Mat4TimesEqualsEigensProductBitForBit) {
+  std::mt19937_64 rng(4);
+  for (int k = 0; k < 20000; ++k) {
+    awquad::Mat4 A;
+    awquad::Vec4 v;
+    for (int i = 0; i < 16; ++i) A.data()[i] = random_entry(rng);
+    for (int i = 0; i < 4; ++i) v[i] = random_entry(rng);
+    const awquad::Vec4 eigen = A * v;
+    ASSERT_TRUE(same_bits(awquad::mat4_times(A, v), eigen)) << k;
+  }
+}
+
+// The inline Euler-rate maps (euler_rate_maps.hpp) equal those of rotation.hpp, and their
+// written-out products equal Eigen's, bit for bit.
+TEST(SmallProducts, EulerRateMapProductsEqualEigensBitForBit) {
+  std::mt19937 rng(5);
+  std::mt19937_64 rng64(6);
+  for (int k = 0; k < 5000; ++k) {
+    const Vec3 Phi = random_euler(rng);
+    const Vec3 Phi_dot(random_entry(rng64), random_entry(rng64), random_entry(rng64));
+    const Vec3 v(random_entry(rng64), random_entry(rng64), random_entry(rng64));
+    const awquad::EulerTrig trig(Phi);
+    const Mat3 Q = awquad::euler_rate_map_Q(Phi), Qi = awquad::euler_rate_map_Q_inv(Phi),
+               Qd = awquad::euler_rate_map_Q_dot(Phi, Phi_dot);
+    ASSERT_TRUE(same_bits(awquad::euler_rate_map_Q_inline(trig), Q));
+    ASSERT_TRUE(same_bits(awquad::euler_rate_map_Q_inv_inline(trig), Qi));
+    ASSERT_TRUE(same_bits(awquad::euler_rate_map_Q_dot_inline(trig, Phi_dot), Qd));
+    ASSERT_TRUE(same_bits(awquad::mat3_times(Q, v), Vec3(Q * v))) << k;
+    ASSERT_TRUE(same_bits(awquad::mat3_times(Qi, v), Vec3(Qi * v))) << k;
+    ASSERT_TRUE(same_bits(awquad::mat3_times(Qd, v), Vec3(Qd * v))) << k;
+  }
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "awquad/math/assert.hpp"
+#include "awquad/math/small_products.hpp"
 
 namespace awquad::actuation {
 
@@ -16,29 +17,49 @@ Mixer::Mixer(const model::VehicleParams& vp)
                 "mixer inverse is not exact");
 }
 
-Vec4 Mixer::clip(const Vec4& s) const { return s.cwiseMax(0.0).cwiseMin(s_max_); }
+namespace {
 
-Vec4 Mixer::saturate(const Vec4& u_cmd) const { return M_ * clip(M_inv_ * u_cmd); }
+// The helpers of apply(), clip() and output(), inlined into apply(): the products written out
+// (mat4_times: Eigen's bits), the record built in place, the saturation test two rotors per
+// vector (GCC's vector extension; the same comparisons as one by one). Once per control step
+// on every saturating run.
+typedef double Double2 __attribute__((vector_size(16)));
 
+[[gnu::always_inline]] inline Vec4 clip_to(const Vec4& s, double s_max) {
+  return s.cwiseMax(0.0).cwiseMin(s_max);
+}
+
+[[gnu::always_inline]] inline ActuatorOutput make_output(const Vec4& u_cmd, const Vec4& s_cmd,
+                                                         const Vec4& s_app, const Vec4& u_app,
+                                                         double s_max) {
+  Double2 lo, hi;
+  __builtin_memcpy(&lo, s_cmd.data(), sizeof lo);
+  __builtin_memcpy(&hi, s_cmd.data() + 2, sizeof hi);
+  const auto outside = (lo < 0.0) | (lo > s_max) | (hi < 0.0) | (hi > s_max);
+  Vec4 w_app;
+  for (int i = 0; i < 4; ++i) w_app[i] = signed_sqrt(s_app[i]);
+  return ActuatorOutput{u_cmd, s_cmd, s_app, w_app, u_app, u_cmd - u_app,
+                        (outside[0] | outside[1]) != 0};
+}
+
+}  // namespace
+
+Vec4 Mixer::clip(const Vec4& s) const { return clip_to(s, s_max_); }
+
+Vec4 Mixer::saturate(const Vec4& u_cmd) const {
+  return mat4_times(M_, clip_to(mat4_times(M_inv_, u_cmd), s_max_));
+}
 
 ActuatorOutput Mixer::apply(const Vec4& u_cmd, bool saturate_rotors) const {
-  const Vec4 s_cmd = M_inv_ * u_cmd;
-  if (!saturate_rotors) return output(u_cmd, s_cmd, s_cmd, u_cmd);
-  const Vec4 s_app = clip(s_cmd);
-  return output(u_cmd, s_cmd, s_app, M_ * s_app);
+  const Vec4 s_cmd = mat4_times(M_inv_, u_cmd);
+  if (!saturate_rotors) return make_output(u_cmd, s_cmd, s_cmd, u_cmd, s_max_);
+  const Vec4 s_app = clip_to(s_cmd, s_max_);
+  return make_output(u_cmd, s_cmd, s_app, mat4_times(M_, s_app), s_max_);
 }
 
 ActuatorOutput Mixer::output(const Vec4& u_cmd, const Vec4& s_cmd, const Vec4& s_app,
                              const Vec4& u_app) const {
-  ActuatorOutput out;
-  out.u_cmd = u_cmd;
-  out.s_cmd = s_cmd;
-  for (int i = 0; i < 4; ++i) out.any_rotor_saturated |= (s_cmd[i] < 0.0 || s_cmd[i] > s_max_);
-  out.s_app = s_app;
-  out.u_app = u_app;
-  for (int i = 0; i < 4; ++i) out.w_app[i] = signed_sqrt(s_app[i]);
-  out.deadzone = u_cmd - u_app;
-  return out;
+  return make_output(u_cmd, s_cmd, s_app, u_app, s_max_);
 }
 
 }  // namespace awquad::actuation

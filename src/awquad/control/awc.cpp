@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "awquad/math/assert.hpp"
+#include "awquad/math/small_products.hpp"
 
 namespace awquad::control {
 
@@ -14,7 +15,7 @@ double awc_loop_residual(const actuation::Mixer& mixer, const Vec4& K_A, const V
 }
 
 Vec4 solve_awc_loop_equal_gains(const actuation::Mixer& mixer, double K, const Vec4& u0) {
-  const Vec4 s0 = mixer.M_inv() * u0;
+  const Vec4 s0 = mat4_times(mixer.M_inv(), u0);
   const double smax = mixer.s_max();
   Vec4 s;
   for (int i = 0; i < 4; ++i) {
@@ -25,7 +26,7 @@ Vec4 solve_awc_loop_equal_gains(const actuation::Mixer& mixer, double K, const V
     else
       s[i] = s0[i];
   }
-  return mixer.M() * s;
+  return mat4_times(mixer.M(), s);
 }
 
 namespace {
@@ -72,7 +73,7 @@ AwcLoopResult solve_awc_loop(const actuation::Mixer& mixer, const Vec4& K_A, con
   AWQUAD_ASSERT(K_A.minCoeff() >= 0.0, "AWC gains must be non-negative");
   AwcLoopResult r;
   const double smax = mixer.s_max();
-  const Vec4 s0 = mixer.M_inv() * u0;
+  const Vec4 s0 = mat4_times(mixer.M_inv(), u0);  // Eigen's bits, inline (small_products.hpp)
   if (s0.minCoeff() >= 0.0 && s0.maxCoeff() <= smax) {
     r.u = u0;
     r.how = AwcLoopSolution::Unsaturated;

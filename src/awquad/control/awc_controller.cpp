@@ -4,6 +4,8 @@
 
 #include "awquad/control/laws.hpp"
 #include "awquad/math/error.hpp"
+#include "awquad/math/euler_rate_maps.hpp"
+#include "awquad/math/small_products.hpp"
 
 namespace awquad::control {
 
@@ -100,24 +102,17 @@ const ControlOutput& AwcController::step_at(const model::RigidBodyState& x, cons
   const Gains& G = cfg_.gains;
   const double m = vp_.mass_kg, g = vp_.gravity;
   const EulerTrig trig(Phi);  // shared by every Q, Q^-1, Q_dot below
-  const Mat3 Q_inv = euler_rate_map_Q_inv(trig);
-  const Vec3 Phi_dot = Q_inv * x.omega_B;  // eq. (8)
+  const Mat3 Q_inv = euler_rate_map_Q_inv_inline(trig);
+  const Vec3 Phi_dot = mat3_times(Q_inv, x.omega_B);  // eq. (8)
 
   // Reference model outputs (u_d, v_d, w_d) and derivatives at t_k (Section III-C, [14]).
-  double yd[3][4] = {};
+  double yd[3][4];
   const int n_der = std::min(cfg_.reference_order, 3);
-  if (n_der == 3) {  // every order >= 3 (the analytic derivatives): the loop unrolled
-    for (int i = 0; i < 3; ++i) {
-      const CompanionFilter& f = ref_[i];
-      const double u = vel_c_W[i];
-      yd[i][0] = f.derivative(0, u);
-      yd[i][1] = f.derivative(1, u);
-      yd[i][2] = f.derivative(2, u);
-      yd[i][3] = f.derivative(3, u);
-    }
+  if (n_der == 3) {  // every order >= 3 (the analytic derivatives): read the states directly
+    for (int i = 0; i < 3; ++i) ref_[i].derivatives(vel_c_W[i], yd[i]);
   } else {
     for (int i = 0; i < 3; ++i)
-      for (int j = 0; j <= n_der; ++j) yd[i][j] = ref_[i].derivative(j, vel_c_W[i]);
+      for (int j = 0; j < 4; ++j) yd[i][j] = j <= n_der ? ref_[i].derivative(j, vel_c_W[i]) : 0.0;
   }
   for (int i = 0; i < 3; ++i) {
     o.vel_d_W[i] = yd[i][0];
@@ -147,7 +142,7 @@ const ControlOutput& AwcController::step_at(const model::RigidBodyState& x, cons
   const Jet2 wdd_jet(yd[2][1], yd[2][2]);
   const ThrustLawTerms<Jet2> T_jet = thrust_law_eq27<Jet2>(m, g, wdd_jet, e_w_jet, cc_jet, G.K_w);
   const double T_dot = (T_jet.T_beta + T_jet.T_C).d1;  // d/dt of the nominal law, as in [14]
-  const Vec3 b3_dot_W = R * x.omega_B.cross(Vec3::UnitZ());
+  const Vec3 b3_dot_W = mat3_times(R, x.omega_B.cross(Vec3::UnitZ()));
   const Vec3 j_model = -(T_dot * b3_W + T_model * b3_dot_W) / m;
 
   // Desired attitude (51) and its derivatives.
@@ -162,9 +157,8 @@ const ControlOutput& AwcController::step_at(const model::RigidBodyState& x, cons
     double psi_ddot = 0.0;
     if (have_last_) {
       const Vec3 omega_dot = model::angular_acceleration_eq4(vp_, x.omega_B, tau_app_last_);
-      psi_ddot = (Q_inv *
-                  (omega_dot - euler_rate_map_Q_dot(trig, Phi_dot) * Phi_dot))
-                     .z();
+      const Mat3 Q_dot = euler_rate_map_Q_dot_inline(trig, Phi_dot);
+      psi_ddot = mat3_times(Q_inv, omega_dot - mat3_times(Q_dot, Phi_dot)).z();
     }
     const Jet2 psi(Phi.z(), Phi_dot.z(), psi_ddot);
     const RollPitch<Jet2> rp = desired_roll_pitch_eq51(alpha[0], alpha[1], alpha[2], psi, g);

@@ -41,6 +41,16 @@ class CompanionFilter {
     if (j < n) return x_[j];
     return highest_derivative(u);
   }
+  /// y[j] = derivative(j, u) for j = 0 .. N-1, N <= order() + 1: the state read directly
+  /// (no per-element checks), with one test for the order-th derivative when N = order() + 1.
+  template <int N>
+  void derivatives(double u, double (&y)[N]) const {
+    static_assert(N >= 1 && N <= kMaxFilterOrder + 1);
+    AWQUAD_ASSERT(N <= order() + 1, "derivative order beyond the filter order");
+    const double* x = x_.data();
+    for (int j = 0; j + 1 < N; ++j) y[j] = x[j];
+    y[N - 1] = N - 1 < order() ? x[N - 1] : highest_derivative(u);
+  }
   /// Advances one hold period with u held (exact discretisation).
   void advance(double u);
 

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "awquad/math/euler_rate_maps.hpp"
+
 namespace awquad {
 
 Mat3 rotation_from_euler(const Vec3& Phi) {
@@ -52,32 +54,10 @@ Mat3 euler_rate_map_Q_dot(const Vec3& Phi, const Vec3& Phi_dot) {
   return euler_rate_map_Q_dot(EulerTrig(Phi), Phi_dot);
 }
 
-Mat3 euler_rate_map_Q(const EulerTrig& e) {
-  const double cf = e.cos_phi, sf = e.sin_phi, ct = e.cos_theta, st = e.sin_theta;
-  Mat3 Q;
-  Q << 1.0, 0.0, -st,  //
-      0.0, cf, sf * ct,  //
-      0.0, -sf, cf * ct;
-  return Q;
-}
-
-Mat3 euler_rate_map_Q_inv(const EulerTrig& e) {
-  const double cf = e.cos_phi, sf = e.sin_phi, ct = e.cos_theta, tt = e.tan_theta;
-  Mat3 Qi;
-  Qi << 1.0, sf * tt, cf * tt,  //
-      0.0, cf, -sf,             //
-      0.0, sf / ct, cf / ct;
-  return Qi;
-}
-
+Mat3 euler_rate_map_Q(const EulerTrig& e) { return euler_rate_map_Q_inline(e); }
+Mat3 euler_rate_map_Q_inv(const EulerTrig& e) { return euler_rate_map_Q_inv_inline(e); }
 Mat3 euler_rate_map_Q_dot(const EulerTrig& e, const Vec3& Phi_dot) {
-  const double cf = e.cos_phi, sf = e.sin_phi, ct = e.cos_theta, st = e.sin_theta;
-  const double fd = Phi_dot.x(), td = Phi_dot.y();
-  Mat3 Qd;
-  Qd << 0.0, 0.0, -ct * td,                          //
-      0.0, -sf * fd, cf * fd * ct - sf * st * td,     //
-      0.0, -cf * fd, -sf * fd * ct - cf * st * td;
-  return Qd;
+  return euler_rate_map_Q_dot_inline(e, Phi_dot);
 }
 
 Vec3 direction_from_azimuth_elevation_deg(double az_deg, double el_deg) {
