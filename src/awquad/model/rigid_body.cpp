@@ -55,17 +55,18 @@ namespace {
   return {txz + twy, tyz - twx, 1.0 - (txx + tyy)};
 }
 
-/// rigid_body_derivative() without drag, with the stage-independent terms of eq. (3) given:
+/// rigid_body_derivative() without drag at the state x whose quaternion, normalised, is q_unit
+/// (the stage states of RK4 are not unit), with the stage-independent terms of eq. (3) given:
 /// T/m and f_ext/m (computed once per RK4 step). The same operations on the same values as
 /// translational_acceleration_eq3(), so the same bits.
 [[gnu::always_inline]] inline RigidBodyDerivative derivative_without_drag(
-    const VehicleParams& vp, const RigidBodyState& x, double thrust_over_mass,
+    const VehicleParams& vp, const RigidBodyState& x, const Quat& q_unit, double thrust_over_mass,
     const Vec3& f_over_mass, const Vec3& tau_B) {
   RigidBodyDerivative d;
   d.p_dot_W = x.v_W;
-  d.v_dot_W = Vec3(0.0, 0.0, vp.gravity) - thrust_over_mass * body_z_axis_W(x.q_WB) + f_over_mass;
+  d.v_dot_W = Vec3(0.0, 0.0, vp.gravity) - thrust_over_mass * body_z_axis_W(q_unit) + f_over_mass;
   const Quat w(0.0, x.omega_B.x(), x.omega_B.y(), x.omega_B.z());
-  const Quat qd = x.q_WB * w;
+  const Quat qd = q_unit * w;
   d.q_dot = 0.5 * Eigen::Vector4d(qd.w(), qd.x(), qd.y(), qd.z());
   d.omega_dot_B = eq4(vp, x.omega_B, tau_B);
   return d;
@@ -90,10 +91,16 @@ RigidBodyState rk4_step(const VehicleParams& vp, const RigidBodyState& x, const 
   // Without drag the thrust and external-force terms of eq. (3) are the same at every stage.
   const double thrust_over_mass = u.thrust_N / vp.mass_kg;
   const Vec3 f_over_mass = u.f_ext_W / vp.mass_kg;
-  auto f = [&](RigidBodyState s) {
-    s.q_WB.normalize();
-    if (u.drag) return rigid_body_derivative(vp, s, u);
-    return derivative_without_drag(vp, s, thrust_over_mass, f_over_mass, u.tau_B);
+  // The derivative at a stage state s, its quaternion normalised first (a copy of it).
+  const auto f = [&](const RigidBodyState& s) __attribute__((always_inline)) {
+    if (u.drag) {
+      RigidBodyState n = s;
+      n.q_WB.normalize();
+      return rigid_body_derivative(vp, n, u);
+    }
+    Quat q = s.q_WB;
+    q.normalize();
+    return derivative_without_drag(vp, s, q, thrust_over_mass, f_over_mass, u.tau_B);
   };
   const RigidBodyDerivative k1 = f(x);
   const RigidBodyDerivative k2 = f(add_scaled(x, k1, 0.5 * dt_s));
