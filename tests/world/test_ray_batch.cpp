@@ -3,13 +3,16 @@
 // obstacle in index order; World::signed_distance (hierarchy) against the minimum over every
 // obstacle; World::obstacles_near against the distances. Seeded random scenes with duplicated
 // and face-sharing obstacles (ties), axis-aligned poses (rays parallel to faces and axes, grazing
-// rays), and poses on, just off and inside surfaces.
+// rays), and poses on, just off and inside surfaces; forests of pillars seen from beside, above
+// and below (the tangent-plane culling), rays tangent to a pillar, boxes seen from outside their
+// faces, tilted attitudes up to the flip limit.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -183,6 +186,140 @@ TEST(RayBatch, GrazingRaysAndTiesOnSharedFaces) {
     expect_same_hits(got, reference_scan(sensor, world, p, Mat3::Identity()), "grazing");
     EXPECT_FALSE(got.empty());
   }
+}
+
+/// Vertical pillars of radii from 2 mm to 1 m (heights 0.3-6 m), some touching or overlapping.
+std::vector<Obstacle> random_pillars(std::mt19937_64& g, int n, double half) {
+  std::uniform_real_distribution<double> pos(-half, half), u01(0.0, 1.0);
+  std::vector<Obstacle> obs;
+  for (int i = 0; i < n; ++i) {
+    const double r = 0.002 * std::pow(500.0, u01(g));  // log-uniform in [0.002, 1]
+    obs.push_back(Cylinder{Vec3(pos(g), pos(g), 2.0 * pos(g) / half), r, 0.3 + 5.7 * u01(g)});
+  }
+  return obs;
+}
+
+/// A pose near pillar `c`: beside it (just outside, on or inside its radius, far), above or
+/// below it within its radius (over the cap), or on the cap's rim.
+Vec3 pose_near_pillar(const Cylinder& c, std::mt19937_64& g) {
+  std::uniform_real_distribution<double> u01(0.0, 1.0), ang(-3.2, 3.2);
+  const double a = ang(g);
+  const Vec3 radial(std::cos(a), std::sin(a), 0.0);
+  const double h = 0.5 * c.height_m;
+  const double dz = (u01(g) - 0.5) * 2.4 * h;  // within and beyond the height
+  switch (g() % 8) {
+    case 0: return c.center_W + c.radius_m * (1.0 + 1e-12) * radial + Vec3(0, 0, dz);
+    case 1: return c.center_W + c.radius_m * (1.0 + 1e-3 * u01(g)) * radial + Vec3(0, 0, dz);
+    case 2: return c.center_W + c.radius_m * (1.0 + 0.05 * u01(g)) * radial + Vec3(0, 0, dz);
+    case 3: return c.center_W + c.radius_m * (1.0 + 4.0 * u01(g)) * radial + Vec3(0, 0, dz);
+    case 4: return c.center_W + (0.5 + 3.5 * u01(g)) * radial + Vec3(0, 0, dz);
+    case 5: return c.center_W + c.radius_m * u01(g) * radial + Vec3(0, 0, -h - 2.0 * u01(g));
+    case 6: return c.center_W + c.radius_m * u01(g) * radial + Vec3(0, 0, h + 2.0 * u01(g));
+    default: return c.center_W + c.radius_m * radial + Vec3(0, 0, u01(g) < 0.5 ? -h : h);
+  }
+}
+
+/// Roll and pitch up to the flip limit (|angle| < 90 deg), any yaw; a quarter level.
+Mat3 tilted_attitude(std::mt19937_64& g, int k) {
+  std::uniform_real_distribution<double> tilt(-1.5707, 1.5707), yaw(-3.2, 3.2);
+  if (k % 4 == 0) return awquad::rotation_from_euler(Vec3(0.0, 0.0, yaw(g)));
+  return awquad::rotation_from_euler(Vec3(tilt(g), tilt(g), yaw(g)));
+}
+
+TEST(RayBatch, CullingKeepsEveryHitBesideAboveAndBelowPillars) {
+  // The tangent-plane wedge and the cap plane of the cylinders: sensors just outside, on and
+  // inside the radius, above and below the caps, far from thin pillars, at attitudes up to
+  // the flip limit, for all three sensors. Any ray the culling wrongly skipped would be
+  // missing (or report a farther obstacle) against the brute force.
+  std::mt19937_64 g(1516);
+  const std::vector<RangeSensorConfig> configs = sensor_configs();
+  long hits = 0, compared = 0;
+  for (int scene = 0; scene < 24; ++scene) {
+    const int n = std::vector<int>{1, 2, 6, 30}[static_cast<std::size_t>(scene % 4)];
+    const World world(random_pillars(g, n, scene % 2 == 0 ? 2.0 : 6.0));
+    for (const RangeSensorConfig& cfg : configs) {
+      const RangeSensor sensor(cfg);
+      std::vector<Vec3> got;
+      for (int pose = 0; pose < 12; ++pose) {
+        const auto& c = std::get<Cylinder>(world.obstacles()[g() % static_cast<std::uint64_t>(n)]);
+        const Vec3 p = pose_near_pillar(c, g);
+        const Mat3 R = tilted_attitude(g, pose);
+        sensor.scan(world, p, R, got);
+        const std::vector<Vec3> want = reference_scan(sensor, world, p, R);
+        expect_same_hits(got, want, "scene " + std::to_string(scene) + " pose " + std::to_string(pose));
+        hits += static_cast<long>(want.size());
+        ++compared;
+      }
+    }
+  }
+  EXPECT_GT(hits, 20000);
+  EXPECT_EQ(compared, 24 * 3 * 12);
+}
+
+TEST(RayBatch, CullingKeepsRaysTangentToAPillar) {
+  // Pillars placed so that a ray of the sensor is tangent to the side (to rounding), or
+  // passes 1e-9 radii inside or outside it, from near and from far, thin and thick pillars,
+  // at level and tilted attitudes: the rays the wedge's boundary planes are closest to.
+  std::mt19937_64 g(1517);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  for (const RangeSensorConfig& cfg : sensor_configs()) {
+    const RangeSensor sensor(cfg);
+    const std::vector<Vec3>& dirs = sensor.ray_directions_B();
+    std::vector<Vec3> got;
+    long tangent_hits = 0;
+    for (int k = 0; k < 300; ++k) {
+      const Mat3 R = tilted_attitude(g, k);
+      const Vec3 p(u01(g) - 0.5, u01(g) - 0.5, u01(g) - 0.5);
+      const Vec3 u = R * dirs[g() % dirs.size()];
+      const Vec3 u_xy(u.x(), u.y(), 0.0);
+      if (u_xy.norm() < 1e-3) continue;  // a vertical ray has no tangent pillar
+      const double r = 0.003 * std::pow(300.0, u01(g));
+      const double t = (r + 0.1 + 3.0 * u01(g)) / u_xy.norm();  // along the ray, within range
+      const Vec3 side = Vec3(-u.y(), u.x(), 0.0).normalized() * (g() % 2 == 0 ? 1.0 : -1.0);
+      const double off = std::vector<double>{1.0, 1.0 - 1e-9, 1.0 + 1e-9}[g() % 3];
+      const Vec3 center = p + t * u + off * r * side;  // the ray passes off * r from the axis
+      const World world({Cylinder{Vec3(center.x(), center.y(), p.z() + t * u.z()), r, 0.5}});
+      sensor.scan(world, p, R, got);
+      const std::vector<Vec3> want = reference_scan(sensor, world, p, R);
+      expect_same_hits(got, want, "tangent case " + std::to_string(k));
+      tangent_hits += static_cast<long>(want.size());
+    }
+    EXPECT_GT(tangent_hits, 100);
+  }
+}
+
+TEST(RayBatch, CullingKeepsEveryHitOutsideBoxFacesAndWithSharedWorkspaces) {
+  // Boxes seen from outside one, two or three of their slabs (the face planes cull), flat
+  // boxes seen edge-on, the sensor in a face's plane; one Workspace shared by two sensors of
+  // different sizes, and a scan counter about to wrap.
+  std::mt19937_64 g(1518);
+  std::uniform_real_distribution<double> u01(0.0, 1.0), pos(-2.0, 2.0);
+  const std::vector<RangeSensorConfig> configs = sensor_configs();
+  std::vector<RangeSensor> sensors;
+  for (const RangeSensorConfig& cfg : configs) sensors.emplace_back(cfg);
+  RangeSensor::Workspace shared;
+  shared.scan_id = std::numeric_limits<std::uint32_t>::max() - 40;
+  std::vector<Vec3> got;
+  for (int k = 0; k < 240; ++k) {
+    std::vector<Obstacle> obs;
+    for (int i = 0; i < 4; ++i) {
+      Vec3 size(0.05 + u01(g), 0.05 + u01(g), 0.05 + u01(g));
+      size[static_cast<int>(g() % 3)] *= (g() % 2 == 0) ? 1e-3 : 8.0;  // flat or long
+      obs.push_back(Box{Vec3(pos(g), pos(g), pos(g)), size});
+    }
+    obs.push_back(Cylinder{Vec3(pos(g), pos(g), pos(g)), 0.2, 1.0});
+    const World world(obs);
+    const Box& b = std::get<Box>(obs[g() % 4]);
+    Vec3 p(pos(g), pos(g), pos(g));
+    const int ax = static_cast<int>(g() % 3);
+    if (k % 3 == 1) p[ax] = b.center_W[ax] + 0.5 * b.size_m[ax];  // in a face's plane
+    if (k % 3 == 2) p = b.center_W + Vec3(0.5 * b.size_m.x(), 0.5 * b.size_m.y(), 0.5 * b.size_m.z());
+    const Mat3 R = tilted_attitude(g, k);
+    const RangeSensor& sensor = sensors[static_cast<std::size_t>(k) % sensors.size()];
+    sensor.scan(world, p, R, got, shared);
+    expect_same_hits(got, reference_scan(sensor, world, p, R), "box case " + std::to_string(k));
+  }
+  EXPECT_LT(shared.scan_id, 1000u);  // the counter wrapped and scans stayed exact
 }
 
 TEST(RayBatch, SignedDistanceEqualsTheMinimumOverEveryObstacle) {

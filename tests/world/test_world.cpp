@@ -1,6 +1,7 @@
 // Tests for awquad::world: exact signed distances, ray casts and the range sensor.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <atomic>
 #include <cmath>
@@ -579,6 +580,31 @@ TEST(RangeSensor, RangeLimitsAndScanDoesNotAllocate) {
   EXPECT_EQ(after - before, 0) << "scan allocated";
   EXPECT_EQ(hits_B.data(), data_before);
   EXPECT_EQ(hits_B.size(), sensor.ray_count());  // every ray meets a wall within 4 m
+}
+
+TEST(RangeSensor, LazyScanWithAWorkspaceDoesNotAllocate) {
+  // The pillar of the bench scene seen from beside (few groups of rays reached: the lazy
+  // rotation and the hits of the touched groups only), from above its cap and from inside
+  // it, with an omni sensor and a depth camera sharing one Workspace reserved beforehand.
+  const RangeSensor omni{RangeSensorConfig{}};
+  const RangeSensor camera(camera_config());
+  const World world({Cylinder{Vec3(1.11, 0.82, 2.0), 0.4, 4.0}, Box{Vec3(-1.0, 0.0, 2.0), Vec3(0.3, 0.3, 0.3)},
+                     Sphere{Vec3(0.0, -1.5, 2.0), 0.2}});
+  const std::size_t rays = std::max(omni.ray_count(), camera.ray_count());
+  RangeSensor::Workspace w;
+  w.reserve(rays, world.obstacles().size());
+  std::vector<Vec3> hits_B;
+  hits_B.reserve(rays);
+  const long before = g_allocations.load();
+  std::size_t total = 0;
+  for (const Vec3& p : {Vec3(0.0, 0.0, 2.0), Vec3(1.11, 0.82, -0.5), Vec3(1.11, 0.82, 2.0)}) {
+    for (const RangeSensor* s : {&omni, &camera}) {
+      s->scan(world, p, awquad::rotation_from_euler(Vec3(0.2, -0.1, 0.7)), hits_B, w);
+      total += hits_B.size();
+    }
+  }
+  EXPECT_EQ(g_allocations.load() - before, 0) << "scan allocated";
+  EXPECT_GT(total, 0u);
 }
 
 TEST(RangeSensor, AllocationCounterWorks) {

@@ -92,6 +92,15 @@ std::optional<double> first_hit(const Interval& inside, double max_range_m) {
   return s;
 }
 
+/// std::hypot(x, y), bit for bit, without the call when one argument is zero: hypot(x, +-0)
+/// is |x| (C Annex F, and glibc returns |x| + 0 there). Beside or over a cylinder (within
+/// its height or its radius) one of the two distances is 0.
+inline double hypot_nonneg(double x, double y) {
+  if (y == 0.0 && !std::isnan(x)) return std::abs(x);
+  if (x == 0.0 && !std::isnan(y)) return std::abs(y);
+  return std::hypot(x, y);
+}
+
 }  // namespace
 
 void validate(const Obstacle& obstacle, const std::string& field_prefix) {
@@ -154,7 +163,7 @@ double signed_distance(const Cylinder& cylinder, const Vec3& p_W) {
   // 2-D problem in (radial, axial): the cylinder is the rectangle |r| <= radius, |z| <= h/2.
   const double d_radial = std::hypot(m.x(), m.y()) - cylinder.radius_m;
   const double d_axial = std::abs(m.z()) - 0.5 * cylinder.height_m;
-  const double outside = std::hypot(std::max(d_radial, 0.0), std::max(d_axial, 0.0));
+  const double outside = hypot_nonneg(std::max(d_radial, 0.0), std::max(d_axial, 0.0));
   const double inside = std::min(std::max(d_radial, d_axial), 0.0);
   return outside + inside;
 }

@@ -68,16 +68,26 @@ class RangeSensor {
   /// nothing (blind zone). The ranges are those of world.raycast(p_W, R_WB * dir_B,
   /// range_max_m), bit for bit, found by batches: only the obstacles within range
   /// (World::obstacles_near), each tested only against the groups of rays whose cone can
-  /// meet its bounding ball, in vectorised loops (ray_batch.hpp). Does not allocate once
-  /// hits_B.capacity() >= ray_count() (call hits_B.reserve(ray_count()) at start-up) and this
-  /// thread has scanned once with as many rays and a world of at least as many obstacles
+  /// meet its bounding ball and lies on the inner side of the planes through the sensor that
+  /// bound the obstacle's directions (a vertical cylinder's two tangent planes, the planes of
+  /// the faces the sensor is outside of), in vectorised loops (ray_batch.hpp). A group's rays
+  /// are rotated to W only when some obstacle's test reaches the group. Does not allocate
+  /// once hits_B.capacity() >= ray_count() (call hits_B.reserve(ray_count()) at start-up) and
+  /// this thread has scanned once with as many rays and a world of at least as many obstacles
   /// (or at most 256; the per-thread work arrays then have their size).
   void scan(const World& world, const Vec3& p_W, const Mat3& R_WB, std::vector<Vec3>& hits_B) const;
 
-  /// The work arrays of a scan (rotated ray directions, best ranges, the obstacles in range).
+  /// The work arrays of a scan (rotated ray directions, best ranges, the obstacles in range,
+  /// which groups of rays this scan has rotated, the rays with a hit). May be shared by
+  /// sensors of different sizes (one scan at a time).
   struct Workspace {
     std::vector<double> dx, dy, dz, best;
     std::vector<std::uint32_t> near;
+    std::vector<std::uint32_t> leaf_scan;  ///< per cone node: the scan that rotated its rays
+    std::vector<std::uint32_t> touched;    ///< the leaves rotated by this scan, in that order
+    std::vector<std::uint64_t> hit_mask;   ///< bit i: ray i reports a hit (original order)
+    std::size_t n_touched = 0;             ///< entries of `touched` used by this scan
+    std::uint32_t scan_id = 0;             ///< counts scans (0 is never a scan's id)
     /// Sizes the arrays for `rays` rays and a world of `obstacles` obstacles.
     void reserve(std::size_t rays, std::size_t obstacles);
   };
@@ -97,6 +107,9 @@ class RangeSensor {
     std::uint32_t begin = 0, end = 0, right = 0;
   };
   std::uint32_t build_cones(std::uint32_t begin, std::uint32_t end);
+  /// Whether the cone of node c can hold a ray d with d . n_B >= 0 for each of the np unit
+  /// normals (with slack), i.e. a ray on the inner side of every plane.
+  static inline bool cone_meets_half_spaces(const ConeNode& c, const Vec3* n_B, int np);
 
   RangeSensorConfig config_;
   std::vector<Vec3> dirs_B_;
@@ -104,6 +117,7 @@ class RangeSensor {
   std::vector<std::uint32_t> pos_;   ///< position in the tree order of each ray index
   std::vector<double> bx_, by_, bz_;  ///< dirs_B_ in tree order, one array per coordinate
   std::vector<ConeNode> cones_;
+  std::vector<std::uint32_t> leaves_;  ///< the leaves of the cone tree, in tree order
 };
 
 }  // namespace awquad::world

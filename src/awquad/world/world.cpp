@@ -88,39 +88,54 @@ double World::signed_distance_all(const Vec3& p_W) const {
 }
 
 double World::signed_distance(const Vec3& p_W) const {
-  if (nodes_.empty()) return kInf;
+  // A world of one leaf: the loop, which the traversal below would repeat (same order).
+  if (obstacles_.size() <= kLeafSize) return signed_distance_all(p_W);
   if (!p_W.allFinite()) return signed_distance_all(p_W);
   // A primitive's signed distance is at least the distance to its (padded) box when p_W is
-  // outside the box; a node is skipped when that bound exceeds the best found by a margin far
-  // above rounding. Equal minima have equal bits, except +0 and -0: those (p_W exactly on a
-  // surface) take the loop in index order.
+  // outside the box; a node or a primitive is skipped when that bound exceeds the best found
+  // so far by a margin far above rounding (compared squared: the margin covers the rounding
+  // of the square). Skipped primitives are farther than the minimum, so it keeps its bits;
+  // equal minima have equal bits, except +0 and -0: those (p_W exactly on a surface) take
+  // the loop in index order.
   const double margin = 1e-9 * (1.0 + p_W.cwiseAbs().maxCoeff());
   double best = kInf;
-  std::uint32_t stack[kMaxDepth];
+  // Whether a box at squared distance d2 (0 inside) may hold something nearer than `best`.
+  const auto may_be_nearer = [&](double d2) {
+    if (!(d2 > 0.0)) return true;
+    const double bound = best + margin * (1.0 + std::abs(best));
+    return bound >= 0.0 && d2 <= bound * bound;
+  };
+  struct Entry {
+    std::uint32_t node;
+    double d2;  ///< squared distance from p_W to the node's box
+  };
+  Entry stack[kMaxDepth];
   int top = 0;
-  stack[top++] = 0;
+  stack[top++] = {0, box_distance_sq(p_W, nodes_[0].lo_W, nodes_[0].hi_W)};
   while (top > 0) {
-    const Node& n = nodes_[stack[--top]];
-    const double lb = std::sqrt(box_distance_sq(p_W, n.lo_W, n.hi_W));
-    if (lb > 0.0 && lb > best + margin * (1.0 + std::abs(best))) continue;
+    const Entry e = stack[--top];
+    if (!may_be_nearer(e.d2)) continue;
+    const Node& n = nodes_[e.node];
     if (n.count > 0) {
       for (std::uint32_t k = n.first; k < n.first + n.count; ++k) {
-        const double d = world::signed_distance(obstacles_[order_[k]], p_W);
-        best = std::min(best, d);
+        const std::uint32_t o = order_[k];
+        if (!may_be_nearer(box_distance_sq(p_W, flat_[o].bound_lo_W, flat_[o].bound_hi_W)))
+          continue;
+        best = std::min(best, world::signed_distance(obstacles_[o], p_W));
       }
       continue;
     }
-    const auto left = static_cast<std::uint32_t>(&n - nodes_.data()) + 1;
+    const std::uint32_t left = e.node + 1;
     const double dl = box_distance_sq(p_W, nodes_[left].lo_W, nodes_[left].hi_W);
     const double dr = box_distance_sq(p_W, nodes_[n.right].lo_W, nodes_[n.right].hi_W);
     AWQUAD_ASSERT(top + 2 <= kMaxDepth, "World::signed_distance: hierarchy too deep");
     // The nearer child on top: it is visited first and tightens `best` soonest.
     if (dl <= dr) {
-      stack[top++] = n.right;
-      stack[top++] = left;
+      stack[top++] = {n.right, dr};
+      stack[top++] = {left, dl};
     } else {
-      stack[top++] = left;
-      stack[top++] = n.right;
+      stack[top++] = {left, dl};
+      stack[top++] = {n.right, dr};
     }
   }
   if (best == 0.0) return signed_distance_all(p_W);
