@@ -260,9 +260,17 @@ TEST(RayBatch, CullingKeepsRaysTangentToAPillar) {
   // Pillars placed so that a ray of the sensor is tangent to the side (to rounding), or
   // passes 1e-9 radii inside or outside it, from near and from far, thin and thick pillars,
   // at level and tilted attitudes: the rays the wedge's boundary planes are closest to.
+  // A one-ray camera too: its cone is the ray (up to the cone slack, about 4.5e-5 rad), so
+  // a wedge narrower than the kernel's tangent rays by more than that would lose hits.
   std::mt19937_64 g(1517);
   std::uniform_real_distribution<double> u01(0.0, 1.0);
-  for (const RangeSensorConfig& cfg : sensor_configs()) {
+  std::vector<RangeSensorConfig> configs = sensor_configs();
+  RangeSensorConfig one_ray;
+  one_ray.kind = RangeSensorConfig::Kind::DepthCamera;
+  one_ray.columns = 1;
+  one_ray.rows = 1;
+  configs.push_back(one_ray);
+  for (const RangeSensorConfig& cfg : configs) {
     const RangeSensor sensor(cfg);
     const std::vector<Vec3>& dirs = sensor.ray_directions_B();
     std::vector<Vec3> got;
@@ -284,7 +292,7 @@ TEST(RayBatch, CullingKeepsRaysTangentToAPillar) {
       expect_same_hits(got, want, "tangent case " + std::to_string(k));
       tangent_hits += static_cast<long>(want.size());
     }
-    EXPECT_GT(tangent_hits, 100);
+    EXPECT_GT(tangent_hits, 50);
   }
 }
 
