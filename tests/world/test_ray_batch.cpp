@@ -354,6 +354,37 @@ TEST(RayBatch, SignedDistanceEqualsTheMinimumOverEveryObstacle) {
   EXPECT_EQ(World().signed_distance(Vec3::Zero()), std::numeric_limits<double>::infinity());
 }
 
+TEST(RayBatch, SignedDistanceWithTheNearestCacheEqualsTheMinimumAlongWalks) {
+  // Random walks (steps of 1 mm to 0.4 m, so the cache is reused and rebuilt) through dense
+  // worlds, with points snapped onto surfaces now and then (+0 / -0): every value has the
+  // bits of the minimum over every obstacle, and the cache's list was used.
+  std::mt19937_64 g(2727);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0), len(0.001, 0.4);
+  long from_list = 0, zeros = 0;
+  for (int scene = 0; scene < 12; ++scene) {
+    const int n = std::vector<int>{5, 200, 1000}[static_cast<std::size_t>(scene % 3)];
+    const World world(random_obstacles(g, n, 10.0));
+    World::NearestCache cache;
+    Vec3 p(unit(g) * 8.0, unit(g) * 8.0, unit(g) * 8.0);
+    for (int k = 0; k < 600; ++k) {
+      const Vec3 step(unit(g), unit(g), unit(g));
+      p += (k % 50 == 0 ? 4.0 : len(g)) * step.normalized();
+      Vec3 q = p;
+      if (k % 7 == 3) q = surface_point(world.obstacles()[g() % static_cast<std::uint64_t>(n)], g);
+      const bool reused = cache.valid && cache.use_list &&
+                          (q - cache.anchor_W).squaredNorm() <= 0.25 * 0.25;
+      const double want = reference_distance(world, q);
+      zeros += want == 0.0 ? 1 : 0;
+      const double got = world.signed_distance(q, cache);
+      ASSERT_TRUE(same_bits(got, want)) << "scene " << scene << " step " << k << " at "
+                                        << q.transpose() << ": " << got << " vs " << want;
+      from_list += reused ? 1 : 0;
+    }
+  }
+  EXPECT_GT(from_list, 1000);
+  EXPECT_GT(zeros, 20);
+}
+
 TEST(RayBatch, ObstaclesNearHoldsEveryObstacleWithinTheRadiusInIndexOrder) {
   std::mt19937_64 g(151515);
   std::uniform_real_distribution<double> pos(-12.0, 12.0), rad(0.0, 6.0);

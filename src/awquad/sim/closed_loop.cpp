@@ -129,6 +129,7 @@ struct ClosedLoop::State {
     points_B.reserve(m.sensor.ray_count());
     near.reserve(m.sensor.ray_count());
     scan_work.reserve(m.sensor.ray_count(), m.world.obstacles().size());
+    nearest.candidates.reserve(m.world.obstacles().size());
   }
   control::ControlInput control_in;
   model::RotorDynamics rotors;
@@ -141,6 +142,7 @@ struct ClosedLoop::State {
   std::uint64_t scan_index = 0;
   double next_scan_t = 0.0;
   double dist = 0.0;
+  world::World::NearestCache nearest;  ///< the obstacles that can be nearest near here
   double speed_m_s = 0.0;  ///< |v_W| of the loop's state (kept with it: computed once)
   double last_thrust_N = 0.0;
   StallDetector stall;  ///< [stall], when enabled
@@ -243,7 +245,7 @@ const StepView& ClosedLoop::step() {
   v.Phi = Phi;
 
   // 1. Faults at t_k end the run; the row at t_k is still recorded.
-  double clearance = md.world.signed_distance(x.p_W);
+  double clearance = md.world.signed_distance(x.p_W, s.nearest);  // bit for bit signed_distance(p)
   if (sc.ground.enabled) clearance = std::min(clearance, sc.ground.clearance_m(x.p_W));
   const double goal_distance = (x.p_W - sc.goal_W).norm();
   std::optional<Outcome> fault;

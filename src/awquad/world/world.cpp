@@ -142,6 +142,31 @@ double World::signed_distance(const Vec3& p_W) const {
   return best;
 }
 
+double World::signed_distance(const Vec3& p_W, NearestCache& c) const {
+  if (obstacles_.size() <= kLeafSize || !p_W.allFinite()) return signed_distance(p_W);
+  constexpr double kSlack = NearestCache::kSlack_m;
+  if (!c.valid || !((p_W - c.anchor_W).squaredNorm() <= kSlack * kSlack)) {
+    const double d_anchor = signed_distance(p_W);
+    // Within kSlack of the anchor the nearest obstacle o has sd_o(p) <= d*(p) <=
+    // d*(anchor) + kSlack, and its box is within sd_o(p) + kSlack of the anchor (inside o the
+    // box distance is 0): so within max(d*, 0) + 2 kSlack. The margin covers the rounding.
+    const double r = std::max(d_anchor, 0.0) + 2.0 * kSlack;
+    obstacles_near(p_W, r + 1e-6 * (1.0 + r + p_W.cwiseAbs().maxCoeff()), c.candidates);
+    c.anchor_W = p_W;
+    c.valid = true;
+    c.use_list = c.candidates.size() <= NearestCache::kMaxCandidates;
+    return d_anchor;
+  }
+  if (!c.use_list) return signed_distance(p_W);
+  // The minimum over a set holding every obstacle that can be nearest: the same value. Equal
+  // minima have equal bits except +0 and -0 (p_W exactly on a surface): those take the loop.
+  double best = kInf;
+  for (const std::uint32_t o : c.candidates)
+    best = std::min(best, world::signed_distance(obstacles_[o], p_W));
+  if (best == 0.0) return signed_distance_all(p_W);
+  return best;
+}
+
 void World::obstacles_near(const Vec3& p_W, double radius_m, std::vector<std::uint32_t>& out) const {
   out.clear();
   if (nodes_.empty()) return;

@@ -51,6 +51,26 @@ class World {
   /// so far; the result has the bits of the minimum over every primitive in index order.
   double signed_distance(const Vec3& p_W) const;
 
+  /// What signed_distance(p_W, cache) keeps between calls (one per caller, e.g. per closed
+  /// loop): the obstacles that can be nearest anywhere within kSlack_m of the anchor where
+  /// they were picked. The distance is 1-Lipschitz, so from d* at the anchor every obstacle
+  /// nearest at a point within the slack has its box within d* + 2 slack of the anchor.
+  struct NearestCache {
+    static constexpr double kSlack_m = 0.25;
+    /// Above this many candidates the list is not kept (a point far from every obstacle):
+    /// the hierarchy answers instead.
+    static constexpr std::size_t kMaxCandidates = 48;
+    std::vector<std::uint32_t> candidates;  ///< increasing index
+    Vec3 anchor_W = Vec3::Zero();
+    bool valid = false;      ///< anchor_W is set
+    bool use_list = false;   ///< candidates is the list (else: too many, use the hierarchy)
+  };
+  /// signed_distance(p_W), bit for bit, from the cache's candidates while p_W stays within
+  /// NearestCache::kSlack_m of its anchor (a vehicle moves a few millimetres per control
+  /// step); else one hierarchy query, which also picks the new candidates. Allocates only
+  /// when the cache's list first grows (reserve kMaxCandidates to avoid even that).
+  double signed_distance(const Vec3& p_W, NearestCache& cache) const;
+
   /// Replaces `out` with the indices, in increasing order, of the obstacles whose padded
   /// bounding box meets the closed ball of radius_m about p_W: a superset of the obstacles
   /// with a point within radius_m of p_W. Does not allocate once out.capacity() >= the
