@@ -13,7 +13,6 @@ namespace awquad::world {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr std::uint32_t kLeafSize = 4;
 constexpr int kMaxDepth = 64;  // a median split halves the count: depth <= log2(n) + 1
 
 /// Squared Euclidean distance from p to the box [lo, hi] (0 inside).
@@ -142,8 +141,8 @@ double World::signed_distance(const Vec3& p_W) const {
   return best;
 }
 
-double World::signed_distance(const Vec3& p_W, NearestCache& c) const {
-  if (obstacles_.size() <= kLeafSize || !p_W.allFinite()) return signed_distance(p_W);
+double World::signed_distance_cached(const Vec3& p_W, NearestCache& c) const {
+  if (!p_W.allFinite()) return signed_distance(p_W);
   constexpr double kSlack = NearestCache::kSlack_m;
   if (!c.valid || !((p_W - c.anchor_W).squaredNorm() <= kSlack * kSlack)) {
     const double d_anchor = signed_distance(p_W);

@@ -69,7 +69,11 @@ class World {
   /// NearestCache::kSlack_m of its anchor (a vehicle moves a few millimetres per control
   /// step); else one hierarchy query, which also picks the new candidates. Allocates only
   /// when the cache's list first grows (reserve kMaxCandidates to avoid even that).
-  double signed_distance(const Vec3& p_W, NearestCache& cache) const;
+  double signed_distance(const Vec3& p_W, NearestCache& cache) const {
+    // A world of one leaf of the hierarchy: the loop over every obstacle, as signed_distance().
+    if (obstacles_.size() <= kLeafSize) return signed_distance_all(p_W);
+    return signed_distance_cached(p_W, cache);
+  }
 
   /// Replaces `out` with the indices, in increasing order, of the obstacles whose padded
   /// bounding box meets the closed ball of radius_m about p_W: a superset of the obstacles
@@ -93,6 +97,9 @@ class World {
   };
   std::uint32_t build(std::uint32_t first, std::uint32_t count);
   double signed_distance_all(const Vec3& p_W) const;
+  double signed_distance_cached(const Vec3& p_W, NearestCache& cache) const;
+  /// Obstacles per leaf of the hierarchy (at most).
+  static constexpr std::uint32_t kLeafSize = 4;
 
   std::vector<Obstacle> obstacles_;
   std::vector<FlatObstacle> flat_;
