@@ -9,7 +9,6 @@
 #include <numbers>
 #include <random>
 
-#include "awquad/math/euler_rate_maps.hpp"
 #include "awquad/math/jet.hpp"
 #include "awquad/math/rotation.hpp"
 #include "awquad/math/saturation.hpp"
@@ -331,7 +330,7 @@ TEST(SmallProducts, Mat4TimesEqualsEigensProductBitForBit) {
   }
 }
 
-// The inline Euler-rate maps (euler_rate_maps.hpp) equal those of rotation.hpp, and their
+// The Euler-rate maps of an EulerTrig equal those of Phi (rotation.hpp), and their
 // written-out products equal Eigen's, bit for bit.
 TEST(SmallProducts, EulerRateMapProductsEqualEigensBitForBit) {
   std::mt19937 rng(5);
@@ -343,9 +342,9 @@ TEST(SmallProducts, EulerRateMapProductsEqualEigensBitForBit) {
     const awquad::EulerTrig trig(Phi);
     const Mat3 Q = awquad::euler_rate_map_Q(Phi), Qi = awquad::euler_rate_map_Q_inv(Phi),
                Qd = awquad::euler_rate_map_Q_dot(Phi, Phi_dot);
-    ASSERT_TRUE(same_bits(awquad::euler_rate_map_Q_inline(trig), Q));
-    ASSERT_TRUE(same_bits(awquad::euler_rate_map_Q_inv_inline(trig), Qi));
-    ASSERT_TRUE(same_bits(awquad::euler_rate_map_Q_dot_inline(trig, Phi_dot), Qd));
+    ASSERT_TRUE(same_bits(awquad::euler_rate_map_Q(trig), Q));
+    ASSERT_TRUE(same_bits(awquad::euler_rate_map_Q_inv(trig), Qi));
+    ASSERT_TRUE(same_bits(awquad::euler_rate_map_Q_dot(trig, Phi_dot), Qd));
     ASSERT_TRUE(same_bits(awquad::mat3_times(Q, v), Vec3(Q * v))) << k;
     ASSERT_TRUE(same_bits(awquad::mat3_times(Qi, v), Vec3(Qi * v))) << k;
     ASSERT_TRUE(same_bits(awquad::mat3_times(Qd, v), Vec3(Qd * v))) << k;

@@ -4,7 +4,6 @@
 
 #include "awquad/control/laws.hpp"
 #include "awquad/math/error.hpp"
-#include "awquad/math/euler_rate_maps.hpp"
 #include "awquad/math/small_products.hpp"
 
 namespace awquad::control {
@@ -102,7 +101,7 @@ const ControlOutput& AwcController::step_at(const model::RigidBodyState& x, cons
   const Gains& G = cfg_.gains;
   const double m = vp_.mass_kg, g = vp_.gravity;
   const EulerTrig trig(Phi);  // shared by every Q, Q^-1, Q_dot below
-  const Mat3 Q_inv = euler_rate_map_Q_inv_inline(trig);
+  const Mat3 Q_inv = euler_rate_map_Q_inv(trig);
   const Vec3 Phi_dot = mat3_times(Q_inv, x.omega_B);  // eq. (8)
 
   // Reference model outputs (u_d, v_d, w_d) and derivatives at t_k (Section III-C, [14]).
@@ -157,7 +156,7 @@ const ControlOutput& AwcController::step_at(const model::RigidBodyState& x, cons
     double psi_ddot = 0.0;
     if (have_last_) {
       const Vec3 omega_dot = model::angular_acceleration_eq4(vp_, x.omega_B, tau_app_last_);
-      const Mat3 Q_dot = euler_rate_map_Q_dot_inline(trig, Phi_dot);
+      const Mat3 Q_dot = euler_rate_map_Q_dot(trig, Phi_dot);
       psi_ddot = mat3_times(Q_inv, omega_dot - mat3_times(Q_dot, Phi_dot)).z();
     }
     const Jet2 psi(Phi.z(), Phi_dot.z(), psi_ddot);

@@ -1,6 +1,5 @@
 #include "awquad/control/laws.hpp"
 
-#include "awquad/math/euler_rate_maps.hpp"
 #include "awquad/math/small_products.hpp"
 
 // The products of (52) are written out with Eigen's bits (mat3_times) on the inline Euler-rate
@@ -12,7 +11,7 @@ namespace awquad::control {
 Vec3 desired_angular_velocity_eq52(const Vec3& Phi, const EulerTrig& trig, const Vec3& Phi_d,
                                    const Vec3& Phi_d_dot, const Vec3& K_Phi) {
   const Vec3 e_Phi = Phi - Phi_d;
-  return mat3_times(euler_rate_map_Q_inline(trig), Phi_d_dot - K_Phi.cwiseProduct(e_Phi));
+  return mat3_times(euler_rate_map_Q(trig), Phi_d_dot - K_Phi.cwiseProduct(e_Phi));
 }
 
 Vec3 desired_angular_velocity_eq52(const Vec3& Phi, const Vec3& Phi_d, const Vec3& Phi_d_dot,
@@ -26,9 +25,9 @@ Vec3 desired_angular_acceleration_eq52(const Vec3& Phi, const EulerTrig& trig,
                                        const Vec3& K_Phi) {
   const Vec3 e_Phi = Phi - Phi_d;
   const Vec3 e_Phi_dot = Phi_dot - Phi_d_dot;
-  return mat3_times(euler_rate_map_Q_dot_inline(trig, Phi_dot),
+  return mat3_times(euler_rate_map_Q_dot(trig, Phi_dot),
                     Phi_d_dot - K_Phi.cwiseProduct(e_Phi)) +
-         mat3_times(euler_rate_map_Q_inline(trig), Phi_d_ddot - K_Phi.cwiseProduct(e_Phi_dot));
+         mat3_times(euler_rate_map_Q(trig), Phi_d_ddot - K_Phi.cwiseProduct(e_Phi_dot));
 }
 
 Vec3 desired_angular_acceleration_eq52(const Vec3& Phi, const Vec3& Phi_dot, const Vec3& Phi_d,

@@ -3,7 +3,6 @@
 #include <cmath>
 #include <numbers>
 
-#include "awquad/math/euler_rate_maps.hpp"
 
 namespace awquad {
 
@@ -52,12 +51,6 @@ Mat3 euler_rate_map_Q(const Vec3& Phi) { return euler_rate_map_Q(EulerTrig(Phi))
 Mat3 euler_rate_map_Q_inv(const Vec3& Phi) { return euler_rate_map_Q_inv(EulerTrig(Phi)); }
 Mat3 euler_rate_map_Q_dot(const Vec3& Phi, const Vec3& Phi_dot) {
   return euler_rate_map_Q_dot(EulerTrig(Phi), Phi_dot);
-}
-
-Mat3 euler_rate_map_Q(const EulerTrig& e) { return euler_rate_map_Q_inline(e); }
-Mat3 euler_rate_map_Q_inv(const EulerTrig& e) { return euler_rate_map_Q_inv_inline(e); }
-Mat3 euler_rate_map_Q_dot(const EulerTrig& e, const Vec3& Phi_dot) {
-  return euler_rate_map_Q_dot_inline(e, Phi_dot);
 }
 
 Vec3 direction_from_azimuth_elevation_deg(double az_deg, double el_deg) {

@@ -38,15 +38,39 @@ struct EulerTrig {
   double tan_theta;             ///< tan(theta); unbounded at theta = +-pi/2 (Assumption 1)
 };
 
-/// Q(Phi) of eq. (7): omega_B = Q Phi_dot (eq. 6).
+/// Q(Phi) of eq. (7): omega_B = Q Phi_dot (eq. 6). The EulerTrig forms are defined here,
+/// inline, so that the controller's products with them (math/small_products.hpp) keep the
+/// matrices in registers; the Phi forms build the EulerTrig.
 Mat3 euler_rate_map_Q(const Vec3& Phi);
-Mat3 euler_rate_map_Q(const EulerTrig& trig);
+inline Mat3 euler_rate_map_Q(const EulerTrig& e) {
+  const double cf = e.cos_phi, sf = e.sin_phi, ct = e.cos_theta, st = e.sin_theta;
+  Mat3 Q;
+  Q(0, 0) = 1.0; Q(0, 1) = 0.0; Q(0, 2) = -st;
+  Q(1, 0) = 0.0; Q(1, 1) = cf;  Q(1, 2) = sf * ct;
+  Q(2, 0) = 0.0; Q(2, 1) = -sf; Q(2, 2) = cf * ct;
+  return Q;
+}
 /// Q(Phi)^{-1} in closed form, eq. (8). Singular at theta = +-pi/2 (Assumption 1).
 Mat3 euler_rate_map_Q_inv(const Vec3& Phi);
-Mat3 euler_rate_map_Q_inv(const EulerTrig& trig);
-/// dQ/dt given Phi and Phi_dot (needed for the true derivative of omega_d, eq. 52).
+inline Mat3 euler_rate_map_Q_inv(const EulerTrig& e) {
+  const double cf = e.cos_phi, sf = e.sin_phi, ct = e.cos_theta, tt = e.tan_theta;
+  Mat3 Qi;
+  Qi(0, 0) = 1.0; Qi(0, 1) = sf * tt; Qi(0, 2) = cf * tt;
+  Qi(1, 0) = 0.0; Qi(1, 1) = cf;      Qi(1, 2) = -sf;
+  Qi(2, 0) = 0.0; Qi(2, 1) = sf / ct; Qi(2, 2) = cf / ct;
+  return Qi;
+}
+/// dQ/dt given Phi and Phi_dot [rad/s] (needed for the true derivative of omega_d, eq. 52).
 Mat3 euler_rate_map_Q_dot(const Vec3& Phi, const Vec3& Phi_dot);
-Mat3 euler_rate_map_Q_dot(const EulerTrig& trig, const Vec3& Phi_dot);
+inline Mat3 euler_rate_map_Q_dot(const EulerTrig& e, const Vec3& Phi_dot) {
+  const double cf = e.cos_phi, sf = e.sin_phi, ct = e.cos_theta, st = e.sin_theta;
+  const double fd = Phi_dot.x(), td = Phi_dot.y();
+  Mat3 Qd;
+  Qd(0, 0) = 0.0; Qd(0, 1) = 0.0;      Qd(0, 2) = -ct * td;
+  Qd(1, 0) = 0.0; Qd(1, 1) = -sf * fd; Qd(1, 2) = cf * fd * ct - sf * st * td;
+  Qd(2, 0) = 0.0; Qd(2, 1) = -cf * fd; Qd(2, 2) = -sf * fd * ct - cf * st * td;
+  return Qd;
+}
 
 /// pi/180: degrees to radians.
 inline constexpr double kDegToRad = std::numbers::pi / 180.0;

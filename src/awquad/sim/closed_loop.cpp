@@ -173,13 +173,9 @@ const Scenario& ClosedLoop::scenario() const { return model_->sc; }
 const CaseSpec& ClosedLoop::case_spec() const { return model_->cs; }
 const actuation::Mixer& ClosedLoop::mixer() const { return model_->mixer; }
 const RunMetrics& ClosedLoop::metrics() const {
-  if (!started_) {  // no step of this run yet: the observers still hold the last run's figures
-    metrics_ = RunMetrics{};
-    metrics_.outcome = outcome_;
-    return metrics_;
-  }
-  metrics_ = metrics_obs_.metrics();
-  metrics_.regimes = regime_obs_.stats();
+  // Before the first step of a run the observers still hold the last run's figures.
+  metrics_ = started_ ? metrics_obs_.metrics() : RunMetrics{};
+  if (started_) metrics_.regimes = regime_obs_.stats();
   metrics_.outcome = outcome_;
   return metrics_;
 }
@@ -200,7 +196,6 @@ void ClosedLoop::reset() {
   ctrl_->reset(x_);
   guidance_->reset();
   view_ = StepView{};
-  metrics_ = RunMetrics{};
   outcome_ = Outcome::Timeout;
   k_ = 0;
   started_ = false;
