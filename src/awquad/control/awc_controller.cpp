@@ -100,7 +100,9 @@ const ControlOutput& AwcController::step_at(const model::RigidBodyState& x, cons
   ControlOutput& o = out_;
   const Gains& G = cfg_.gains;
   const double m = vp_.mass_kg, g = vp_.gravity;
-  const EulerTrig trig(Phi);  // shared by every Q, Q^-1, Q_dot below
+  // The sines and cosines of Phi read off R (no angle rounded in between), shared by every
+  // Q, Q^-1, Q_dot and by (27), (51) below.
+  const EulerTrig trig = EulerTrig::of_rotation(R);
   const Mat3 Q_inv = euler_rate_map_Q_inv(trig);
   const Vec3 Phi_dot = mat3_times(Q_inv, x.omega_B);  // eq. (8)
 
@@ -160,14 +162,17 @@ const ControlOutput& AwcController::step_at(const model::RigidBodyState& x, cons
       psi_ddot = mat3_times(Q_inv, omega_dot - mat3_times(Q_dot, Phi_dot)).z();
     }
     const Jet2 psi(Phi.z(), Phi_dot.z(), psi_ddot);
-    const RollPitch<Jet2> rp = desired_roll_pitch_eq51(alpha[0], alpha[1], alpha[2], psi, g);
+    const RollPitch<Jet2> rp = desired_roll_pitch_eq51(
+        alpha[0], alpha[1], alpha[2], cos_given(psi, trig.sin_psi, trig.cos_psi),
+        sin_given(psi, trig.sin_psi, trig.cos_psi), g);
     o.Phi_d = Vec3(rp.phi_d.v, rp.theta_d.v, cfg_.psi_d);
     o.Phi_d_dot = Vec3(rp.phi_d.d1, rp.theta_d.d1, 0.0);
     o.Phi_d_ddot = Vec3(rp.phi_d.d2, rp.theta_d.d2, 0.0);
   } else {
     double alpha[3];
     for (int i = 0; i < 3; ++i) alpha[i] = yd[i][1] - K_vel[i] * e_v[i];
-    const RollPitch<double> rp = desired_roll_pitch_eq51(alpha[0], alpha[1], alpha[2], Phi.z(), g);
+    const RollPitch<double> rp =
+        desired_roll_pitch_eq51(alpha[0], alpha[1], alpha[2], trig.cos_psi, trig.sin_psi, g);
     const Vec3 raw(rp.phi_d, rp.theta_d, cfg_.psi_d);
     for (int i = 0; i < 3; ++i) {
       o.Phi_d[i] = att_filter_[i].derivative(0, raw[i]);

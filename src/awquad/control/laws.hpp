@@ -14,26 +14,34 @@ struct RollPitch {
 
 /// eq. (51): desired roll/pitch from the desired accelerations
 ///   alpha_x = u_d_dot - K_u e_u, alpha_y = v_d_dot - K_v e_v, alpha_z = w_d_dot - K_w e_w
-/// [m/s^2] and the yaw psi [rad] (the measured yaw, as in [14]'s implementation).
+/// [m/s^2] and the yaw psi [rad] (the measured yaw, as in [14]'s implementation), given by its
+/// cosine and sine c_psi, s_psi.
 /// theta_d = atan[(alpha_x c_psi + alpha_y s_psi) / (alpha_z - g)],
 /// phi_d   = atan[(alpha_x s_psi - alpha_y c_psi) c_theta_d / (alpha_z - g)];
 /// the c_theta in phi_d is that of theta_d: the exact inversion of eq. (3) (docs/paper_notes.md §4; [14]).
 /// Templated so that Jet2 arguments give the exact first and second time derivatives.
 template <class S>
 RollPitch<S> desired_roll_pitch_eq51(const S& alpha_x, const S& alpha_y, const S& alpha_z,
-                                     const S& psi, double g) {
-  using std::atan, std::cos, std::sin;
+                                     const S& c_psi, const S& s_psi, double g) {
+  using std::atan, std::cos;
   const S den = alpha_z - S(g);
-  const S c_psi = cos(psi), s_psi = sin(psi);
   const S theta_d = atan((alpha_x * c_psi + alpha_y * s_psi) / den);
   const S phi_d = atan((alpha_x * s_psi - alpha_y * c_psi) * cos(theta_d) / den);
   return {phi_d, theta_d};
+}
+/// The same from the yaw psi itself: c_psi = cos(psi), s_psi = sin(psi).
+template <class S>
+RollPitch<S> desired_roll_pitch_eq51(const S& alpha_x, const S& alpha_y, const S& alpha_z,
+                                     const S& psi, double g) {
+  using std::cos, std::sin;
+  return desired_roll_pitch_eq51(alpha_x, alpha_y, alpha_z, S(cos(psi)), S(sin(psi)), g);
 }
 
 /// eq. (52): omega_d = Q(Phi) (Phi_d_dot - K_Phi e_Phi), e_Phi = Phi - Phi_d  [rad/s].
 Vec3 desired_angular_velocity_eq52(const Vec3& Phi, const Vec3& Phi_d, const Vec3& Phi_d_dot,
                                    const Vec3& K_Phi);
-/// The same with the trigonometry of Phi precomputed (trig == EulerTrig(Phi)).
+/// The same with the trigonometry of Phi precomputed (EulerTrig(Phi), or EulerTrig::of_rotation(R)
+/// for Phi = euler_from_rotation(R)).
 Vec3 desired_angular_velocity_eq52(const Vec3& Phi, const EulerTrig& trig, const Vec3& Phi_d,
                                    const Vec3& Phi_d_dot, const Vec3& K_Phi);
 
@@ -42,7 +50,8 @@ Vec3 desired_angular_velocity_eq52(const Vec3& Phi, const EulerTrig& trig, const
 Vec3 desired_angular_acceleration_eq52(const Vec3& Phi, const Vec3& Phi_dot, const Vec3& Phi_d,
                                        const Vec3& Phi_d_dot, const Vec3& Phi_d_ddot,
                                        const Vec3& K_Phi);
-/// The same with the trigonometry of Phi precomputed (trig == EulerTrig(Phi)).
+/// The same with the trigonometry of Phi precomputed (EulerTrig(Phi), or EulerTrig::of_rotation(R)
+/// for Phi = euler_from_rotation(R)).
 Vec3 desired_angular_acceleration_eq52(const Vec3& Phi, const EulerTrig& trig,
                                        const Vec3& Phi_dot, const Vec3& Phi_d,
                                        const Vec3& Phi_d_dot, const Vec3& Phi_d_ddot,

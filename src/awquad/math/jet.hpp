@@ -34,8 +34,11 @@ inline Jet2 operator/(Jet2 a, Jet2 b) {
 inline Jet2 chain(Jet2 x, double f, double fp, double fpp) {
   return {f, fp * x.d1, fpp * x.d1 * x.d1 + fp * x.d2};
 }
-inline Jet2 sin(Jet2 x) { return chain(x, std::sin(x.v), std::cos(x.v), -std::sin(x.v)); }
-inline Jet2 cos(Jet2 x) { return chain(x, std::cos(x.v), -std::sin(x.v), -std::cos(x.v)); }
+/// sin and cos of a jet whose value's sine s and cosine c are known already.
+inline Jet2 sin_given(Jet2 x, double s, double c) { return chain(x, s, c, -s); }
+inline Jet2 cos_given(Jet2 x, double s, double c) { return chain(x, c, -s, -c); }
+inline Jet2 sin(Jet2 x) { return sin_given(x, std::sin(x.v), std::cos(x.v)); }
+inline Jet2 cos(Jet2 x) { return cos_given(x, std::sin(x.v), std::cos(x.v)); }
 inline Jet2 atan(Jet2 x) {
   const double s = 1.0 + x.v * x.v;
   return chain(x, std::atan(x.v), 1.0 / s, -2.0 * x.v / (s * s));

@@ -45,7 +45,32 @@ EulerTrig::EulerTrig(const Vec3& Phi)
       sin_phi(std::sin(Phi.x())),
       cos_theta(std::cos(Phi.y())),
       sin_theta(std::sin(Phi.y())),
-      tan_theta(std::tan(Phi.y())) {}
+      tan_theta(std::tan(Phi.y())),
+      cos_psi(std::cos(Phi.z())),
+      sin_psi(std::sin(Phi.z())) {}
+
+EulerTrig EulerTrig::of_rotation(const Mat3& R) {
+  // The entries euler_from_rotation reads: R(2,0) = -s_theta, (R(2,1), R(2,2)) = c_theta
+  // (s_phi, c_phi), (R(1,0), R(0,0)) = c_theta (s_psi, c_psi). Dividing a pair by its own
+  // length gives the sine and cosine of the angle atan2 returns for it, without rounding the
+  // angle and taking its sine again (two libm calls and about one rounding more; near
+  // psi = +-pi/2 the cosine of the rounded angle is off by up to 1e5 of its own ulps).
+  const double s_theta = std::clamp(-R(2, 0), -1.0, 1.0);
+  const double c_theta = std::sqrt((1.0 - s_theta) * (1.0 + s_theta));
+  const double h_phi = std::hypot(R(2, 1), R(2, 2));
+  const double h_psi = std::hypot(R(1, 0), R(0, 0));
+  if (!(c_theta > 0.0 && h_phi > 0.0 && h_psi > 0.0))  // the gimbal lock: see the header
+    return EulerTrig(euler_from_rotation(R));
+  EulerTrig e;
+  e.sin_theta = s_theta;
+  e.cos_theta = c_theta;
+  e.tan_theta = s_theta / c_theta;
+  e.sin_phi = R(2, 1) / h_phi;
+  e.cos_phi = R(2, 2) / h_phi;
+  e.sin_psi = R(1, 0) / h_psi;
+  e.cos_psi = R(0, 0) / h_psi;
+  return e;
+}
 
 Mat3 euler_rate_map_Q(const Vec3& Phi) { return euler_rate_map_Q(EulerTrig(Phi)); }
 Mat3 euler_rate_map_Q_inv(const Vec3& Phi) { return euler_rate_map_Q_inv(EulerTrig(Phi)); }

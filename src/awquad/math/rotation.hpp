@@ -27,15 +27,30 @@ Vec3 euler_from_rotation(const Mat3& R_WB);
 /// O of eq. (49): the inertial-to-body rotation, equal to R_WB^T.
 Mat3 orientation_matrix_eq49(const Vec3& Phi);
 
-/// Sines and cosines of roll and pitch, and tan(theta), computed once. Q, Q^-1 and Q_dot of
+/// Sines and cosines of the Euler angles, and tan(theta), computed once. Q, Q^-1 and Q_dot of
 /// one attitude share them: the controller evaluates them six times per step, and passing an
 /// EulerTrig gives exactly the same matrices as passing Phi (same operations on the same
 /// values) without the repeated trigonometry.
+///
+/// Two ways to build one: from the angles (libm's sin, cos and tan of Phi), or from the
+/// rotation matrix itself (of_rotation: the sines and cosines of the exact Euler angles of
+/// R_WB, read off its entries; no angle is rounded in between, see docs/performance.md,
+/// "Trigonometry from R_WB").
 struct EulerTrig {
+  EulerTrig() = default;  ///< level attitude: every angle zero
   explicit EulerTrig(const Vec3& Phi);
-  double cos_phi, sin_phi;      ///< of Phi.x() = phi
-  double cos_theta, sin_theta;  ///< of Phi.y() = theta
-  double tan_theta;             ///< tan(theta); unbounded at theta = +-pi/2 (Assumption 1)
+  /// Of the angles Phi = euler_from_rotation(R_WB), from the entries of R_WB:
+  /// sin(theta) = -R(2,0) (clamped to [-1, 1] as euler_from_rotation does),
+  /// cos(theta) = sqrt((1 - s)(1 + s)), tan = sin / cos,
+  /// (cos, sin)(phi) = (R(2,2), R(2,1)) / hypot(R(2,1), R(2,2)),
+  /// (cos, sin)(psi) = (R(0,0), R(1,0)) / hypot(R(1,0), R(0,0)).
+  /// At theta = +-pi/2 (the gimbal lock, outside Assumption 1) phi and psi are not defined by
+  /// R alone; there it returns EulerTrig(euler_from_rotation(R_WB)).
+  static EulerTrig of_rotation(const Mat3& R_WB);
+  double cos_phi = 1.0, sin_phi = 0.0;      ///< of Phi.x() = phi
+  double cos_theta = 1.0, sin_theta = 0.0;  ///< of Phi.y() = theta
+  double tan_theta = 0.0;                   ///< tan(theta); unbounded at theta = +-pi/2 (Assumption 1)
+  double cos_psi = 1.0, sin_psi = 0.0;      ///< of Phi.z() = psi
 };
 
 /// Q(Phi) of eq. (7): omega_B = Q Phi_dot (eq. 6). The EulerTrig forms are defined here,
