@@ -352,12 +352,12 @@ TEST(SmallProducts, EulerRateMapProductsEqualEigensBitForBit) {
   }
 }
 
-// EulerTrig::of_rotation gives the sines and cosines of the exact Euler angles of R (the
-// angles euler_from_rotation rounds), within 1.5 ulp of each value (tan: 2.5): the oracle is the
-// identity sin(atan2(y, x)) = y / sqrt(x^2 + y^2) (and cos(asin(s)) = sqrt(1 - s^2)) evaluated
-// in long double. A second, independent oracle (long double libm: sinl(atan2l(.)), ...)
-// catches a wrong entry or sign, in absolute terms.
-TEST(EulerTrig, OfRotationIsTheTrigOfTheExactAnglesOfR) {
+// EulerTrig::of_rotation(R, Phi): roll and pitch exactly as EulerTrig(Phi); sin(theta) exactly
+// -R(2,0); psi's sine and cosine within 2.5 ulp of those of the exact yaw of R, where the
+// round trip through the rounded angle is off by up to 1e5 ulp. Oracles: the identity
+// sin(atan2(y, x)) = y / sqrt(x^2 + y^2) in long double (relative), and long double libm,
+// sinl(atan2l(.)), which catches a wrong entry or sign (absolute).
+TEST(EulerTrig, OfRotationReadsSinThetaAndPsiOffR) {
   using L = long double;
   const auto ulps = [](double x, L ref) {
     const double r = static_cast<double>(ref);
@@ -365,50 +365,42 @@ TEST(EulerTrig, OfRotationIsTheTrigOfTheExactAnglesOfR) {
     return static_cast<double>(std::abs(static_cast<L>(x) - ref) / std::abs(ulp));
   };
   std::mt19937 rng(17);
-  double worst[7] = {0, 0, 0, 0, 0, 0, 0};
+  double worst_new = 0.0, worst_old = 0.0;
   for (int k = 0; k < 100000; ++k) {
-    const Vec3 Phi = random_euler(rng);
-    const Mat3 R = awquad::quaternion_from_euler(Phi).toRotationMatrix();
-    const awquad::EulerTrig e = awquad::EulerTrig::of_rotation(R);
-    const L s_theta = std::clamp(static_cast<L>(-R(2, 0)), L(-1), L(1));
-    const L c_theta = std::sqrt(L(1) - s_theta * s_theta);
-    const L h_phi = std::sqrt(static_cast<L>(R(2, 1)) * R(2, 1) + static_cast<L>(R(2, 2)) * R(2, 2));
-    const L h_psi = std::sqrt(static_cast<L>(R(1, 0)) * R(1, 0) + static_cast<L>(R(0, 0)) * R(0, 0));
-    const double got[7] = {e.sin_phi, e.cos_phi, e.sin_theta, e.cos_theta,
-                           e.tan_theta, e.sin_psi, e.cos_psi};
-    const L ref[7] = {R(2, 1) / h_phi, R(2, 2) / h_phi, s_theta, c_theta,
-                      s_theta / c_theta, R(1, 0) / h_psi, R(0, 0) / h_psi};
-    for (int i = 0; i < 7; ++i) worst[i] = std::max(worst[i], ulps(got[i], ref[i]));
-    ASSERT_EQ(e.sin_theta, -R(2, 0)) << k;  // exact: no rounding at all
-    // The independent oracle, in absolute terms (|tan| up to 6 here: scaled).
-    const L phi = std::atan2(static_cast<L>(R(2, 1)), static_cast<L>(R(2, 2)));
-    const L theta = std::asin(s_theta);
+    const Vec3 Phi0 = random_euler(rng);
+    const Mat3 R = awquad::quaternion_from_euler(Phi0).toRotationMatrix();
+    const Vec3 Phi = awquad::euler_from_rotation(R);
+    const awquad::EulerTrig e = awquad::EulerTrig::of_rotation(R, Phi);
+    const awquad::EulerTrig a(Phi);
+    ASSERT_EQ(e.sin_phi, a.sin_phi) << k;
+    ASSERT_EQ(e.cos_phi, a.cos_phi) << k;
+    ASSERT_EQ(e.cos_theta, a.cos_theta) << k;
+    ASSERT_EQ(e.tan_theta, a.tan_theta) << k;
+    ASSERT_EQ(e.sin_theta, -R(2, 0)) << k;  // no rounding at all
+    const L h = std::sqrt(static_cast<L>(R(1, 0)) * R(1, 0) + static_cast<L>(R(0, 0)) * R(0, 0));
+    worst_new = std::max({worst_new, ulps(e.sin_psi, R(1, 0) / h), ulps(e.cos_psi, R(0, 0) / h)});
+    worst_old = std::max({worst_old, ulps(a.sin_psi, R(1, 0) / h), ulps(a.cos_psi, R(0, 0) / h)});
     const L psi = std::atan2(static_cast<L>(R(1, 0)), static_cast<L>(R(0, 0)));
-    const L libm[7] = {std::sin(phi), std::cos(phi), std::sin(theta), std::cos(theta),
-                       std::tan(theta), std::sin(psi), std::cos(psi)};
-    for (int i = 0; i < 7; ++i)
-      ASSERT_LE(std::abs(static_cast<L>(got[i]) - libm[i]), 4e-16L * (1 + std::abs(libm[i])))
-          << k << " quantity " << i;
+    ASSERT_LE(std::abs(static_cast<L>(e.sin_psi) - std::sin(psi)), 4e-16L) << k;
+    ASSERT_LE(std::abs(static_cast<L>(e.cos_psi) - std::cos(psi)), 4e-16L) << k;
   }
-  // tan = s / c: the error of c (up to 1.25 ulp) plus the division's.
-  const double bound[7] = {1.5, 1.5, 0.0, 1.5, 2.5, 1.5, 1.5};
-  for (int i = 0; i < 7; ++i) EXPECT_LE(worst[i], bound[i]) << "quantity " << i;
+  EXPECT_LE(worst_new, 2.5);
+  EXPECT_GT(worst_old, 100.0);  // what reading psi's off R avoids (libm round trip)
 }
 
-// At the gimbal lock (theta = +-pi/2) phi and psi are not defined by R: of_rotation falls back
-// to the trigonometry of euler_from_rotation's angles, and is finite.
+// At the gimbal lock (theta = +-pi/2) R does not define psi: of_rotation falls back to the
+// trigonometry of Phi.z(), and is finite.
 TEST(EulerTrig, OfRotationAtTheGimbalLockIsThatOfTheAngles) {
   for (const double theta : {kPi / 2, -kPi / 2}) {
     Mat3 R = Rz(0.3) * Ry(theta) * Rx(0.2);
     R(2, 0) = theta > 0 ? -1.0 : 1.0;  // exactly at the lock
-    R(2, 1) = R(2, 2) = 0.0;
-    const awquad::EulerTrig e = awquad::EulerTrig::of_rotation(R);
-    const awquad::EulerTrig a(awquad::euler_from_rotation(R));
-    EXPECT_EQ(e.sin_phi, a.sin_phi);
-    EXPECT_EQ(e.cos_phi, a.cos_phi);
-    EXPECT_EQ(e.cos_theta, a.cos_theta);
+    R(0, 0) = R(1, 0) = R(2, 1) = R(2, 2) = 0.0;
+    const Vec3 Phi = awquad::euler_from_rotation(R);
+    const awquad::EulerTrig e = awquad::EulerTrig::of_rotation(R, Phi);
+    const awquad::EulerTrig a(Phi);
     EXPECT_EQ(e.cos_psi, a.cos_psi);
     EXPECT_EQ(e.sin_psi, a.sin_psi);
+    EXPECT_EQ(e.sin_theta, theta > 0 ? 1.0 : -1.0);
   }
 }
 

@@ -100,9 +100,9 @@ const ControlOutput& AwcController::step_at(const model::RigidBodyState& x, cons
   ControlOutput& o = out_;
   const Gains& G = cfg_.gains;
   const double m = vp_.mass_kg, g = vp_.gravity;
-  // The sines and cosines of Phi read off R (no angle rounded in between), shared by every
-  // Q, Q^-1, Q_dot and by (27), (51) below.
-  const EulerTrig trig = EulerTrig::of_rotation(R);
+  // The trigonometry of Phi (psi's read off R), shared by every Q, Q^-1, Q_dot and by (27),
+  // (51) below.
+  const EulerTrig trig = EulerTrig::of_rotation(R, Phi);
   const Mat3 Q_inv = euler_rate_map_Q_inv(trig);
   const Vec3 Phi_dot = mat3_times(Q_inv, x.omega_B);  // eq. (8)
 

@@ -40,8 +40,8 @@ RollPitch<S> desired_roll_pitch_eq51(const S& alpha_x, const S& alpha_y, const S
 /// eq. (52): omega_d = Q(Phi) (Phi_d_dot - K_Phi e_Phi), e_Phi = Phi - Phi_d  [rad/s].
 Vec3 desired_angular_velocity_eq52(const Vec3& Phi, const Vec3& Phi_d, const Vec3& Phi_d_dot,
                                    const Vec3& K_Phi);
-/// The same with the trigonometry of Phi precomputed (EulerTrig(Phi), or EulerTrig::of_rotation(R)
-/// for Phi = euler_from_rotation(R)).
+/// The same with the trigonometry of Phi precomputed (EulerTrig(Phi), or
+/// EulerTrig::of_rotation(R, Phi) for Phi = euler_from_rotation(R)).
 Vec3 desired_angular_velocity_eq52(const Vec3& Phi, const EulerTrig& trig, const Vec3& Phi_d,
                                    const Vec3& Phi_d_dot, const Vec3& K_Phi);
 
@@ -50,8 +50,8 @@ Vec3 desired_angular_velocity_eq52(const Vec3& Phi, const EulerTrig& trig, const
 Vec3 desired_angular_acceleration_eq52(const Vec3& Phi, const Vec3& Phi_dot, const Vec3& Phi_d,
                                        const Vec3& Phi_d_dot, const Vec3& Phi_d_ddot,
                                        const Vec3& K_Phi);
-/// The same with the trigonometry of Phi precomputed (EulerTrig(Phi), or EulerTrig::of_rotation(R)
-/// for Phi = euler_from_rotation(R)).
+/// The same with the trigonometry of Phi precomputed (EulerTrig(Phi), or
+/// EulerTrig::of_rotation(R, Phi) for Phi = euler_from_rotation(R)).
 Vec3 desired_angular_acceleration_eq52(const Vec3& Phi, const EulerTrig& trig,
                                        const Vec3& Phi_dot, const Vec3& Phi_d,
                                        const Vec3& Phi_d_dot, const Vec3& Phi_d_ddot,

@@ -49,26 +49,27 @@ EulerTrig::EulerTrig(const Vec3& Phi)
       cos_psi(std::cos(Phi.z())),
       sin_psi(std::sin(Phi.z())) {}
 
-EulerTrig EulerTrig::of_rotation(const Mat3& R) {
-  // The entries euler_from_rotation reads: R(2,0) = -s_theta, (R(2,1), R(2,2)) = c_theta
-  // (s_phi, c_phi), (R(1,0), R(0,0)) = c_theta (s_psi, c_psi). Dividing a pair by its own
-  // length gives the sine and cosine of the angle atan2 returns for it, without rounding the
-  // angle and taking its sine again (two libm calls and about one rounding more; near
-  // psi = +-pi/2 the cosine of the rounded angle is off by up to 1e5 of its own ulps).
-  const double s_theta = std::clamp(-R(2, 0), -1.0, 1.0);
-  const double c_theta = std::sqrt((1.0 - s_theta) * (1.0 + s_theta));
-  const double h_phi = std::hypot(R(2, 1), R(2, 2));
-  const double h_psi = std::hypot(R(1, 0), R(0, 0));
-  if (!(c_theta > 0.0 && h_phi > 0.0 && h_psi > 0.0))  // the gimbal lock: see the header
-    return EulerTrig(euler_from_rotation(R));
+EulerTrig EulerTrig::of_rotation(const Mat3& R, const Vec3& Phi) {
+  // Roll and pitch: libm's cosines of the rounded angles are the more accurate ones for the
+  // small angles of flight (a cosine barely feels its angle's rounding; a quotient of R's
+  // entries carries two roundings), so they stay. But sin(theta) is -R(2,0) itself, and
+  // (R(1,0), R(0,0)) = c_theta (s_psi, c_psi): divided by its length it gives psi's sine and
+  // cosine without rounding psi and taking its sine again, which near psi = 0, +-pi/2, pi
+  // costs up to 1e5 ulps of the small one of the two (docs/performance.md).
   EulerTrig e;
-  e.sin_theta = s_theta;
-  e.cos_theta = c_theta;
-  e.tan_theta = s_theta / c_theta;
-  e.sin_phi = R(2, 1) / h_phi;
-  e.cos_phi = R(2, 2) / h_phi;
-  e.sin_psi = R(1, 0) / h_psi;
-  e.cos_psi = R(0, 0) / h_psi;
+  e.cos_phi = std::cos(Phi.x());
+  e.sin_phi = std::sin(Phi.x());
+  e.cos_theta = std::cos(Phi.y());
+  e.sin_theta = std::clamp(-R(2, 0), -1.0, 1.0);  // exactly the sine of asin(this)
+  e.tan_theta = std::tan(Phi.y());
+  const double h_psi = std::sqrt(R(1, 0) * R(1, 0) + R(0, 0) * R(0, 0));
+  if (h_psi > 0.0) {
+    e.sin_psi = R(1, 0) / h_psi;
+    e.cos_psi = R(0, 0) / h_psi;
+  } else {  // the gimbal lock: psi is not defined by R (see the header)
+    e.sin_psi = std::sin(Phi.z());
+    e.cos_psi = std::cos(Phi.z());
+  }
   return e;
 }
 

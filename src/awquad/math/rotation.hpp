@@ -32,21 +32,18 @@ Mat3 orientation_matrix_eq49(const Vec3& Phi);
 /// EulerTrig gives exactly the same matrices as passing Phi (same operations on the same
 /// values) without the repeated trigonometry.
 ///
-/// Two ways to build one: from the angles (libm's sin, cos and tan of Phi), or from the
-/// rotation matrix itself (of_rotation: the sines and cosines of the exact Euler angles of
-/// R_WB, read off its entries; no angle is rounded in between, see docs/performance.md,
-/// "Trigonometry from R_WB").
+/// Two ways to build one: from the angles alone (libm's sin, cos and tan of Phi), or with the
+/// rotation matrix they came from (of_rotation: sin(theta) and psi's sine and cosine read off
+/// R_WB, more accurate; docs/performance.md, "Trigonometry from R_WB").
 struct EulerTrig {
   EulerTrig() = default;  ///< level attitude: every angle zero
   explicit EulerTrig(const Vec3& Phi);
-  /// Of the angles Phi = euler_from_rotation(R_WB), from the entries of R_WB:
-  /// sin(theta) = -R(2,0) (clamped to [-1, 1] as euler_from_rotation does),
-  /// cos(theta) = sqrt((1 - s)(1 + s)), tan = sin / cos,
-  /// (cos, sin)(phi) = (R(2,2), R(2,1)) / hypot(R(2,1), R(2,2)),
-  /// (cos, sin)(psi) = (R(0,0), R(1,0)) / hypot(R(1,0), R(0,0)).
-  /// At theta = +-pi/2 (the gimbal lock, outside Assumption 1) phi and psi are not defined by
-  /// R alone; there it returns EulerTrig(euler_from_rotation(R_WB)).
-  static EulerTrig of_rotation(const Mat3& R_WB);
+  /// Of Phi = euler_from_rotation(R_WB) (the caller passes both): phi's sine and cosine, theta's
+  /// cosine and tangent from libm as EulerTrig(Phi); sin(theta) = -R(2,0) (clamped as
+  /// euler_from_rotation does: exact); (cos, sin)(psi) = (R(0,0), R(1,0)) / sqrt(R(1,0)^2 +
+  /// R(0,0)^2). At the gimbal lock (theta = +-pi/2, outside Assumption 1) R does not define psi
+  /// and psi's are those of Phi.z().
+  static EulerTrig of_rotation(const Mat3& R_WB, const Vec3& Phi);
   double cos_phi = 1.0, sin_phi = 0.0;      ///< of Phi.x() = phi
   double cos_theta = 1.0, sin_theta = 0.0;  ///< of Phi.y() = theta
   double tan_theta = 0.0;                   ///< tan(theta); unbounded at theta = +-pi/2 (Assumption 1)
