@@ -389,6 +389,32 @@ TEST(DesiredAttitude, Eq51JetDerivativesMatchFiniteDifferences) {
   }
 }
 
+// desired_roll_pitch_eq51 calls libm on the values first and builds the jets after (fewer
+// registers saved around the calls): the bits must be those of the plain jet expression of
+// (51), typed in here with Jet2's sin, cos and atan.
+TEST(DesiredAttitude, Eq51ValuesFirstEqualsThePlainJetExpressionBitForBit) {
+  const double g = 9.81;
+  std::mt19937_64 rng(51);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  const auto same = [](const Jet2& a, const Jet2& b) { return std::memcmp(&a, &b, sizeof a) == 0; };
+  for (int k = 0; k < 20000; ++k) {
+    const Jet2 ax(6.0 * U(rng), 20.0 * U(rng), 200.0 * U(rng));
+    const Jet2 ay(6.0 * U(rng), 20.0 * U(rng), 200.0 * U(rng));
+    const Jet2 az(7.0 * U(rng), 20.0 * U(rng), 200.0 * U(rng));
+    const Jet2 psi(3.1 * U(rng), 2.0 * U(rng), 20.0 * U(rng));
+    const Jet2 c_psi = awquad::cos(psi), s_psi = awquad::sin(psi);
+    const Jet2 den = az - Jet2(g);
+    const Jet2 theta_d = awquad::atan((ax * c_psi + ay * s_psi) / den);
+    const Jet2 phi_d = awquad::atan((ax * s_psi - ay * c_psi) * awquad::cos(theta_d) / den);
+    const auto rp = awquad::control::desired_roll_pitch_eq51(ax, ay, az, c_psi, s_psi, g);
+    ASSERT_TRUE(same(rp.theta_d, theta_d)) << k;
+    ASSERT_TRUE(same(rp.phi_d, phi_d)) << k;
+    const auto rv = awquad::control::desired_roll_pitch_eq51(ax.v, ay.v, az.v, psi.v, g);
+    ASSERT_EQ(rv.theta_d, theta_d.v) << k;
+    ASSERT_EQ(rv.phi_d, phi_d.v) << k;
+  }
+}
+
 TEST(DesiredAttitude, Eq52AccelerationMatchesFiniteDifferences) {
   const Vec3 K_Phi(1.0, 2.0, 0.5);
   // Phi(t), Phi_d(t) smooth, with analytic first and second derivatives.

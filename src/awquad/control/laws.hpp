@@ -23,10 +23,19 @@ struct RollPitch {
 template <class S>
 RollPitch<S> desired_roll_pitch_eq51(const S& alpha_x, const S& alpha_y, const S& alpha_z,
                                      const S& c_psi, const S& s_psi, double g) {
-  using std::atan, std::cos;
+  // The three libm calls first, on the values alone (the values of the jets below, computed
+  // by the same operations): each call clobbers every SSE register, and with the jets'
+  // derivatives not yet formed nothing is live across them. The jets then reuse the results.
+  const double den_v = value_of(alpha_z) - g;
+  const double theta_v = std::atan(
+      (value_of(alpha_x) * value_of(c_psi) + value_of(alpha_y) * value_of(s_psi)) / den_v);
+  const double s_theta = std::sin(theta_v), c_theta = std::cos(theta_v);
+  const double phi_v = std::atan(
+      (value_of(alpha_x) * value_of(s_psi) - value_of(alpha_y) * value_of(c_psi)) * c_theta / den_v);
   const S den = alpha_z - S(g);
-  const S theta_d = atan((alpha_x * c_psi + alpha_y * s_psi) / den);
-  const S phi_d = atan((alpha_x * s_psi - alpha_y * c_psi) * cos(theta_d) / den);
+  const S theta_d = atan_given((alpha_x * c_psi + alpha_y * s_psi) / den, theta_v);
+  const S phi_d = atan_given(
+      (alpha_x * s_psi - alpha_y * c_psi) * cos_given(theta_d, s_theta, c_theta) / den, phi_v);
   return {phi_d, theta_d};
 }
 /// The same from the yaw psi itself: c_psi = cos(psi), s_psi = sin(psi).

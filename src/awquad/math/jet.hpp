@@ -39,13 +39,18 @@ inline Jet2 sin_given(Jet2 x, double s, double c) { return chain(x, s, c, -s); }
 inline Jet2 cos_given(Jet2 x, double s, double c) { return chain(x, c, -s, -c); }
 inline Jet2 sin(Jet2 x) { return sin_given(x, std::sin(x.v), std::cos(x.v)); }
 inline Jet2 cos(Jet2 x) { return cos_given(x, std::sin(x.v), std::cos(x.v)); }
-inline Jet2 atan(Jet2 x) {
+/// atan of a jet whose value's arctangent f = atan(x.v) is known already.
+inline Jet2 atan_given(Jet2 x, double f) {
   const double s = 1.0 + x.v * x.v;
-  return chain(x, std::atan(x.v), 1.0 / s, -2.0 * x.v / (s * s));
+  return chain(x, f, 1.0 / s, -2.0 * x.v / (s * s));
 }
+inline Jet2 atan(Jet2 x) { return atan_given(x, std::atan(x.v)); }
 
 // Overloads for plain doubles so templated laws compile with either scalar.
 inline double value_of(double x) { return x; }
 inline double value_of(const Jet2& x) { return x.v; }
+inline double sin_given(double /*x*/, double s, double /*c*/) { return s; }
+inline double cos_given(double /*x*/, double /*s*/, double c) { return c; }
+inline double atan_given(double /*x*/, double f) { return f; }
 
 }  // namespace awquad
