@@ -143,7 +143,9 @@ const ControlOutput& AwcController::step_at(const model::RigidBodyState& x, cons
   const Jet2 wdd_jet(yd[2][1], yd[2][2]);
   const ThrustLawTerms<Jet2> T_jet = thrust_law_eq27<Jet2>(m, g, wdd_jet, e_w_jet, cc_jet, G.K_w);
   const double T_dot = (T_jet.T_beta + T_jet.T_C).d1;  // d/dt of the nominal law, as in [14]
-  const Vec3 b3_dot_W = mat3_times(R, x.omega_B.cross(Vec3::UnitZ()));
+  // d/dt (R e3) = R (omega x e3) = R (omega_y, -omega_x, 0): the two columns that meet the
+  // nonzero entries (the third adds a zero product: the same value, up to the sign of a zero).
+  const Vec3 b3_dot_W = R.col(0) * x.omega_B.y() - R.col(1) * x.omega_B.x();
   const Vec3 j_model = -(T_dot * b3_W + T_model * b3_dot_W) / m;
 
   // Desired attitude (51) and its derivatives.
