@@ -81,7 +81,9 @@ struct ClosedLoop::Model {
         allocator(actuation::make_allocator(actuation::AllocatorContext{mixer, sc.px4_yaw_headroom},
                                             cs.allocation, cs.saturation)),
         control_dt(sc.simulation.control_dt()), substeps(sc.simulation.substeps()),
-        control_steps(sc.simulation.control_steps()) {}
+        control_steps(sc.simulation.control_steps()), noisy_state(sc.state_noise.enabled()),
+        range_noise(sc.range_noise.enabled()), rotor_dynamics(sc.rotor.enabled()),
+        drag(sc.drag.enabled() ? &sc.drag : nullptr) {}
   const Scenario sc;
   const CaseSpec cs;
   const world::World world;
@@ -92,6 +94,11 @@ struct ClosedLoop::Model {
   const double control_dt;  ///< SimulationSettings::control_dt() [s]
   const int substeps;       ///< SimulationSettings::substeps()
   const long control_steps; ///< SimulationSettings::control_steps()
+  // The enabled() tests of sc's models, evaluated once (sc is immutable).
+  const bool noisy_state;     ///< sc.state_noise.enabled()
+  const bool range_noise;     ///< sc.range_noise.enabled()
+  const bool rotor_dynamics;  ///< sc.rotor.enabled()
+  const model::DragConfig* const drag;  ///< &sc.drag when sc.drag.enabled(), else nullptr
 
   /// What the case's controller is built from.
   control::ControllerContext controller_context() const {
@@ -265,7 +272,7 @@ const StepView& ClosedLoop::step() {
 
   // 2. Sense. What the vehicle knows of itself: the true state, or a noisy measurement of it.
   // (References: without state noise nothing is copied.)
-  const bool noisy_state = sc.state_noise.enabled();
+  const bool noisy_state = md.noisy_state;
   if (noisy_state) {
     s.x_meas = s.state_noise.measure(x);
     s.R_meas = s.x_meas.R_WB();
@@ -277,7 +284,7 @@ const StepView& ClosedLoop::step() {
   // vehicle's own pose estimate and re-expressed in B at every step.
   if (t + 1e-12 >= s.next_scan_t) {
     md.sensor.scan(md.world, x.p_W, R_WB, s.hits_B, s.scan_work);
-    if (sc.range_noise.enabled()) s.range_noise.apply(s.hits_B, s.scan_index);
+    if (md.range_noise) s.range_noise.apply(s.hits_B, s.scan_index);
     ++s.scan_index;
     s.points_W.clear();
     for (const Vec3& h : s.hits_B) s.points_W.push_back(x_meas.p_W + R_meas * h);
@@ -313,10 +320,10 @@ const StepView& ClosedLoop::step() {
     // drag and the thrust it sees now: the rotors' state with rotor dynamics, else the thrust
     // applied over the last period).
     const double thrust_now_N =
-        sc.rotor.enabled() ? (mixer.M() * s.rotors.s_rad2_s2())[0] : s.last_thrust_N;
+        md.rotor_dynamics ? (mixer.M() * s.rotors.s_rad2_s2())[0] : s.last_thrust_N;
     v.accel_meas_W = model::plant_acceleration_W(
         sc.vehicle, x, R_WB,
-        {thrust_now_N, Vec3::Zero(), f_ext_W, sc.drag.enabled() ? &sc.drag : nullptr,
+        {thrust_now_N, Vec3::Zero(), f_ext_W, md.drag,
          wind_velocity_W});
     control::ControlInput& in = s.control_in;
     in.t_s = t;
@@ -366,11 +373,10 @@ const StepView& ClosedLoop::step() {
   }
 
   // 7. Plant: RK4 substeps with the inputs held over the control period.
-  const model::DragConfig* drag = sc.drag.enabled() ? &sc.drag : nullptr;
-  model::PlantInput u{v.actuators.u_app[0], v.actuators.u_app.tail<3>(), f_ext_W, drag,
+  model::PlantInput u{v.actuators.u_app[0], v.actuators.u_app.tail<3>(), f_ext_W, md.drag,
                       wind_velocity_W};
   for (int i = 0; i < nsub; ++i) {
-    if (sc.rotor.enabled()) {
+    if (md.rotor_dynamics) {
       // The rotors approach the allocated speeds; the plant sees their state at the start of
       // the substep, held over it (eq. 55: u_app = M s; docs/models.md section 2).
       const Vec4 u_rotor = mixer.M() * s.rotors.s_rad2_s2();
