@@ -239,6 +239,41 @@ TEST(Mixer, ApplyEqualsTheEigenComputationBitForBit) {
   }
 }
 
+// Mixer::apply_into fills a caller's record in place (ClosedLoop's step record): every byte
+// as apply() gives it, whatever the record held before, also when u_cmd is the record's own
+// u_cmd (every input is read before the record is written).
+TEST(Mixer, ApplyIntoEqualsApplyBitForBitAlsoInPlace) {
+  const VehicleParams vp;
+  const Mixer mx(vp);
+  const double smax = mx.s_max();
+  std::mt19937 rng(15);
+  std::uniform_real_distribution<double> s(-0.6 * smax, 1.6 * smax);
+  const auto same = [](const awquad::actuation::ActuatorOutput& a,
+                       const awquad::actuation::ActuatorOutput& b) {
+    const auto eq = [](const Vec4& x, const Vec4& y) { return std::memcmp(&x, &y, sizeof x) == 0; };
+    return eq(a.u_cmd, b.u_cmd) && eq(a.s_cmd, b.s_cmd) && eq(a.s_app, b.s_app) &&
+           eq(a.w_app, b.w_app) && eq(a.u_app, b.u_app) && eq(a.deadzone, b.deadzone) &&
+           a.any_rotor_saturated == b.any_rotor_saturated;
+  };
+  for (int n = 0; n < 3000; ++n) {
+    const Vec4 u = mx.M() * Vec4(s(rng), s(rng), s(rng), s(rng));
+    for (const bool saturate : {true, false}) {
+      const auto ref = mx.apply(u, saturate);
+      awquad::actuation::ActuatorOutput out;
+      out.s_cmd.setConstant(NAN);
+      out.deadzone.setConstant(7.0);
+      out.any_rotor_saturated = !ref.any_rotor_saturated;
+      mx.apply_into(u, saturate, out);
+      ASSERT_TRUE(same(out, ref)) << n;
+      awquad::actuation::ActuatorOutput self;
+      self.u_cmd = u;
+      self.u_app.setConstant(-3.0);
+      mx.apply_into(self.u_cmd, saturate, self);
+      ASSERT_TRUE(same(self, ref)) << n;
+    }
+  }
+}
+
 TEST(Mixer, SaturationExampleFullThrottle) {
   // Commanding 20 N with no torque: every rotor is clipped to w_max, thrust T_max, Dz = 20 - T_max.
   const VehicleParams vp;

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <random>
 #include <string>
 
@@ -45,6 +46,34 @@ constexpr double kTol = 1e-9;
 Vec4 yaw_free(const Vec4& u) { return {u[0], u[1], u[2], 0.0}; }
 
 bool within(const Vec4& s, double smax) { return s.minCoeff() >= 0.0 && s.maxCoeff() <= smax; }
+
+// Allocator::apply_into (the closed loop's call) gives apply()'s record byte for byte, for
+// every registered allocator and the unsaturated one, saturating or not.
+TEST(Allocators, ApplyIntoEqualsApplyBitForBit) {
+  const Fixture f;
+  std::mt19937 rng(16);
+  std::uniform_real_distribution<double> s(-0.6 * f.smax, 1.6 * f.smax);
+  for (AllocationStrategy st : kAll) {
+    for (const bool saturation : {true, false}) {
+      const std::string name(awquad::actuation::allocation_strategy_name(st));
+      const auto a = awquad::actuation::make_allocator({f.mx, 0.15}, name, saturation);
+      for (int n = 0; n < 500; ++n) {
+        const Vec4 u = f.mx.M() * Vec4(s(rng), s(rng), s(rng), s(rng));
+        const ActuatorOutput ref = a->apply(u);
+        ActuatorOutput out;
+        out.w_app.setConstant(NAN);
+        out.any_rotor_saturated = !ref.any_rotor_saturated;
+        a->apply_into(u, out);
+        const auto eq = [](const Vec4& x, const Vec4& y) { return std::memcmp(&x, &y, sizeof x) == 0; };
+        ASSERT_TRUE(eq(out.u_cmd, ref.u_cmd) && eq(out.s_cmd, ref.s_cmd) &&
+                    eq(out.s_app, ref.s_app) && eq(out.w_app, ref.w_app) &&
+                    eq(out.u_app, ref.u_app) && eq(out.deadzone, ref.deadzone) &&
+                    out.any_rotor_saturated == ref.any_rotor_saturated)
+            << name << " " << n;
+      }
+    }
+  }
+}
 
 TEST(Allocators, NamesRoundTripAndBadNameIsAnInputError) {
   using awquad::actuation::allocator_registry;

@@ -86,6 +86,9 @@ class Allocator {
  public:
   virtual ~Allocator() = default;
   virtual ActuatorOutput apply(const Vec4& u_cmd) const = 0;
+  /// apply(u_cmd) written into out (ClosedLoop fills its step record in place). The default
+  /// copies apply()'s result; an allocator may write out directly, with the same values.
+  virtual void apply_into(const Vec4& u_cmd, ActuatorOutput& out) const { out = apply(u_cmd); }
   /// True when the achieved channels are M clip(M^-1 u), rotor by rotor (or nothing saturates):
   /// the deadzone the exact AWC loop solve (control::solve_awc_loop) assumes. A controller
   /// paired with an allocator that does not admit it closes its AWC loop otherwise.
@@ -97,6 +100,9 @@ class UnsaturatedAllocator final : public Allocator {
  public:
   explicit UnsaturatedAllocator(const Mixer& mixer) : mixer_(mixer) {}
   ActuatorOutput apply(const Vec4& u_cmd) const override { return mixer_.apply(u_cmd, false); }
+  void apply_into(const Vec4& u_cmd, ActuatorOutput& out) const override {
+    mixer_.apply_into(u_cmd, false, out);
+  }
   bool admits_exact_awc_loop() const override { return true; }
 
  private:
@@ -108,6 +114,9 @@ class ClipAllocator final : public Allocator {
  public:
   explicit ClipAllocator(const Mixer& mixer) : mixer_(mixer) {}
   ActuatorOutput apply(const Vec4& u_cmd) const override { return mixer_.apply(u_cmd, true); }
+  void apply_into(const Vec4& u_cmd, ActuatorOutput& out) const override {
+    mixer_.apply_into(u_cmd, true, out);
+  }
   bool admits_exact_awc_loop() const override { return true; }
 
  private:

@@ -29,17 +29,24 @@ typedef double Double2 __attribute__((vector_size(16)));
   return s.cwiseMax(0.0).cwiseMin(s_max);
 }
 
-[[gnu::always_inline]] inline ActuatorOutput make_output(const Vec4& u_cmd, const Vec4& s_cmd,
-                                                         const Vec4& s_app, const Vec4& u_app,
-                                                         double s_max) {
+[[gnu::always_inline]] inline void make_output(const Vec4& u_cmd, const Vec4& s_cmd,
+                                               const Vec4& s_app, const Vec4& u_app,
+                                               double s_max, ActuatorOutput& out) {
   Double2 lo, hi;
   __builtin_memcpy(&lo, s_cmd.data(), sizeof lo);
   __builtin_memcpy(&hi, s_cmd.data() + 2, sizeof hi);
   const auto outside = (lo < 0.0) | (lo > s_max) | (hi < 0.0) | (hi > s_max);
   Vec4 w_app;
   for (int i = 0; i < 4; ++i) w_app[i] = signed_sqrt(s_app[i]);
-  return ActuatorOutput{u_cmd, s_cmd, s_app, w_app, u_app, u_cmd - u_app,
-                        (outside[0] | outside[1]) != 0};
+  // Every input is read before out is written (u_cmd may be out.u_cmd).
+  const Vec4 deadzone = u_cmd - u_app;
+  out.u_cmd = u_cmd;
+  out.s_cmd = s_cmd;
+  out.s_app = s_app;
+  out.w_app = w_app;
+  out.u_app = u_app;
+  out.deadzone = deadzone;
+  out.any_rotor_saturated = (outside[0] | outside[1]) != 0;
 }
 
 }  // namespace
@@ -50,16 +57,27 @@ Vec4 Mixer::saturate(const Vec4& u_cmd) const {
   return mat4_times(M_, clip_to(mat4_times(M_inv_, u_cmd), s_max_));
 }
 
-ActuatorOutput Mixer::apply(const Vec4& u_cmd, bool saturate_rotors) const {
+void Mixer::apply_into(const Vec4& u_cmd, bool saturate_rotors, ActuatorOutput& out) const {
   const Vec4 s_cmd = mat4_times(M_inv_, u_cmd);
-  if (!saturate_rotors) return make_output(u_cmd, s_cmd, s_cmd, u_cmd, s_max_);
+  if (!saturate_rotors) {
+    make_output(u_cmd, s_cmd, s_cmd, u_cmd, s_max_, out);
+    return;
+  }
   const Vec4 s_app = clip_to(s_cmd, s_max_);
-  return make_output(u_cmd, s_cmd, s_app, mat4_times(M_, s_app), s_max_);
+  make_output(u_cmd, s_cmd, s_app, mat4_times(M_, s_app), s_max_, out);
+}
+
+ActuatorOutput Mixer::apply(const Vec4& u_cmd, bool saturate_rotors) const {
+  ActuatorOutput out;
+  apply_into(u_cmd, saturate_rotors, out);
+  return out;
 }
 
 ActuatorOutput Mixer::output(const Vec4& u_cmd, const Vec4& s_cmd, const Vec4& s_app,
                              const Vec4& u_app) const {
-  return make_output(u_cmd, s_cmd, s_app, u_app, s_max_);
+  ActuatorOutput out;
+  make_output(u_cmd, s_cmd, s_app, u_app, s_max_, out);
+  return out;
 }
 
 }  // namespace awquad::actuation

@@ -42,6 +42,9 @@ class Mixer {
 
   /// Full actuation. With saturate == false (case 1) the command is applied unclipped.
   ActuatorOutput apply(const Vec4& u_cmd, bool saturate) const;
+  /// apply(u_cmd, saturate) written into out (the same values; a caller's record filled in
+  /// place, not copied). u_cmd may be out.u_cmd.
+  void apply_into(const Vec4& u_cmd, bool saturate, ActuatorOutput& out) const;
   /// The output record of any allocation: u_cmd, s_cmd = M^-1 u_cmd, the applied s_app and
   /// u_app, with the saturation flag, the rotor speeds and the deadzone Dz = u_cmd - u_app
   /// derived from them (used by apply() and by actuation::apply_allocation()).

@@ -338,7 +338,7 @@ const StepView& ClosedLoop::step() {
     v.control = ctrl_->step(in);
     in.R_WB = nullptr;
     in.Phi = nullptr;
-    v.actuators = md.allocator->apply(v.control.u_cmd);
+    md.allocator->apply_into(v.control.u_cmd, v.actuators);
     ctrl_->commit(v.actuators);
     s.last_thrust_N = v.actuators.u_app[0];
   } else {
