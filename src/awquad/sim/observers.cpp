@@ -2,14 +2,48 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 namespace awquad::sim {
+
+namespace {
+
+typedef double Double2 __attribute__((vector_size(16)));
+typedef long long Long2 __attribute__((vector_size(16)));
+
+/// peak = max(peak, |x|) per entry, two entries per vector: the bits of
+/// peak_i = std::max(peak_i, std::abs(x_i)), i.e. (peak_i < |x_i|) ? |x_i| : peak_i (a NaN
+/// x_i leaves peak_i).
+[[gnu::always_inline]] inline void running_max_abs(Vec4& peak, const Vec4& x) {
+  const Long2 magnitude = {0x7fffffffffffffffLL, 0x7fffffffffffffffLL};
+  for (int h = 0; h < 4; h += 2) {
+    Double2 p, v;
+    std::memcpy(&p, peak.data() + h, sizeof p);
+    std::memcpy(&v, x.data() + h, sizeof v);
+    const Double2 a = reinterpret_cast<Double2>(reinterpret_cast<Long2>(v) & magnitude);
+    const Double2 m = p < a ? a : p;
+    std::memcpy(peak.data() + h, &m, sizeof m);
+  }
+}
+
+/// The regimes of a row with every channel unsaturated and every online condition met.
+constexpr StepRegimes kAllUnsaturated{};
+
+/// The largest entry of a running maximum (std::max in rotor order; any order is the same).
+double largest(const Vec4& peak) {
+  double m = 0.0;
+  for (int i = 0; i < 4; ++i) m = std::max(m, peak[i]);
+  return m;
+}
+
+}  // namespace
 
 void MetricsObserver::on_start(const RunInfo& info) {
   m_ = RunMetrics{};
   m_.min_clearance_m = INFINITY;
   arrival_radius_m_ = info.scenario->simulation.arrival_radius_m;
-  peak_abs_s_cmd_ = 0.0;
+  peak_abs_w_app_.setZero();
+  peak_abs_s_cmd_.setZero();
   saturated_steps_ = 0;
 }
 
@@ -21,10 +55,8 @@ void MetricsObserver::on_step(const StepView& v) {
   }
   const actuation::ActuatorOutput& act = v.actuators;
   if (act.any_rotor_saturated) ++saturated_steps_;
-  for (int i = 0; i < 4; ++i) {
-    m_.peak_rotor_speed = std::max(m_.peak_rotor_speed, std::abs(act.w_app[i]));
-    peak_abs_s_cmd_ = std::max(peak_abs_s_cmd_, std::abs(act.s_cmd[i]));
-  }
+  running_max_abs(peak_abs_w_app_, act.w_app);
+  running_max_abs(peak_abs_s_cmd_, act.s_cmd);
   m_.control_steps = v.k + 1;
   m_.end_time_s = v.t;
   m_.final_goal_distance_m = v.goal_distance_m;
@@ -33,8 +65,9 @@ void MetricsObserver::on_step(const StepView& v) {
 
 RunMetrics MetricsObserver::metrics() const {
   RunMetrics m = m_;
+  m.peak_rotor_speed = largest(peak_abs_w_app_);
   // |signed_sqrt(s)| = sqrt(|s|), and the largest square root is the root of the largest.
-  m.peak_rotor_speed_cmd = std::sqrt(peak_abs_s_cmd_);
+  m.peak_rotor_speed_cmd = std::sqrt(largest(peak_abs_s_cmd_));
   m.saturated_percent = 100.0 * static_cast<double>(saturated_steps_) /
                         static_cast<double>(std::max<long>(m.control_steps, 1));
   return m;
@@ -47,6 +80,12 @@ void RegimeObserver::on_start(const RunInfo& info) {
 
 void RegimeObserver::on_step(const StepView& v) {
   if (!v.opens_interval) return;
+  static_assert(sizeof(StepRegimes) == 4 * sizeof(design::Regime) + 4 * sizeof(bool),
+                "StepRegimes has padding: compare it member by member");
+  if (std::memcmp(&v.regimes, &kAllUnsaturated, sizeof kAllUnsaturated) == 0) {
+    ++all_unsat_;
+    return;
+  }
   bool any_remark = false, any_fail = false;
   for (int ch = 0; ch < 4; ++ch) {
     switch (v.regimes.regime[ch]) {
@@ -73,7 +112,7 @@ RegimeStats RegimeObserver::stats() const {
   const auto seconds = [&](long count) { return static_cast<double>(count) * dt_c_; };
   RegimeStats s;
   for (int ch = 0; ch < 4; ++ch) {
-    s.unsaturated_s[ch] = seconds(unsat_[ch]);
+    s.unsaturated_s[ch] = seconds(all_unsat_ + unsat_[ch]);
     s.sector_s[ch] = seconds(sector_[ch]);
     s.remark_s[ch] = seconds(remark_[ch]);
     s.online_failed_s[ch] = seconds(failed_[ch]);

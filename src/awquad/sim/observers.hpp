@@ -26,7 +26,10 @@ class MetricsObserver final : public StepObserver {
  private:
   RunMetrics m_;
   double arrival_radius_m_ = 0.0;
-  double peak_abs_s_cmd_ = 0.0;  ///< max |s_cmd,i| so far [rad^2/s^2]
+  // Running maxima per rotor (two rotors per vector; the largest over the rotors is formed in
+  // metrics(): max is exact in any order on these non-negative, never-NaN values).
+  Vec4 peak_abs_w_app_ = Vec4::Zero();  ///< max |w_app,i| so far [rad/s]
+  Vec4 peak_abs_s_cmd_ = Vec4::Zero();  ///< max |s_cmd,i| so far [rad^2/s^2]
   long saturated_steps_ = 0;
 };
 
@@ -42,7 +45,10 @@ class RegimeObserver final : public StepObserver {
 
  private:
   // Step counts behind RegimeStats (exact; converted to seconds with the control period).
+  // all_unsat_ counts the intervals with every channel unsaturated and every online condition
+  // met (the common row, counted with one comparison); unsat_ counts the other ones.
   long unsat_[4] = {}, sector_[4] = {}, remark_[4] = {}, failed_[4] = {}, any_remark_ = 0;
+  long all_unsat_ = 0;
   double dt_c_ = 0.0;
   std::optional<double> first_remark_s_, first_online_failure_s_;
 };
