@@ -398,11 +398,23 @@ TEST(Rk4, WithoutDragEqualsClassicalRk4OverRigidBodyDerivativeBitForBit) {
     u.f_ext_W = trial % 5 == 0 ? Vec3::Zero() : v3(3.0);
     u.wind_velocity_W = v3(2.0);
     const double dt = trial % 2 ? 1e-3 : 2.5e-4;
-    ASSERT_TRUE(same_bits(awquad::model::rk4_step(vp, x, u, dt), reference_rk4(vp, x, u, dt)))
-        << "trial " << trial;
+    // rk4_step_into (the closed loop's call): into another state and in place (out = x).
+    const auto into_checks = [&](const RigidBodyState& ref) {
+      RigidBodyState other;
+      other.p_W = Vec3::Constant(NAN);
+      awquad::model::rk4_step_into(vp, x, u, dt, other);
+      RigidBodyState self = x;
+      awquad::model::rk4_step_into(vp, self, u, dt, self);
+      return same_bits(other, ref) && same_bits(self, ref);
+    };
+    const RigidBodyState ref = reference_rk4(vp, x, u, dt);
+    ASSERT_TRUE(same_bits(awquad::model::rk4_step(vp, x, u, dt), ref)) << "trial " << trial;
+    ASSERT_TRUE(into_checks(ref)) << "trial " << trial << " (rk4_step_into)";
     u.drag = &drag;  // the general path
-    ASSERT_TRUE(same_bits(awquad::model::rk4_step(vp, x, u, dt), reference_rk4(vp, x, u, dt)))
+    const RigidBodyState ref_drag = reference_rk4(vp, x, u, dt);
+    ASSERT_TRUE(same_bits(awquad::model::rk4_step(vp, x, u, dt), ref_drag))
         << "trial " << trial << " with drag";
+    ASSERT_TRUE(into_checks(ref_drag)) << "trial " << trial << " with drag (rk4_step_into)";
   }
 }
 

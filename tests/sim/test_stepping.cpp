@@ -54,6 +54,38 @@ struct ThrustLog final : StepObserver {
   void on_finish(const RunMetrics&) override { ++finishes; }
 };
 
+// The loop keeps two step records and integrates into the one it is not returning: after each
+// step, step() returned last_step(), its x is the state before the step, and state() is
+// rk4_step() of it (substeps times, with the held inputs; the paper has no rotor dynamics and
+// no drag). With 1 and 4 RK4 substeps per control period.
+TEST(Stepping, StateIsRk4OfTheLastStepsState) {
+  for (const char* dt : {"0.001", "0.00025"}) {
+    Scenario sc = io::paper_scenario({{"simulation.duration", "0.5"}, {"simulation.dt", dt}});
+    const int nsub = sc.simulation.substeps();
+    ASSERT_EQ(nsub, std::string(dt) == "0.001" ? 1 : 4);
+    ClosedLoop loop(sc, sc.cases.back());
+    EXPECT_EQ(loop.last_step().x.p_W, Vec3::Zero());  // before any step: zeros
+    model::RigidBodyState before = loop.state();
+    while (!loop.done()) {
+      const StepView& v = loop.step();
+      ASSERT_EQ(&v, &loop.last_step());
+      ASSERT_TRUE(v.x.p_W == before.p_W && v.x.v_W == before.v_W &&
+                  v.x.q_WB.coeffs() == before.q_WB.coeffs() && v.x.omega_B == before.omega_B)
+          << v.k;
+      if (loop.done()) break;
+      model::PlantInput u{v.actuators.u_app[0], v.actuators.u_app.tail<3>(), v.f_ext_W, nullptr,
+                          v.wind_velocity_W};
+      model::RigidBodyState x = v.x;
+      for (int i = 0; i < nsub; ++i) x = model::rk4_step(sc.vehicle, x, u, sc.simulation.dt_s);
+      const model::RigidBodyState& now = loop.state();
+      ASSERT_TRUE(now.p_W == x.p_W && now.v_W == x.v_W && now.q_WB.coeffs() == x.q_WB.coeffs() &&
+                  now.omega_B == x.omega_B)
+          << v.k;
+      before = now;
+    }
+  }
+}
+
 TEST(Stepping, StepByStepEqualsRunCase) {
   const Scenario sc = short_paper(3.0);
   for (const CaseSpec& cs : sc.cases) {

@@ -72,20 +72,34 @@ namespace {
   return d;
 }
 
-[[gnu::always_inline]] inline RigidBodyState add_scaled(const RigidBodyState& x,
-                                                        const RigidBodyDerivative& d, double h) {
-  RigidBodyState y;
+/// y = x + h d, entry by entry (so y may be x: each entry reads only its own).
+[[gnu::always_inline]] inline void add_scaled_into(const RigidBodyState& x,
+                                                   const RigidBodyDerivative& d, double h,
+                                                   RigidBodyState& y) {
   y.p_W = x.p_W + h * d.p_dot_W;
   y.v_W = x.v_W + h * d.v_dot_W;
   y.q_WB = Quat(x.q_WB.w() + h * d.q_dot[0], x.q_WB.x() + h * d.q_dot[1],
                 x.q_WB.y() + h * d.q_dot[2], x.q_WB.z() + h * d.q_dot[3]);
   y.omega_B = x.omega_B + h * d.omega_dot_B;
+}
+
+[[gnu::always_inline]] inline RigidBodyState add_scaled(const RigidBodyState& x,
+                                                        const RigidBodyDerivative& d, double h) {
+  RigidBodyState y;
+  add_scaled_into(x, d, h, y);
   return y;
 }
 }  // namespace
 
 RigidBodyState rk4_step(const VehicleParams& vp, const RigidBodyState& x, const PlantInput& u,
                         double dt_s) {
+  RigidBodyState y;
+  rk4_step_into(vp, x, u, dt_s, y);
+  return y;
+}
+
+void rk4_step_into(const VehicleParams& vp, const RigidBodyState& x, const PlantInput& u,
+                   double dt_s, RigidBodyState& out) {
   // Stage quaternions are not renormalised: R() of a non-unit quaternion from Eigen's
   // toRotationMatrix is only a rotation for unit q, so normalise the stage copies.
   // Without drag the thrust and external-force terms of eq. (3) are the same at every stage.
@@ -111,9 +125,9 @@ RigidBodyState rk4_step(const VehicleParams& vp, const RigidBodyState& x, const 
   sum.v_dot_W = k1.v_dot_W + 2.0 * k2.v_dot_W + 2.0 * k3.v_dot_W + k4.v_dot_W;
   sum.q_dot = k1.q_dot + 2.0 * k2.q_dot + 2.0 * k3.q_dot + k4.q_dot;
   sum.omega_dot_B = k1.omega_dot_B + 2.0 * k2.omega_dot_B + 2.0 * k3.omega_dot_B + k4.omega_dot_B;
-  RigidBodyState y = add_scaled(x, sum, dt_s / 6.0);
-  y.q_WB.normalize();
-  return y;
+  // x is read for the last time here, entry by entry as out is written (out may be x).
+  add_scaled_into(x, sum, dt_s / 6.0, out);
+  out.q_WB.normalize();
 }
 
 double kinetic_energy(const VehicleParams& vp, const RigidBodyState& x) {

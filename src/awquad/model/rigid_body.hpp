@@ -61,6 +61,10 @@ RigidBodyDerivative rigid_body_derivative(const VehicleParams& vp, const RigidBo
 /// One classical RK4 step of length dt_s [s] with u held; renormalises the quaternion.
 RigidBodyState rk4_step(const VehicleParams& vp, const RigidBodyState& x, const PlantInput& u,
                         double dt_s);
+/// rk4_step(vp, x, u, dt_s) written into out (the same values, not copied from a temporary);
+/// out may be x.
+void rk4_step_into(const VehicleParams& vp, const RigidBodyState& x, const PlantInput& u,
+                   double dt_s, RigidBodyState& out);
 
 /// Kinetic energy 1/2 m |v|^2 + 1/2 omega^T I omega [J].
 double kinetic_energy(const VehicleParams& vp, const RigidBodyState& x);

@@ -196,13 +196,16 @@ void ClosedLoop::reset() {
   const Scenario& sc = model_->sc;
   st_ = std::make_unique<State>(*model_);
   st_->last_thrust_N = sc.vehicle.mass_kg * sc.vehicle.gravity;
-  x_ = model::RigidBodyState{};
-  x_.p_W = sc.start_W;
-  x_.q_WB = quaternion_from_euler(sc.start_euler);
-  st_->speed_m_s = x_.v_W.norm();
-  ctrl_->reset(x_);
+  views_[0] = StepView{};
+  views_[1] = StepView{};
+  view_i_ = 1;  // last_step(): zeros
+  state_i_ = 0;
+  model::RigidBodyState& x0 = views_[state_i_].x;
+  x0.p_W = sc.start_W;
+  x0.q_WB = quaternion_from_euler(sc.start_euler);
+  st_->speed_m_s = x0.v_W.norm();
+  ctrl_->reset(x0);
   guidance_->reset();
-  view_ = StepView{};
   outcome_ = Outcome::Timeout;
   k_ = 0;
   started_ = false;
@@ -235,15 +238,15 @@ const StepView& ClosedLoop::step() {
   const double dt = dt_c / nsub;  // exactly commensurate with the control period
   const long n_steps = md.control_steps;
   const long k = k_;
-  model::RigidBodyState& x = x_;
-  StepView& v = view_;
+  view_i_ = state_i_;
+  StepView& v = views_[view_i_];
+  const model::RigidBodyState& x = v.x;  // the true state at t_k (v.x is the loop's state)
 
   const double t = static_cast<double>(k) * dt_c;
   const Mat3 R_WB = x.R_WB();
   const Vec3 Phi = euler_from_rotation(R_WB);
   v.k = k;
   v.t = t;
-  v.x = x;
   v.Phi = Phi;
 
   // 1. Faults at t_k end the run; the row at t_k is still recorded.
@@ -375,6 +378,9 @@ const StepView& ClosedLoop::step() {
   // 7. Plant: RK4 substeps with the inputs held over the control period.
   model::PlantInput u{v.actuators.u_app[0], v.actuators.u_app.tail<3>(), f_ext_W, md.drag,
                       wind_velocity_W};
+  // The next state goes into the other record (the last step's, no longer needed): this
+  // step's record keeps x at t_k, as returned.
+  model::RigidBodyState& x_next = views_[state_i_ ^ 1].x;
   for (int i = 0; i < nsub; ++i) {
     if (md.rotor_dynamics) {
       // The rotors approach the allocated speeds; the plant sees their state at the start of
@@ -385,10 +391,11 @@ const StepView& ClosedLoop::step() {
       s.rotors.step(v.actuators.w_app, dt);
     }
     const double speed0 = s.speed_m_s;
-    x = model::rk4_step(sc.vehicle, x, u, dt);
-    s.speed_m_s = x.v_W.norm();
+    model::rk4_step_into(sc.vehicle, i == 0 ? x : x_next, u, dt, x_next);
+    s.speed_m_s = x_next.v_W.norm();
     s.dist += 0.5 * (speed0 + s.speed_m_s) * dt;  // trapezoid on |v|
   }
+  state_i_ ^= 1;
   return v;
 }
 

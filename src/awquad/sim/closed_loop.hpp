@@ -78,13 +78,13 @@ class ClosedLoop {
   Outcome outcome() const { return outcome_; }
 
   /// True state at time() (after the last step's integration) [SI, W z down].
-  const model::RigidBodyState& state() const { return x_; }
+  const model::RigidBodyState& state() const { return views_[state_i_].x; }
   /// Time of the state() [s]: k_next / control_rate.
   double time() const;
   /// Number of steps taken in this run.
   long steps_taken() const { return k_; }
   /// The last step's view (commands, actuator output, regimes...); before any step, zeros.
-  const StepView& last_step() const { return view_; }
+  const StepView& last_step() const { return views_[view_i_]; }
   /// Figures of merit so far (final once done()); formed from the observers when asked (the
   /// reference stays valid until the next call or step).
   const RunMetrics& metrics() const;
@@ -107,8 +107,12 @@ class ClosedLoop {
   std::unique_ptr<guidance::Guidance> guidance_;      ///< the scenario's [guidance] kind
   LoopOptions opt_;
   std::vector<StepObserver*> observers_;
-  model::RigidBodyState x_;
-  StepView view_;
+  // Two step records, used in turn: the true state lives in the x of views_[state_i_] (the
+  // record the next step fills, so StepView::x is not a copy); the plant writes the next
+  // state into the other record's x. views_[view_i_] is the last step's record.
+  StepView views_[2];
+  int view_i_ = 0;
+  int state_i_ = 0;
   MetricsObserver metrics_obs_;
   RegimeObserver regime_obs_;
   Outcome outcome_ = Outcome::Timeout;
