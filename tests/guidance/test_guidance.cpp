@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <numbers>
 #include <random>
 #include <vector>
@@ -234,6 +235,40 @@ TEST(GuidanceParams, Validation) {
   gp = GuidanceParams{};
   gp.d_s = 0.0;
   EXPECT_THROW(gp.validate(), awquad::InputError);
+}
+
+// command_into / velocity_command_eq45 into a record (ClosedLoop's call) fill a record that
+// held anything with command()'s bits, for random poses, goals and points near the vehicle.
+TEST(VelocityCommand, IntoARecordEqualsTheReturnedCommandBitForBit) {
+  const GuidanceParams gp;
+  awquad::guidance::PotentialFieldGuidance g(gp);
+  std::mt19937 rng(19);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  const auto same = [](const awquad::guidance::GuidanceCommand& a,
+                       const awquad::guidance::GuidanceCommand& b) {
+    return std::memcmp(&a.vel_c_W, &b.vel_c_W, sizeof a.vel_c_W) == 0 &&
+           std::memcmp(&a.rep_W, &b.rep_W, sizeof a.rep_W) == 0 &&
+           std::memcmp(&a.attr_W, &b.attr_W, sizeof a.attr_W) == 0 && a.n_e == b.n_e;
+  };
+  std::vector<Vec3> pts;
+  for (int n = 0; n < 500; ++n) {
+    const Vec3 p(10.0 * U(rng), 10.0 * U(rng), -2.0 + U(rng));
+    const Mat3 R = awquad::rotation_from_euler(Vec3(0.4 * U(rng), 0.4 * U(rng), 3.0 * U(rng)));
+    const Vec3 goal = n % 7 == 0 ? p : Vec3(20.0 * U(rng), 20.0 * U(rng), -2.0);
+    pts.clear();
+    for (int i = 0; i < n % 9; ++i) pts.push_back(Vec3(2.0 * U(rng), 1.5 * U(rng), U(rng)));
+    const awquad::guidance::GuidanceCommand ref = g.command({0.0, p, R, goal, pts});
+    awquad::guidance::GuidanceCommand out;
+    out.rep_W.setConstant(NAN);
+    out.n_e = -5;
+    g.command_into({0.0, p, R, goal, pts}, out);
+    ASSERT_TRUE(same(out, ref)) << n;
+    awquad::guidance::GuidanceCommand direct;
+    direct.attr_W.setConstant(3.0);
+    awquad::guidance::velocity_command_eq45(gp, p, R, goal, pts, direct);
+    ASSERT_TRUE(same(direct, ref)) << n;
+    ASSERT_TRUE(same(awquad::guidance::velocity_command_eq45(gp, p, R, goal, pts), ref)) << n;
+  }
 }
 
 }  // namespace

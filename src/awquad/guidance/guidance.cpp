@@ -74,15 +74,21 @@ Vec3 attractive_eq50(const GuidanceParams& gp, const Vec3& p_g_W) {
   return gp.s_d * p_g_W / gp.d_s;
 }
 
-GuidanceCommand velocity_command_eq45(const GuidanceParams& gp, const Vec3& p_W,
-                                      const Mat3& R_WB, const Vec3& goal_W,
-                                      const std::vector<Vec3>& points_B) {
-  GuidanceCommand c;
+void velocity_command_eq45(const GuidanceParams& gp, const Vec3& p_W, const Mat3& R_WB,
+                           const Vec3& goal_W, const std::vector<Vec3>& points_B,
+                           GuidanceCommand& c) {
   const Repulsion rep = repulsive_eq48(gp, R_WB, points_B);
   c.rep_W = rep.vel_W;
   c.n_e = rep.n_e;
   c.attr_W = attractive_eq50(gp, goal_W - p_W);
   c.vel_c_W = c.rep_W + c.attr_W;
+}
+
+GuidanceCommand velocity_command_eq45(const GuidanceParams& gp, const Vec3& p_W,
+                                      const Mat3& R_WB, const Vec3& goal_W,
+                                      const std::vector<Vec3>& points_B) {
+  GuidanceCommand c;
+  velocity_command_eq45(gp, p_W, R_WB, goal_W, points_B, c);
   return c;
 }
 

@@ -55,6 +55,11 @@ struct GuidanceCommand {
 GuidanceCommand velocity_command_eq45(const GuidanceParams& gp, const Vec3& p_W,
                                       const Mat3& R_WB, const Vec3& goal_W,
                                       const std::vector<Vec3>& points_B);
+/// velocity_command_eq45() written into out (the same values, not copied from a temporary).
+/// out must not be one of the inputs.
+void velocity_command_eq45(const GuidanceParams& gp, const Vec3& p_W, const Mat3& R_WB,
+                           const Vec3& goal_W, const std::vector<Vec3>& points_B,
+                           GuidanceCommand& out);
 
 /// What a guidance law is given at control step k (valid during the call). SI, W z down.
 struct GuidanceInput {
@@ -75,6 +80,9 @@ class Guidance {
   /// The command for [t_k, t_k+1); vel_c_W drives the controller, the other fields are for
   /// the trace (zero if the law has no such terms).
   virtual GuidanceCommand command(const GuidanceInput& in) = 0;
+  /// command(in) written into out (ClosedLoop fills its step record in place). The default
+  /// copies command()'s result; a guidance may write out directly, with the same values.
+  virtual void command_into(const GuidanceInput& in, GuidanceCommand& out) { out = command(in); }
   /// Obstacle points farther than this from the vehicle cannot change the command, so the
   /// loop does not pass them (it keeps a relative margin of 1e-9 on the square for rounding)
   /// [m]. Default: all points are passed.
@@ -87,6 +95,9 @@ class PotentialFieldGuidance final : public Guidance {
   explicit PotentialFieldGuidance(const GuidanceParams& gp) : gp_(gp) {}
   GuidanceCommand command(const GuidanceInput& in) override {
     return velocity_command_eq45(gp_, in.p_W, in.R_WB, in.goal_W, in.points_B);
+  }
+  void command_into(const GuidanceInput& in, GuidanceCommand& out) override {
+    velocity_command_eq45(gp_, in.p_W, in.R_WB, in.goal_W, in.points_B, out);
   }
   /// A point farther than the largest semi-axis of the outer ellipsoid E_o is outside it
   /// whatever the attitude, so it has no potential (47).

@@ -318,7 +318,7 @@ const StepView& ClosedLoop::step() {
   // 3.-5. Guidance (45) -> controller (9), (27) -> rotors (54), (55).
   const actuation::Mixer& mixer = md.mixer;
   if (!fault) {
-    v.guidance = guidance_->command({t, x_meas.p_W, R_meas, sc.goal_W, s.points_B});
+    guidance_->command_into({t, x_meas.p_W, R_meas, sc.goal_W, s.points_B}, v.guidance);
     // Ideal accelerometer: the plant's own acceleration at t_k (its eq. (3) with the wind, the
     // drag and the thrust it sees now: the rotors' state with rotor dynamics, else the thrust
     // applied over the last period).
