@@ -16,11 +16,17 @@ namespace {
 
 bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
-TEST(Observers, RotorPeaksAreTheMaximaOfThePlainFormula) {
-  Scenario sc;
+// What on_start() is told: a default scenario (its arrival radius) and the control period.
+RunInfo run_info(const Scenario& sc, double control_dt_s) {
   RunInfo info;
   info.scenario = &sc;
-  info.control_dt_s = 0.001;
+  info.control_dt_s = control_dt_s;
+  return info;
+}
+
+TEST(Observers, RotorPeaksAreTheMaximaOfThePlainFormula) {
+  const Scenario sc;
+  const RunInfo info = run_info(sc, 0.001);
   std::mt19937 rng(17);
   std::uniform_real_distribution<double> u(-700.0, 700.0);
   std::uniform_int_distribution<int> pick(0, 19);
@@ -53,10 +59,8 @@ TEST(Observers, RotorPeaksAreTheMaximaOfThePlainFormula) {
 }
 
 TEST(Observers, RegimeOccupancyIsThePerChannelCount) {
-  Scenario sc;
-  RunInfo info;
-  info.scenario = &sc;
-  info.control_dt_s = 0.002;
+  const Scenario sc;
+  const RunInfo info = run_info(sc, 0.002);
   std::mt19937 rng(18);
   std::uniform_int_distribution<int> pick(0, 9);
   RegimeObserver obs;
