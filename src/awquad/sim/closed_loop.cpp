@@ -81,7 +81,9 @@ struct ClosedLoop::Model {
         allocator(actuation::make_allocator(actuation::AllocatorContext{mixer, sc.px4_yaw_headroom},
                                             cs.allocation, cs.saturation)),
         control_dt(sc.simulation.control_dt()), substeps(sc.simulation.substeps()),
-        control_steps(sc.simulation.control_steps()) {}
+        control_steps(sc.simulation.control_steps()), noisy_state(sc.state_noise.enabled()),
+        range_noise(sc.range_noise.enabled()), rotor_dynamics(sc.rotor.enabled()),
+        drag(sc.drag.enabled() ? &sc.drag : nullptr) {}
   const Scenario sc;
   const CaseSpec cs;
   const world::World world;
@@ -92,6 +94,11 @@ struct ClosedLoop::Model {
   const double control_dt;  ///< SimulationSettings::control_dt() [s]
   const int substeps;       ///< SimulationSettings::substeps()
   const long control_steps; ///< SimulationSettings::control_steps()
+  // The enabled() tests of sc's models, evaluated once (sc is immutable).
+  const bool noisy_state;     ///< sc.state_noise.enabled()
+  const bool range_noise;     ///< sc.range_noise.enabled()
+  const bool rotor_dynamics;  ///< sc.rotor.enabled()
+  const model::DragConfig* const drag;  ///< &sc.drag when sc.drag.enabled(), else nullptr
 
   /// What the case's controller is built from.
   control::ControllerContext controller_context() const {
@@ -189,13 +196,16 @@ void ClosedLoop::reset() {
   const Scenario& sc = model_->sc;
   st_ = std::make_unique<State>(*model_);
   st_->last_thrust_N = sc.vehicle.mass_kg * sc.vehicle.gravity;
-  x_ = model::RigidBodyState{};
-  x_.p_W = sc.start_W;
-  x_.q_WB = quaternion_from_euler(sc.start_euler);
-  st_->speed_m_s = x_.v_W.norm();
-  ctrl_->reset(x_);
+  views_[0] = StepView{};
+  views_[1] = StepView{};
+  view_i_ = 1;  // last_step(): zeros
+  state_i_ = 0;
+  model::RigidBodyState& x0 = views_[state_i_].x;
+  x0.p_W = sc.start_W;
+  x0.q_WB = quaternion_from_euler(sc.start_euler);
+  st_->speed_m_s = x0.v_W.norm();
+  ctrl_->reset(x0);
   guidance_->reset();
-  view_ = StepView{};
   outcome_ = Outcome::Timeout;
   k_ = 0;
   started_ = false;
@@ -228,15 +238,15 @@ const StepView& ClosedLoop::step() {
   const double dt = dt_c / nsub;  // exactly commensurate with the control period
   const long n_steps = md.control_steps;
   const long k = k_;
-  model::RigidBodyState& x = x_;
-  StepView& v = view_;
+  view_i_ = state_i_;
+  StepView& v = views_[view_i_];
+  const model::RigidBodyState& x = v.x;  // the true state at t_k (v.x is the loop's state)
 
   const double t = static_cast<double>(k) * dt_c;
   const Mat3 R_WB = x.R_WB();
   const Vec3 Phi = euler_from_rotation(R_WB);
   v.k = k;
   v.t = t;
-  v.x = x;
   v.Phi = Phi;
 
   // 1. Faults at t_k end the run; the row at t_k is still recorded.
@@ -265,7 +275,7 @@ const StepView& ClosedLoop::step() {
 
   // 2. Sense. What the vehicle knows of itself: the true state, or a noisy measurement of it.
   // (References: without state noise nothing is copied.)
-  const bool noisy_state = sc.state_noise.enabled();
+  const bool noisy_state = md.noisy_state;
   if (noisy_state) {
     s.x_meas = s.state_noise.measure(x);
     s.R_meas = s.x_meas.R_WB();
@@ -277,7 +287,7 @@ const StepView& ClosedLoop::step() {
   // vehicle's own pose estimate and re-expressed in B at every step.
   if (t + 1e-12 >= s.next_scan_t) {
     md.sensor.scan(md.world, x.p_W, R_WB, s.hits_B, s.scan_work);
-    if (sc.range_noise.enabled()) s.range_noise.apply(s.hits_B, s.scan_index);
+    if (md.range_noise) s.range_noise.apply(s.hits_B, s.scan_index);
     ++s.scan_index;
     s.points_W.clear();
     for (const Vec3& h : s.hits_B) s.points_W.push_back(x_meas.p_W + R_meas * h);
@@ -308,15 +318,15 @@ const StepView& ClosedLoop::step() {
   // 3.-5. Guidance (45) -> controller (9), (27) -> rotors (54), (55).
   const actuation::Mixer& mixer = md.mixer;
   if (!fault) {
-    v.guidance = guidance_->command({t, x_meas.p_W, R_meas, sc.goal_W, s.points_B});
+    guidance_->command_into({t, x_meas.p_W, R_meas, sc.goal_W, s.points_B}, v.guidance);
     // Ideal accelerometer: the plant's own acceleration at t_k (its eq. (3) with the wind, the
     // drag and the thrust it sees now: the rotors' state with rotor dynamics, else the thrust
     // applied over the last period).
     const double thrust_now_N =
-        sc.rotor.enabled() ? (mixer.M() * s.rotors.s_rad2_s2())[0] : s.last_thrust_N;
+        md.rotor_dynamics ? (mixer.M() * s.rotors.s_rad2_s2())[0] : s.last_thrust_N;
     v.accel_meas_W = model::plant_acceleration_W(
         sc.vehicle, x, R_WB,
-        {thrust_now_N, Vec3::Zero(), f_ext_W, sc.drag.enabled() ? &sc.drag : nullptr,
+        {thrust_now_N, Vec3::Zero(), f_ext_W, md.drag,
          wind_velocity_W});
     control::ControlInput& in = s.control_in;
     in.t_s = t;
@@ -331,7 +341,7 @@ const StepView& ClosedLoop::step() {
     v.control = ctrl_->step(in);
     in.R_WB = nullptr;
     in.Phi = nullptr;
-    v.actuators = md.allocator->apply(v.control.u_cmd);
+    md.allocator->apply_into(v.control.u_cmd, v.actuators);
     ctrl_->commit(v.actuators);
     s.last_thrust_N = v.actuators.u_app[0];
   } else {
@@ -366,11 +376,13 @@ const StepView& ClosedLoop::step() {
   }
 
   // 7. Plant: RK4 substeps with the inputs held over the control period.
-  const model::DragConfig* drag = sc.drag.enabled() ? &sc.drag : nullptr;
-  model::PlantInput u{v.actuators.u_app[0], v.actuators.u_app.tail<3>(), f_ext_W, drag,
+  model::PlantInput u{v.actuators.u_app[0], v.actuators.u_app.tail<3>(), f_ext_W, md.drag,
                       wind_velocity_W};
+  // The next state goes into the other record (the last step's, no longer needed): this
+  // step's record keeps x at t_k, as returned.
+  model::RigidBodyState& x_next = views_[state_i_ ^ 1].x;
   for (int i = 0; i < nsub; ++i) {
-    if (sc.rotor.enabled()) {
+    if (md.rotor_dynamics) {
       // The rotors approach the allocated speeds; the plant sees their state at the start of
       // the substep, held over it (eq. 55: u_app = M s; docs/models.md section 2).
       const Vec4 u_rotor = mixer.M() * s.rotors.s_rad2_s2();
@@ -379,10 +391,11 @@ const StepView& ClosedLoop::step() {
       s.rotors.step(v.actuators.w_app, dt);
     }
     const double speed0 = s.speed_m_s;
-    x = model::rk4_step(sc.vehicle, x, u, dt);
-    s.speed_m_s = x.v_W.norm();
+    model::rk4_step_into(sc.vehicle, i == 0 ? x : x_next, u, dt, x_next);
+    s.speed_m_s = x_next.v_W.norm();
     s.dist += 0.5 * (speed0 + s.speed_m_s) * dt;  // trapezoid on |v|
   }
+  state_i_ ^= 1;
   return v;
 }
 
