@@ -84,6 +84,64 @@ TEST(ControllerInterface, BorrowedPaperControllerFliesAsTheLoopsOwn) {
   }
 }
 
+/// Forwards to a paper controller through step() only: the loop then takes the interface's
+/// default step_into (a copy of step()'s result).
+class StepOnly final : public control::Controller {
+ public:
+  explicit StepOnly(control::AwcController& c) : c_(c) {}
+  void reset(const model::RigidBodyState& x0) override { c_.reset(x0); }
+  const control::ControlOutput& step(const control::ControlInput& in) override { return c_.step(in); }
+  void commit(const actuation::ActuatorOutput& act) override { c_.commit(act); }
+
+ private:
+  control::AwcController& c_;
+};
+
+bool same_output(const control::ControlOutput& a, const control::ControlOutput& b) {
+  const auto same = [](const auto& x, const auto& y) { return std::memcmp(&x, &y, sizeof x) == 0; };
+  return same(a.u_cmd, b.u_cmd) && same(a.u_nominal, b.u_nominal) && same(a.u_awc, b.u_awc) &&
+         same(a.beta, b.beta) && same(a.vel_d_W, b.vel_d_W) && same(a.vel_d_dot_W, b.vel_d_dot_W) &&
+         same(a.Phi_d, b.Phi_d) && same(a.Phi_d_dot, b.Phi_d_dot) &&
+         same(a.Phi_d_ddot, b.Phi_d_ddot) && same(a.omega_d_B, b.omega_d_B) &&
+         same(a.omega_d_dot_B, b.omega_d_dot_B) && same(a.e_w, b.e_w) &&
+         same(a.e_omega_B, b.e_omega_B) && same(a.thrust_model_N, b.thrust_model_N) &&
+         a.awc_how == b.awc_how;
+}
+
+// AwcController::step_into writes the loop's record directly: every field of every step
+// must equal what step() returns (the default path), over saturated AWC steps (T_A feeds
+// the next step's model thrust) and the one-sample-delay loop.
+TEST(ControllerInterface, PaperControllerStepIntoEqualsStepBitForBit) {
+  const Scenario sc = io::paper_scenario({{"simulation.duration", "6.0"}});
+  for (const bool delay : {false, true}) {
+    Scenario s = sc;
+    if (delay) s.controller.awc_loop = control::AwcLoop::OneSampleDelay;
+    for (const CaseSpec& cs : s.cases) {
+      const auto make = [&](const ClosedLoop& l) {
+        return control::AwcController(
+            control::ControllerContext{s.vehicle, l.mixer(), s.simulation.control_dt(),
+                                       cs.saturation, cs.awc, /*exact_awc_loop=*/true},
+            s.controller);
+      };
+      ClosedLoop own(s, cs);  // the loop's own controller: step_into
+      control::AwcController awc = make(own);
+      StepOnly step_only(awc);
+      ClosedLoop copied(s, cs, step_only);
+      long saturated = 0;
+      while (!own.done()) {
+        const StepView& a = own.step();
+        const StepView& b = copied.step();
+        ASSERT_TRUE(same_output(a.control, b.control)) << cs.name << " step " << a.k;
+        saturated += a.actuators.any_rotor_saturated ? 1 : 0;
+      }
+      EXPECT_TRUE(copied.done());
+      if (cs.saturation) {
+        EXPECT_GT(saturated, 100) << cs.name;  // the AWC terms were exercised
+      }
+    }
+  }
+}
+
 TEST(ControllerInterface, NonClipAllocatorClosesTheAwcLoopWithTheDelay) {
   const model::VehicleParams vp;
   const actuation::Mixer mixer(vp);

@@ -72,13 +72,14 @@ void AwcController::reset(const model::RigidBodyState& x0) {
   T_app_last_ = T_A_last_ = 0.0;
   tau_app_last_.setZero();
   dz_last_.setZero();
+  T_A_step_ = 0.0;
   out_ = ControlOutput{};
 }
 
 void AwcController::commit(const actuation::ActuatorOutput& act) {
   have_last_ = true;
   T_app_last_ = act.u_app[0];
-  T_A_last_ = out_.u_awc[0];
+  T_A_last_ = T_A_step_;
   tau_app_last_ = act.u_app.tail<3>();
   dz_last_ = act.deadzone;
 }
@@ -86,6 +87,15 @@ void AwcController::commit(const actuation::ActuatorOutput& act) {
 const ControlOutput& AwcController::step(const ControlInput& in) {
   if (in.R_WB && in.Phi) return step_at(in.x, *in.R_WB, *in.Phi, in.vel_c_W, in.accel_meas_W);
   return step(in.x, in.vel_c_W, in.accel_meas_W);
+}
+
+void AwcController::step_into(const ControlInput& in, ControlOutput& out) {
+  if (in.R_WB && in.Phi) {
+    step_at_into(in.x, *in.R_WB, *in.Phi, in.vel_c_W, in.accel_meas_W, out);
+  } else {
+    const Mat3 R = in.x.R_WB();
+    step_at_into(in.x, R, euler_from_rotation(R), in.vel_c_W, in.accel_meas_W, out);
+  }
 }
 
 const ControlOutput& AwcController::step(const model::RigidBodyState& x, const Vec3& vel_c_W,
@@ -97,7 +107,13 @@ const ControlOutput& AwcController::step(const model::RigidBodyState& x, const V
 const ControlOutput& AwcController::step_at(const model::RigidBodyState& x, const Mat3& R,
                                             const Vec3& Phi, const Vec3& vel_c_W,
                                             const Vec3& accel_meas_W) {
-  ControlOutput& o = out_;
+  step_at_into(x, R, Phi, vel_c_W, accel_meas_W, out_);
+  return out_;
+}
+
+void AwcController::step_at_into(const model::RigidBodyState& x, const Mat3& R, const Vec3& Phi,
+                                 const Vec3& vel_c_W, const Vec3& accel_meas_W,
+                                 ControlOutput& o) {
   const Gains& G = cfg_.gains;
   const double m = vp_.mass_kg, g = vp_.gravity;
   // The trigonometry of Phi (psi's read off R), shared by every Q, Q^-1, Q_dot and by (27),
@@ -211,9 +227,9 @@ const ControlOutput& AwcController::step_at(const model::RigidBodyState& x, cons
     o.u_cmd = o.u_nominal;
   }
   o.u_awc = o.u_cmd - o.u_nominal;
+  T_A_step_ = o.u_awc[0];
 
   for (int i = 0; i < 3; ++i) ref_[i].advance(vel_c_W[i]);
-  return o;
 }
 
 const char* to_string(AttitudeDerivatives d) {

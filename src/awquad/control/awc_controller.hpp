@@ -86,6 +86,8 @@ class AwcController final : public Controller {
   /// (eq. 45). Advances the internal filters by one control period. in.accel_meas_W is used
   /// only with measured_acceleration.
   const ControlOutput& step(const ControlInput& in) override;
+  /// step(in) into out, without the copy (every field of out written).
+  void step_into(const ControlInput& in, ControlOutput& out) override;
   /// step() without a time (the law does not use it).
   const ControlOutput& step(const model::RigidBodyState& x, const Vec3& vel_c_W,
                             const Vec3& accel_meas_W = Vec3::Zero());
@@ -115,7 +117,12 @@ class AwcController final : public Controller {
   double T_A_last_ = 0.0;
   Vec3 tau_app_last_ = Vec3::Zero();
   Vec4 dz_last_ = Vec4::Zero();
-  ControlOutput out_;
+  double T_A_step_ = 0.0;  ///< T_A of the last step's output (commit() keeps it)
+  ControlOutput out_;      ///< what step() returns
+
+  /// The control law: one step at (x, R, Phi) into o.
+  void step_at_into(const model::RigidBodyState& x, const Mat3& R, const Vec3& Phi,
+                    const Vec3& vel_c_W, const Vec3& accel_meas_W, ControlOutput& o);
 };
 
 const char* to_string(AttitudeDerivatives d);

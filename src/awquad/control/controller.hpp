@@ -79,6 +79,10 @@ class Controller {
   /// One control step: the command for [t_k, t_k+1). The result stays valid until the next
   /// call. Must not allocate.
   virtual const ControlOutput& step(const ControlInput& in) = 0;
+  /// step(in) written into out (ClosedLoop fills its step record in place). The default
+  /// copies step()'s result; a controller may write out directly, with the same values (and
+  /// every field: out holds an older step's output on entry).
+  virtual void step_into(const ControlInput& in, ControlOutput& out) { out = step(in); }
   /// What the allocator and rotors made of the last step's u_cmd (u_app, deadzone...), before
   /// the plant is integrated. Default: ignored.
   virtual void commit(const actuation::ActuatorOutput& /*act*/) {}

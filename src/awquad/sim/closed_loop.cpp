@@ -338,7 +338,7 @@ const StepView& ClosedLoop::step() {
     const Vec3& Phi_meas = noisy_state ? s.Phi_meas : Phi;
     in.R_WB = &R_meas;
     in.Phi = &Phi_meas;
-    v.control = ctrl_->step(in);
+    ctrl_->step_into(in, v.control);
     in.R_WB = nullptr;
     in.Phi = nullptr;
     md.allocator->apply_into(v.control.u_cmd, v.actuators);
