@@ -21,9 +21,8 @@ namespace {
 
 // The helpers of apply(), clip() and output(), inlined into apply(): the products written out
 // (mat4_times: Eigen's bits), the record built in place, the saturation test two rotors per
-// vector (GCC's vector extension; the same comparisons as one by one). Once per control step
-// on every saturating run.
-typedef double Double2 __attribute__((vector_size(16)));
+// vector (Double2; the same comparisons as one by one). Once per control step on every
+// saturating run.
 
 [[gnu::always_inline]] inline Vec4 clip_to(const Vec4& s, double s_max) {
   return s.cwiseMax(0.0).cwiseMin(s_max);

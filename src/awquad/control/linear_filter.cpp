@@ -3,6 +3,7 @@
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include "awquad/math/assert.hpp"
+#include "awquad/math/small_products.hpp"
 
 namespace awquad::control {
 
@@ -50,10 +51,9 @@ namespace {
 // x <- Ad x + Bd u for a compile-time order N (unrolled; the same summation order as Eigen's
 // matrix-vector kernel: sum over j in order, then + Bd u, so results are bit-identical).
 //
-// Two rows at a time in a vector of two doubles (SSE2, part of baseline x86-64; GCC's and
-// clang's vector extension): each lane does the operations of its row in the same order, so
-// the bits are those of the scalar loop; an odd last row is done alone.
-typedef double Double2 __attribute__((vector_size(16)));
+// Two rows at a time in a Double2 (small_products.hpp): each lane does the operations of its
+// row in the same order, so the bits are those of the scalar loop; an odd last row is done
+// alone.
 
 template <int N>
 void advance_fixed(const double* A, const double* B, double* x, double u) {

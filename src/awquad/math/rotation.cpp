@@ -1,8 +1,8 @@
 #include "awquad/math/rotation.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
-
 
 namespace awquad {
 

@@ -17,6 +17,12 @@
 
 namespace awquad {
 
+/// Two doubles in one SSE2 register (GCC's and clang's vector extension; SSE2 is part of
+/// baseline x86-64): each lane's operation is the scalar one, rounded alike. The one
+/// definition for the two-rows-at-a-time kernels (here, the mixer, the companion filter, the
+/// observers).
+typedef double Double2 __attribute__((vector_size(16)));
+
 /// A v for a 3x3 A: the bits of Eigen's `A * v` (Mat3, Vec3).
 inline Eigen::Vector3d mat3_times(const Eigen::Matrix3d& A, const Eigen::Vector3d& v) {
   return {A(0, 0) * v[0] + A(0, 1) * v[1] + A(0, 2) * v[2],
@@ -27,7 +33,6 @@ inline Eigen::Vector3d mat3_times(const Eigen::Matrix3d& A, const Eigen::Vector3
 /// A v for a 4x4 A: the bits of Eigen's `A * v` (Mat4, Vec4), two rows per vector of two
 /// doubles (GCC's and clang's vector extension; each lane does its row's operations in order).
 inline Eigen::Vector4d mat4_times(const Eigen::Matrix4d& A, const Eigen::Vector4d& v) {
-  typedef double Double2 __attribute__((vector_size(16)));
   const double* a = A.data();  // column-major: column j at a + 4 j
   Double2 lo, hi, c;
   __builtin_memcpy(&lo, a, sizeof lo);

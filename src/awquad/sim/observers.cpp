@@ -4,11 +4,12 @@
 #include <cmath>
 #include <cstring>
 
+#include "awquad/math/small_products.hpp"
+
 namespace awquad::sim {
 
 namespace {
 
-typedef double Double2 __attribute__((vector_size(16)));
 typedef long long Long2 __attribute__((vector_size(16)));
 
 /// peak = max(peak, |x|) per entry, two entries per vector: the bits of
