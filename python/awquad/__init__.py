@@ -38,8 +38,36 @@ def _toml_key(k: str) -> str:
     return k if bare else _toml_value(k)
 
 
-def _toml_value(v) -> str:
+class _TooLarge(Exception):
+    """A value over the scenario reader's limits, found before converting it."""
+
+
+def _check_size(v):
+    """Raises _TooLarge for a sequence longer than the scenario reader takes (at any depth it
+    is converted at) or a string longer than a scenario file may be: checked on len(), before
+    any conversion, so a huge list is refused without building its text."""
+    if isinstance(v, str):
+        if len(v) > _core.MAX_TEXT_INPUT_BYTES:
+            raise _TooLarge(f"a string of {len(v)} characters; a scenario value holds at most "
+                            f"{_core.MAX_TEXT_INPUT_BYTES} bytes (the size limit of a scenario file)")
+        return
+    shape = getattr(v, "shape", None)  # numpy arrays: every axis
+    lengths = list(shape) if shape is not None else [len(v)] if isinstance(v, (list, tuple, dict)) else []
+    for n in lengths:
+        if n > _core.MAX_ARRAY_ELEMENTS:
+            raise _TooLarge(f"an array of {n} elements; a scenario value holds at most "
+                            f"{_core.MAX_ARRAY_ELEMENTS}")
+
+
+_MAX_NESTING = 256  # the scenario reader's limit on nested arrays and tables (TOML_MAX_NESTED_VALUES)
+
+
+def _toml_value(v, depth: int = 0) -> str:
     """A Python value as TOML text, as one would write it after `--set KEY=`."""
+    if depth > _MAX_NESTING:
+        raise _TooLarge(f"a value nested more than {_MAX_NESTING} levels deep (or a list or dict "
+                        f"that contains itself); a scenario value nests at most {_MAX_NESTING}")
+    _check_size(v)
     if isinstance(v, bool):
         return "true" if v else "false"
     if isinstance(v, int):
@@ -62,27 +90,39 @@ def _toml_value(v) -> str:
         out.append('"')
         return "".join(out)
     if isinstance(v, dict):
-        return "{" + ", ".join(f"{_toml_key(k)} = {_toml_value(x)}" for k, x in v.items()) + "}"
+        return "{" + ", ".join(f"{_toml_key(k)} = {_toml_value(x, depth + 1)}" for k, x in v.items()) + "}"
     if hasattr(v, "tolist"):  # numpy arrays and scalars
-        return _toml_value(v.tolist())
+        return _toml_value(v.tolist(), depth)
     if isinstance(v, (list, tuple)):
-        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+        return "[" + ", ".join(_toml_value(x, depth + 1) for x in v) + "]"
     raise TypeError(f"cannot write a {type(v).__name__} as a scenario value")
+
+
+def _value_text(key, value) -> str:
+    try:
+        return _toml_value(value)
+    except _TooLarge as e:
+        raise InputError(f"--set {key}=...: {e}") from None
 
 
 def _scenario_set(self, key: str, value):
     """Sets one key, exactly as `--set KEY=VALUE` does (the same key syntax, e.g.
-    "wind.magnitude", "gains.K_a[0]", "obstacles[1].radius"; the same checks). Raises
-    InputError with the CLI's message; on an error the scenario is unchanged. Returns self."""
-    self._set_toml(key, _toml_value(value))
+    "wind.magnitude", "gains.K_a[0]", "obstacles[1].radius"; the same checks).
+
+    Changes this scenario in place and returns it (the same object, not a copy), so calls
+    chain: ``sc.set("wind.magnitude", 3.0).set("gains.K_a[0]", 2.0)``. Use ``sc.copy()``
+    first to keep the original. Raises InputError with the CLI's message; on an error the
+    scenario is unchanged. A list longer than the scenario reader takes (MAX_ARRAY_ELEMENTS)
+    is refused before it is converted."""
+    self._set_toml(key, _value_text(key, value))
     return self
 
 
 def _scenario_update(self, values: dict):
     """Sets several keys at once, as several `--set`s on one command line (checked together:
-    e.g. simulation.dt and simulation.control_rate_hz that only fit with each other). Returns
-    self; on an error nothing changes."""
-    self._set_toml_many([(k, _toml_value(v)) for k, v in values.items()])
+    e.g. simulation.dt and simulation.control_rate_hz that only fit with each other). Changes
+    this scenario in place and returns it; on an error nothing changes."""
+    self._set_toml_many([(k, _value_text(k, v)) for k, v in values.items()])
     return self
 
 
@@ -308,15 +348,92 @@ class SweepResult:
         return pd.read_csv(io.StringIO(self.csv))
 
     def write(self, out_dir):
-        os.makedirs(out_dir, exist_ok=True)
-        files = {"results.csv": self.csv, "scenario.toml": self.scenario_toml,
-                 "sweep.toml": _core._sweep_toml(self.study, self.rows)}
-        for name, text in files.items():
-            with open(os.path.join(out_dir, name), "w", encoding="utf-8", newline="") as f:
-                f.write(text)
+        """Writes results.csv, scenario.toml and sweep.toml (last, as the CLI's marker) into
+        out_dir (created when missing). Each file goes to a fresh temporary file in out_dir
+        (O_CREAT | O_EXCL | O_NOFOLLOW) that is renamed over its name: a symbolic link there is
+        replaced, never written through; a directory, FIFO, device or socket there is refused.
+        Raises awquad.OutputError, and leaves no temporary file, when a file cannot be written.
+        """
+        out_dir = os.fspath(out_dir)
+        files = [("results.csv", self.csv), ("scenario.toml", self.scenario_toml),
+                 ("sweep.toml", _core._sweep_toml(self.study, self.rows))]
+        try:
+            os.makedirs(out_dir, exist_ok=True)
+            dir_fd = os.open(out_dir, os.O_RDONLY | os.O_DIRECTORY | os.O_CLOEXEC)
+        except OSError as e:
+            raise OutputError(f"{out_dir}: cannot create or open the directory: {e.strerror}") from e
+        try:
+            for name, text in files:
+                _write_file_atomic(dir_fd, out_dir, name, text.encode("utf-8"))
+        finally:
+            os.close(dir_fd)
 
     def __len__(self):
         return len(self.rows)
+
+
+def _unreplaceable_kind(dir_fd, name):
+    """What `name` in dir_fd is when a new file must not replace it, or None (absent, a
+    regular file, a symbolic link: lstat, never followed)."""
+    import stat
+    try:
+        st = os.stat(name, dir_fd=dir_fd, follow_symlinks=False)
+    except FileNotFoundError:
+        return None
+    m = st.st_mode
+    if stat.S_ISREG(m) or stat.S_ISLNK(m):
+        return None
+    if stat.S_ISDIR(m):
+        return "a directory"
+    if stat.S_ISFIFO(m):
+        return "a FIFO"
+    if stat.S_ISCHR(m) or stat.S_ISBLK(m):
+        return "a device"
+    return "not a regular file"
+
+
+def _write_file_atomic(dir_fd, out_dir, name, data):
+    """io::write_file_atomic relative to an open directory: a fresh temporary file, renamed."""
+    shown = os.path.join(out_dir, name)
+    kind = _unreplaceable_kind(dir_fd, name)
+    if kind:
+        raise OutputError(f"{shown}: is {kind}; awquad replaces only a regular file (or a symbolic "
+                          "link, never followed) there: remove it or choose another directory")
+    flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW | os.O_CLOEXEC
+    for attempt in range(100):
+        tmp = f".{name}.tmp.{os.getpid()}.{attempt}"
+        try:
+            fd = os.open(tmp, flags, 0o666, dir_fd=dir_fd)
+            break
+        except FileExistsError:
+            continue
+        except OSError as e:
+            raise OutputError(f"{shown}: cannot write: {e.strerror}") from e
+    else:
+        raise OutputError(f"{shown}: cannot write: no free temporary name")
+    try:
+        try:
+            view = memoryview(data)
+            while view:
+                view = view[os.write(fd, view):]
+        finally:
+            os.close(fd)
+        kind = _unreplaceable_kind(dir_fd, name)
+        if kind:
+            raise OutputError(f"{shown}: is {kind}; awquad replaces only a regular file there")
+        os.replace(tmp, name, src_dir_fd=dir_fd, dst_dir_fd=dir_fd)
+    except BaseException as e:
+        try:
+            os.unlink(tmp, dir_fd=dir_fd)
+        except OSError:
+            pass
+        if isinstance(e, OSError) and not isinstance(e, OutputError):
+            raise OutputError(f"{shown}: write failed: {e.strerror}") from e
+        raise
+
+
+_STUDY_FIELDS = {"name": str, "description": str, "scenario": str, "sets": list, "params": list,
+                 "cases": list, "random": int, "seed": int}
 
 
 def _study_of(study) -> Study:
@@ -327,10 +444,30 @@ def _study_of(study) -> Study:
     if isinstance(study, dict):
         st = Study()
         for k, v in study.items():
-            if not hasattr(st, k):
+            if not isinstance(k, str) or k not in _STUDY_FIELDS:
                 raise InputError(f"study: unknown key \"{k}\" (expected name, description, "
                                  "scenario, sets, params, cases, random, seed)")
-            setattr(st, k, v)
+            kind = _STUDY_FIELDS[k]
+            if k == "scenario" and isinstance(v, os.PathLike):
+                v = os.fspath(v)
+            if kind is str:
+                ok = isinstance(v, str)
+                expected = "a string"
+            elif kind is list:
+                ok = isinstance(v, (list, tuple)) and all(isinstance(x, str) for x in v)
+                expected = "a list of strings"
+            else:
+                ok = isinstance(v, int) and not isinstance(v, bool) and 0 <= v < 2**64
+                expected = "a whole number from 0 to 2**64 - 1"
+            if not ok:
+                found = f"found type {type(v).__name__}"
+                if kind is list and isinstance(v, (list, tuple)):
+                    i = next(i for i, x in enumerate(v) if not isinstance(x, str))
+                    found = f"element {i} has type {type(v[i]).__name__}"
+                elif isinstance(v, int) and not isinstance(v, bool):
+                    found = f"found {v}" if abs(v) < 10**30 else "found a larger number"
+                raise InputError(f"study: key \"{k}\": expected {expected}, {found}")
+            setattr(st, k, list(v) if kind is list else v)
         return st
     raise TypeError("expected an awquad.Study, a study file path or a dict of its keys")
 

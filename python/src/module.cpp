@@ -184,9 +184,16 @@ CasesOutput run_cases(const sim::Scenario& sc, const std::vector<sim::CaseSpec>&
   return out;
 }
 
+/// A case as the CLI's --case takes it: a Python int (any size: its decimal text, so that
+/// Scenario::find_case checks the range and raises InputError) or a name.
 std::string case_key(const py::handle& h) {
-  if (py::isinstance<py::int_>(h) && !py::isinstance<py::bool_>(h))
-    return std::to_string(h.cast<long long>());
+  if (py::isinstance<py::bool_>(h))
+    throw InputError("case = " + std::string(py::str(h)) +
+                     ": expected a 1-based case index or a case name");
+  if (py::isinstance<py::int_>(h)) return std::string(py::str(h));
+  if (!py::isinstance<py::str>(h))
+    throw InputError("case: expected a 1-based case index or a case name, found a " +
+                     std::string(py::str(py::type::of(h).attr("__name__"))));
   return h.cast<std::string>();
 }
 
@@ -390,6 +397,9 @@ std::string sweep_toml_py(const study::StudyDefinition& def, const std::vector<s
 PYBIND11_MODULE(_core, m) {
   m.doc() = "awquad compiled core (see the awquad package and docs/python.md)";
   m.attr("__version__") = kVersion;
+  // The limits Scenario.set checks before converting a value (the scenario reader's).
+  m.attr("MAX_ARRAY_ELEMENTS") = io::kMaxArrayElements;
+  m.attr("MAX_TEXT_INPUT_BYTES") = io::kMaxTextInputBytes;
   check_row_layout();
 
   static py::exception<InputError> input_error(m, "InputError", PyExc_ValueError);

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -34,18 +35,21 @@ std::string temp_dir(const std::string& tag) {
   return p.string();
 }
 
-// Runs awquad with args (no shell) in cwd (default: this process's), capturing stderr, stdout
-// and the exit status.
+// Runs awquad with args (no shell) in cwd (default: this process's) in a process session of
+// its own, capturing stderr, stdout and the exit status; whatever it leaves in its process session
+// is killed.
 Result run(const std::vector<std::string>& args, const std::string& cwd = "") {
   const std::string err_path = temp_dir("stderr") + ".txt";
   const std::string out_path = temp_dir("stdout") + ".txt";
   const pid_t pid = ::fork();
   if (pid == 0) {
+    ::setsid();
     if (!cwd.empty() && ::chdir(cwd.c_str()) != 0) ::_exit(126);
     awquad::test::exec_with_stderr(AWQUAD_BIN, args, err_path, out_path);
   }
   int wstatus = 0;
   ::waitpid(pid, &wstatus, 0);
+  ::kill(-pid, SIGKILL);  // the session's leftovers, if any
   Result r;
   r.status = WIFEXITED(wstatus) ? WEXITSTATUS(wstatus) : 128 + WTERMSIG(wstatus);
   std::ifstream in(err_path);
@@ -199,7 +203,7 @@ TEST(Cli, AnInterruptedRerunKeepsThePreviousResult) {
   fs::remove_all(out);
 }
 
-// ---- What a new user hits (issue 11, items 16-18 and 23) ----
+// ---- What a new user hits first ----
 
 bool has(const std::string& text, const std::string& fragment) {
   return text.find(fragment) != std::string::npos;
@@ -217,6 +221,53 @@ TEST(Cli, AnUnknownCommandIsNamedWithTheNearestOrTheList) {
   r = run({});
   EXPECT_EQ(r.status, 2);
   EXPECT_TRUE(has(r.err, "awquad: error: a command is required: paper, run,")) << r.err;
+}
+
+// An executable on PATH (for the tools --video needs).
+bool on_path(const std::string& name) {
+  const char* path = std::getenv("PATH");
+  std::stringstream dirs(path ? path : "");
+  for (std::string d; std::getline(dirs, d, ':');)
+    if (!d.empty() && ::access((d + "/" + name).c_str(), X_OK) == 0) return true;
+  return false;
+}
+
+TEST(Cli, CourseFamilyNamesTheOptionAndTheNearestFamily) {
+  const std::string out = temp_dir("family");
+  const Result r = run({"course", "--family", "forrest", "--count", "2", "--out", out});
+  EXPECT_EQ(r.status, 2);
+  EXPECT_TRUE(has(r.err, "awquad: error: --family = \"forrest\": expected one of \"forest\"")) << r.err;
+  EXPECT_TRUE(has(r.err, "did you mean \"forest\"?")) << r.err;
+  EXPECT_FALSE(has(r.err, "--set")) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST(Cli, SeedRangeIsStated) {
+  const std::string out = temp_dir("seed");
+  Result r = run({"course", "--seed", "18446744073709551615", "--out", out});
+  EXPECT_EQ(r.status, 2);
+  EXPECT_TRUE(has(r.err, "--seed: Value 18446744073709551615 not in range 0 to 9223372036854775807"))
+      << r.err;
+  r = run({"paper", "--set", "course.seed=18446744073709551615", "--out", out});
+  EXPECT_EQ(r.status, 2);
+  EXPECT_TRUE(has(r.err, "course.seed: expected an integer seed in 0 .. 9223372036854775807, found "
+                         "18446744073709551615 (too large)"))
+      << r.err;
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST(Cli, VideoWithoutFigures) {
+  if (!on_path("ffmpeg") || !on_path("gnuplot")) GTEST_SKIP() << "needs ffmpeg and gnuplot";
+  const std::string out = temp_dir("video_nofig");
+  const std::string mp4 = temp_dir("video_nofig_mp4") + ".mp4";
+  const Result r = run({"paper", "--set", "simulation.duration=1", "--no-figures", "--video", mp4,
+                        "--out", out, "-q"});
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_FALSE(has(r.err, "no traces")) << r.err;
+  EXPECT_TRUE(fs::exists(mp4) && fs::file_size(mp4) > 1000) << r.err;
+  EXPECT_FALSE(fs::exists(out + "/report.html"));
+  fs::remove_all(out);
+  fs::remove(mp4);
 }
 
 TEST(Cli, OptionErrorsHaveThePrefixAndExit2) {

@@ -1,4 +1,4 @@
-// Input robustness at the command line (issue 11): in-range values that used to abort, the
+// Input robustness at the command line: in-range values that used to abort, the
 // memory budget, the thread cap, non-regular and oversized input files, prompt interrupts
 // while reading the input, and checks that used to come only after the simulation.
 //
@@ -191,8 +191,11 @@ TEST(InputCli, InputsThatAreNotRegularFilesAreRefused) {
   EXPECT_NE(c.err.find("/tmp: cannot read the study file: it is a directory"), std::string::npos) << c.err;
   // A shard directory whose results.csv is a FIFO.
   const std::string shard = temp("fifo_shard");
-  fs::create_directories(shard);
-  std::ofstream(shard + "/sweep.toml") << "[study]\n[record]\n\n[shard]\nindex = 0\ncount = 1\nrows = 0\n";
+  c = run({"sweep", "--param", "wind.magnitude=0:1:1", "--cases", "1", "--set",
+           "simulation.duration=0.1", "--no-plots", "-q", "--out", shard},
+          opts(20.0));
+  ASSERT_EQ(c.status, 0) << c.err;
+  fs::remove(shard + "/results.csv");
   ASSERT_EQ(::mkfifo((shard + "/results.csv").c_str(), 0600), 0);
   c = run({"merge", shard, "--out", temp("fifo_merged")}, opts(20.0));
   EXPECT_EQ(c.status, 2) << c.err;

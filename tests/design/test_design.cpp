@@ -595,7 +595,7 @@ TEST(OnlineSdp, AgreesWithTheClosedFormOnRandomSamples) {
   EXPECT_GT(opposing_feasible, 20);
 }
 
-// Issue 11, item 6: a solver that diverges (non-finite x, e.g. with K_omega fixed at 1e6 or a
+// A solver that diverges (non-finite x, e.g. with K_omega fixed at 1e6 or a
 // margin of 1e10) is a SolverFailure, not an abort in the eigenvalue check.
 TEST(LmiLayer, ANonFinitePointIsASolverFailureNotAnAbort) {
   const LmiProblem p = lmi21_attitude();

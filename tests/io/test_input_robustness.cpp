@@ -1,4 +1,4 @@
-// Input robustness (issue 11): file inputs that are not regular files or are too large, one
+// Input robustness: file inputs that are not regular files or are too large, one
 // key syntax for --set, the source of a --set value, geometry bounds, the obstacle a start point
 // is inside, echoed user text, the memory estimate of a run.
 #include <gtest/gtest.h>
@@ -166,8 +166,9 @@ TEST(MemoryBudget, TheEstimateGrowsWithTheTraceAndIsCheckedAgainstTheBudget) {
   const std::uint64_t rows = 30001;  // 30 s at 1 kHz
   EXPECT_GE(run_memory_estimate(sc, p), 3 * rows * sizeof(sim::TraceRow));
   EXPECT_LT(run_memory_estimate(sc, p), 600u << 20);  // the paper fits any sane budget
-  p.record_trace = false;
-  EXPECT_EQ(run_memory_estimate(sc, p), 0u);
+  p.record_trace = false;  // only the buffers of the cases running at once
+  EXPECT_EQ(run_memory_estimate(sc, p), 3 * case_memory_estimate(sc));
+  EXPECT_LT(run_memory_estimate(sc, p), 64u << 20);
   p.record_trace = true;
   sc.simulation.duration_s = 1e5;
   const std::string e = error_of([&] { check_run_memory(sc, p); });

@@ -151,7 +151,7 @@ TEST(OutputStage, OrphanedStagingOfADeadProcessIsRemoved) {
   fs::remove_all(d);
 }
 
-// Issue item 3: a case named like a staging folder was removed by the next run. A folder of
+// A case named like a staging folder was removed by the next run. A folder of
 // that name inside DIR is the user's now (case names cannot start with '.'), and is kept.
 TEST(OutputStage, AUserFolderNamedLikeAStagingFolderIsKept) {
   const fs::path d = fresh_dir("staging_name");
@@ -182,7 +182,7 @@ TEST(OutputStage, AFileWithoutTheHeaderIsNotAManifest) {
   fs::remove_all(d);
 }
 
-// Issue item 4: the manifest was one name per line, so a name holding a newline listed the
+// The manifest was one name per line, so a name holding a newline listed the
 // user's notes.txt, which the next run deleted. A manifest of the old format (or any entry
 // not understood) now lists nothing; entries are length-prefixed.
 TEST(OutputStage, AManifestOfTheOldFormatDeletesNothing) {
@@ -267,7 +267,7 @@ std::string which_set(const fs::path& d) {
 
 }  // namespace
 
-// Issue item 8: SIGKILL during the commit lost the previous result (the old summary.json went
+// SIGKILL during the commit lost the previous result (the old summary.json went
 // first). Now a kill after any step of the commit leaves the complete old or new set.
 TEST(OutputStage, AKillAtAnyStepOfTheCommitLeavesTheOldOrTheNewSet) {
   bool finished = false;
@@ -311,7 +311,7 @@ TEST(OutputStage, AKillAtAnyStepOfTheCommitLeavesTheOldOrTheNewSet) {
   EXPECT_TRUE(seen.count("old") && seen.count("new")) << "both sides of the swap were hit";
 }
 
-// Issue item 7: two runs into one directory could mix their files. The directory is locked:
+// Two runs into one directory could mix their files. The directory is locked:
 // a second process fails at once.
 TEST(OutputStage, ASecondProcessCannotWriteIntoALockedDirectory) {
   const fs::path d = fresh_dir("lock");
@@ -335,4 +335,111 @@ TEST(OutputStage, ASecondProcessCannotWriteIntoALockedDirectory) {
   ::waitpid(holder, nullptr, 0);
   { OutputStage after(d.string(), "summary.json"); }  // free again
   fs::remove_all(d);
+}
+
+// The first set written into a directory that held only the user's files (e.g. a sweep's
+// results.partial) has no previous manifest. A kill after the swap left that old directory
+// beside DIR for good (.DIR.awquad-staging-PID-N/, "cannot tell awquad's files from the
+// user's"). Now the next OutputLock on DIR (any command) finishes the clean-up: every file of
+// the old directory is the user's, and is kept in DIR.
+TEST(OutputStage, AKillAfterTheFirstSwapIsCleanedUpByTheNextLock) {
+  bool finished = false;
+  int killed_after_swap = 0;
+  for (int k = 1; k < 100 && !finished; ++k) {
+    const fs::path d = fresh_dir("first_kill_" + std::to_string(k));
+    fs::create_directories(d / "mine");
+    std::ofstream(d / "results.partial") << "rows";
+    std::ofstream(d / "mine" / "x.txt") << "mine";
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+      awquad::io::detail::set_commit_kill_step(k);
+      try {
+        OutputStage s(d.string(), "summary.json");
+        s.write("table.md", "new");
+        s.write("summary.json", "new");
+        s.commit();
+      } catch (...) {
+        ::_exit(3);
+      }
+      ::_exit(0);
+    }
+    int st = 0;
+    ::waitpid(pid, &st, 0);
+    ASSERT_TRUE(WIFEXITED(st) ? WEXITSTATUS(st) == 0 : WTERMSIG(st) == SIGKILL) << "k = " << k;
+    finished = WIFEXITED(st);
+    killed_after_swap += !finished && slurp(d / "summary.json") == "new";
+    { const awquad::io::OutputLock lock(d.string()); }  // e.g. `awquad report DIR`
+    for (const auto& e : fs::directory_iterator(d.parent_path()))
+      EXPECT_EQ(e.path().filename().string().find("." + d.filename().string() + ".awquad-"),
+                std::string::npos)
+          << "k = " << k << ": left " << e.path();
+    for (const auto& f : listing(d))
+      EXPECT_EQ(f.find(".awquad-"), std::string::npos) << "k = " << k << ": left " << f;
+    EXPECT_EQ(slurp(d / "results.partial"), "rows") << "k = " << k;
+    EXPECT_EQ(slurp(d / "mine" / "x.txt"), "mine") << "k = " << k;
+    fs::remove_all(d);
+  }
+  EXPECT_TRUE(finished);
+  EXPECT_GT(killed_after_swap, 0) << "some kill fell after the swap";
+}
+
+// A FIFO named awquad-manifest.txt made the next run hang (the manifest was opened for
+// reading without O_NONBLOCK); a link of that name was followed. Neither is a manifest now.
+// The child has 20 s (SIGALRM) so that a regression fails instead of hanging.
+TEST(OutputStage, AManifestThatIsAFifoOrALinkIsNoManifestAndNothingHangs) {
+  const fs::path d = fresh_dir("manifest_fifo");
+  fs::create_directories(d);
+  ASSERT_EQ(::mkfifo((d / "awquad-manifest.txt").c_str(), 0644), 0);
+  std::ofstream(d / "notes.txt") << "mine";
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::alarm(20);
+    try {
+      if (awquad::io::read_manifest_strict(d.string())) ::_exit(4);
+      OutputStage s(d.string(), "summary.json");
+      s.write("summary.json", "{}");
+      s.commit();
+    } catch (...) {
+      ::_exit(3);
+    }
+    ::_exit(0);
+  }
+  int st = 0;
+  ::waitpid(pid, &st, 0);
+  ASSERT_TRUE(WIFEXITED(st)) << "killed by signal " << WTERMSIG(st) << " (14: it hung)";
+  EXPECT_EQ(WEXITSTATUS(st), 0);
+  EXPECT_EQ(slurp(d / "notes.txt"), "mine");
+  EXPECT_TRUE(fs::is_regular_file(fs::symlink_status(d / "awquad-manifest.txt")));
+  fs::remove_all(d);
+
+  // A link to a file that holds a valid manifest: not read (it would make awquad remove the
+  // files it lists).
+  const fs::path e = fresh_dir("manifest_link");
+  fs::create_directories(e);
+  const fs::path other = fresh_dir("manifest_link_target");
+  fs::create_directories(other);
+  std::ofstream(other / "awquad-manifest.txt") << awquad::io::manifest_text({"notes.txt"});
+  fs::create_symlink(other / "awquad-manifest.txt", e / "awquad-manifest.txt");
+  EXPECT_FALSE(awquad::io::read_manifest_strict(e.string()).has_value());
+  fs::remove_all(e);
+  fs::remove_all(other);
+}
+
+// The token files (.awquad-staging, .awquad-retired) were created with O_TRUNC through
+// whatever had their name. A link planted there is replaced; its target keeps its bytes.
+TEST(OutputStage, APlantedTokenLinkIsNeverWrittenThrough) {
+  const fs::path d = fresh_dir("token_link");
+  const fs::path victim = fresh_dir("token_victim");
+  fs::create_directories(victim);
+  std::ofstream(victim / "v.txt") << "precious";
+  {
+    OutputStage s(d.string(), "summary.json");
+    s.write("summary.json", "{}");
+    fs::create_symlink(victim / "v.txt", d / ".awquad-retired");  // after the lock's clean-up
+    s.commit();
+  }
+  EXPECT_EQ(slurp(victim / "v.txt"), "precious");
+  EXPECT_EQ(listing(d), (std::vector<std::string>{"awquad-manifest.txt", "summary.json"}));
+  fs::remove_all(d);
+  fs::remove_all(victim);
 }

@@ -55,6 +55,22 @@ def test_set_errors_are_the_cli_messages(awquad_bin, tmp_path, key, value, cli):
     assert isinstance(e.value, ValueError)
 
 
+def test_set_refuses_deep_and_self_containing_values():
+    sc = awquad.Scenario.paper()
+    before = sc.to_toml()
+    deep = 1.0
+    for _ in range(100000):
+        deep = [deep]
+    looped = [1.0]
+    looped.append(looped)
+    table = {}
+    table["a"] = table
+    for value in (deep, looped, table):
+        with pytest.raises(awquad.InputError, match=r"gains\.K_a=\.\.\.: a value nested more than 256 levels"):
+            sc.set("gains.K_a", value)
+    assert sc.to_toml() == before
+
+
 def test_file_errors_name_line_and_column(awquad_bin, tmp_path):
     bad = tmp_path / "bad.toml"
     bad.write_text("[vehicle]\nmass = -2.0\n")

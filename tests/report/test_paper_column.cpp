@@ -67,5 +67,37 @@ TEST(PaperColumn, ThePaperScenarioAndExplicitDistancesAre) {
   EXPECT_TRUE(has(md2, "| none |")) << md2;
 }
 
+// The paper's cases flown by another controller (a registered one, a user's, a Python one):
+// not "Table I", no paper column or bars, the Remark 1/2 figures (the paper controller's) are
+// "-", and AWC is what that controller applied, not what the case asks.
+TEST(PaperColumn, AnotherControllerOnThePaperCasesIsNotComparedWithThePaper) {
+  const sim::Scenario paper = io::paper_scenario();
+  auto runs = fake_runs(paper);
+  for (auto& r : runs) {
+    r.metrics.paper_controller = false;
+    r.metrics.antiwindup = control::AntiWindup::None;  // e.g. cascaded_pid: no AWC loop
+  }
+  EXPECT_FALSE(io::compares_with_paper(runs));
+  const std::string md = io::table_markdown(paper, runs);
+  EXPECT_EQ(md.rfind("## paper: distance travelled\n", 0), 0u) << md;
+  EXPECT_FALSE(has(md, "Table I")) << md;
+  EXPECT_FALSE(has(md, "paper [m]")) << md;
+  EXPECT_FALSE(has(md, "15.0744")) << md;
+  EXPECT_TRUE(has(md, "| case3_saturation_awc | yes | clip | no | ")) << md;
+  EXPECT_TRUE(has(md, " | - | - |\n")) << md;
+  const std::string csv = io::table_csv(runs);
+  EXPECT_FALSE(has(csv, "15.0744")) << csv;
+  EXPECT_TRUE(has(csv, "case3_saturation_awc,1,0,")) << csv;
+  const std::string html = html_of(paper, runs);
+  EXPECT_FALSE(has(html, "beside the paper"));
+  EXPECT_FALSE(has(html, "15.0744"));
+  const std::string json = io::summary_json(paper, runs);
+  EXPECT_FALSE(has(json, "15.0744")) << json;
+
+  runs[2].metrics.antiwindup = control::AntiWindup::StaticAwc;  // e.g. "cascaded" in case 3
+  EXPECT_TRUE(has(io::table_markdown(paper, runs), "| case3_saturation_awc | yes | clip | yes | "));
+  EXPECT_TRUE(has(io::table_csv(runs), "case3_saturation_awc,1,1,"));
+}
+
 }  // namespace
 }  // namespace awquad::report

@@ -364,7 +364,7 @@ TEST(Html, ReportFromDirRejectsAnEmptyDirectoryAndMissingPlotly) {
 }  // namespace
 }  // namespace awquad::report
 
-// ---- The figure style (issue 11: figures fit for a paper) -------------------------------------
+// ---- The figure style: figures fit for a paper ------------------------------------------------
 
 namespace awquad::report {
 namespace {

@@ -18,16 +18,17 @@ const sim::Scenario& short_scenario() {
   return sc;
 }
 
+std::vector<sim::RunResult> run_all_cases(const sim::Scenario& sc) {
+  std::vector<std::future<sim::RunResult>> f;
+  for (const auto& cs : sc.cases)
+    f.push_back(std::async(std::launch::async, [&sc, cs] { return sim::run_case(sc, cs); }));
+  std::vector<sim::RunResult> r;
+  for (auto& x : f) r.push_back(x.get());
+  return r;
+}
+
 const std::vector<sim::RunResult>& short_runs() {
-  static const std::vector<sim::RunResult> runs = [] {
-    const sim::Scenario& sc = short_scenario();
-    std::vector<std::future<sim::RunResult>> f;
-    for (const auto& cs : sc.cases)
-      f.push_back(std::async(std::launch::async, [&sc, cs] { return sim::run_case(sc, cs); }));
-    std::vector<sim::RunResult> r;
-    for (auto& x : f) r.push_back(x.get());
-    return r;
-  }();
+  static const std::vector<sim::RunResult> runs = run_all_cases(short_scenario());
   return runs;
 }
 

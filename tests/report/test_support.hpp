@@ -13,6 +13,8 @@ namespace awquad::report::test {
 /// The paper scenario shortened to 2 s and its three cases, run once per test program.
 const sim::Scenario& short_scenario();
 const std::vector<sim::RunResult>& short_runs();
+/// Every case of `sc`, run in parallel (one thread per case), in the scenario's order.
+std::vector<sim::RunResult> run_all_cases(const sim::Scenario& sc);
 
 /// A fresh, empty directory under the build tree (kept after the test for inspection).
 std::string fresh_dir(const std::string& name);

@@ -108,8 +108,8 @@ int cylinders_entering_outer_ellipsoid(const Scenario& sc, const Trace& trace) {
   return count;
 }
 
-// The shipped layout is one that case 1 (no saturation) must steer around (issue 14 item 0,
-// docs/reproduction.md): it arrives without a collision, its route bends because of the
+// The shipped layout is one that case 1 (no saturation) must steer around
+// (docs/reproduction.md): it arrives without a collision, its route bends because of the
 // obstacles (it leaves the route flown without them by more than 0.5 m), and more than one
 // obstacle enters E_o during the flight. Cases 2 and 3 are not part of the criteria.
 TEST(ClosedLoop, PaperScenarioCase1SteersAroundTheObstacles) {

@@ -6,7 +6,12 @@
 #include <cmath>
 #include <filesystem>
 
+#include <fmt/format.h>
+
+#include <fstream>
+
 #include "awquad/study/course.hpp"
+#include "awquad/study/outputs.hpp"
 #include "awquad/study/table.hpp"
 #include "support/files.hpp"
 #include "support/session.hpp"
@@ -278,5 +283,58 @@ TEST(CourseCommand, BadOptionsExitWithStatus2) {
     EXPECT_NE(r.err.find("rror"), std::string::npos) << extra[0] << ": " << r.err;
     EXPECT_FALSE(fs::exists(dir / "out" / "results.csv")) << extra[0];
   }
+  fs::remove_all(dir);
+}
+
+TEST(CoursePlots, SuccessRatePerCaseWithItsWilsonIntervalNotOverTheLayoutIndex) {
+  const std::string csv =
+      "sample,course.layout,case,outcome,arrival_time_s,distance_at_arrival_m,saturated_percent\n"
+      "0,0,A,arrived,8,9,10\n"
+      "0,0,b_x,collision,,,50\n"
+      "1,1,A,arrived,10,11,20\n"
+      "1,1,b_x,arrived,9,10,30\n"
+      "2,2,A,stalled,,,0\n"
+      "2,2,b_x,arrived,12,14,40\n"
+      "3,3,A,arrived,7,8,30\n"
+      "3,3,b_x,flipped,,,80\n";
+  SweepLayout l;
+  l.name = "course_forest";
+  l.params = {parse_param("course.layout=0:1:3")};
+  l.case_names = {"A", "b_x"};
+  ASSERT_TRUE(is_course_layout(l));
+  EXPECT_EQ(plot_files(l), (std::vector<std::string>{"success_by_case.png", "outcomes_by_case.png"}));
+  const CourseSummary s = summarize_course(csv);
+  const std::string gp = course_plot_script(l, s);
+  // A point with its error bar per case, the interval named, the numbers those of the summary.
+  EXPECT_NE(gp.find("with yerrorbars"), std::string::npos);
+  EXPECT_NE(gp.find("95 % Wilson score interval"), std::string::npos);
+  EXPECT_NE(gp.find(fmt::format("\n1 75 {:.6g} {:.6g} 4 3\n", 100 * s.cases[0].success_ci.lo,
+                                100 * s.cases[0].success_ci.hi)),
+            std::string::npos)
+      << gp;
+  EXPECT_NE(gp.find("\n2 50 "), std::string::npos);
+  EXPECT_NE(gp.find("cases[2] = 'b_x'"), std::string::npos);
+  EXPECT_NE(gp.find("set xtics (cases[1] 1, cases[2] 2)"), std::string::npos);
+  EXPECT_NE(gp.find("set xtics scale 0 noenhanced"), std::string::npos);
+  // Outcome shares as stacked bars; an outcome no run had (diverged, timeout) is left out.
+  EXPECT_NE(gp.find("title 'collision'"), std::string::npos);
+  EXPECT_EQ(gp.find("title 'timeout'"), std::string::npos);
+  // Not the layout index on the x axis.
+  EXPECT_EQ(gp.find("course.layout"), std::string::npos);
+  EXPECT_EQ(gp.find("every ncases"), std::string::npos);
+  // Any other sweep keeps its plots over the parameter.
+  l.random = true;
+  EXPECT_FALSE(is_course_layout(l));
+  l.random = false;
+  l.params = {parse_param("wind.magnitude=0:1:2")};
+  EXPECT_FALSE(is_course_layout(l));
+
+  // make_plots on a course directory writes that script from its results.csv.
+  const fs::path dir = temp_dir("plots");
+  fs::create_directories(dir);
+  std::ofstream(dir / "results.csv", std::ios::binary) << csv;
+  l.params = {parse_param("course.layout=0:1:3")};
+  make_plots(dir.string(), l);
+  EXPECT_EQ(read(dir / "plots.gp"), gp);
   fs::remove_all(dir);
 }

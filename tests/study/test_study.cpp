@@ -81,6 +81,15 @@ TEST(Param, RangeValuesAreRoundedToTheDecimalsWritten) {
   EXPECT_EQ(parse_param("a=0:0.25:1").values.size(), 5u);
   EXPECT_EQ(parse_param("a=0:0.3:1").values.size(), 4u);  // 0, 0.3, 0.6, 0.9: STOP not on the grid
   EXPECT_EQ(parse_param("a=1:1:1").values.size(), 1u);
+  // STOP - START overflows a double here; the range still has exactly three finite values.
+  const ParamSpec wide = parse_param("a=-1e308:1e308:1e308");
+  ASSERT_EQ(wide.values.size(), 3u);
+  EXPECT_EQ(std::get<double>(wide.values[0]), -1e308);
+  EXPECT_EQ(std::get<double>(wide.values[1]), 0.0);
+  EXPECT_EQ(std::get<double>(wide.values[2]), 1e308);
+  const ParamSpec down = parse_param("a=1.5e308:-1e308:-1.5e308");
+  ASSERT_EQ(down.values.size(), 4u);
+  EXPECT_EQ(std::get<double>(down.values[3]), -1.5e308);
 }
 
 TEST(Param, IntegerRangesDescendingRangesListsAndUniform) {
@@ -268,7 +277,7 @@ TEST(Sweep, MergedShardsAreByteIdenticalToTheUnshardedRun) {
     expect_input_error([&] { merge_shards({dirs[0], broken.string(), dirs[2]}); },
                        {"rows", "incomplete or damaged shard"});
   }
-  // Edited values (issue 11, item 13): each is refused naming the file, line and column, even
+  // Edited values: each is refused naming the file, line and column, even
   // when the editor also rewrote the checksum.
   // Line 2 of shard 1's results.csv with `column` set to `value`.
   const auto tampered = [&](const std::string& column, const std::string& value) {
@@ -311,6 +320,54 @@ TEST(Sweep, MergedShardsAreByteIdenticalToTheUnshardedRun) {
     rehash(t);
     expect_input_error([&] { merge_shards({dirs[0], t, dirs[2]}); },
                        {"line 2, column distance_m", "\"nan\"", "expected a finite number"});
+  }
+  {
+    // A sample index beyond any integer type: refused naming the line and column.
+    const std::string t = tampered("sample", "18446744073709551616");
+    rehash(t);
+    expect_input_error(
+        [&] {
+          merge_shards({dirs[0], t, dirs[2]});
+        },
+        {"tampered_sample/results.csv: line 2, column sample", "\"18446744073709551616\"",
+         "expected a sample index below 7"});
+  }
+  {
+    // A results.csv far larger than the rows its sweep.toml promises (checksum rewritten) is
+    // refused by its size before it is read.
+    const fs::path big = root / "big";
+    fs::copy(dirs[1], big);
+    std::string csv = read(big / "results.csv");
+    const std::string row =
+        csv.substr(csv.find('\n') + 1, csv.find('\n', csv.find('\n') + 1) - csv.find('\n'));
+    std::string extra;
+    for (int i = 0; i < 2000; ++i) extra += row;
+    std::ofstream(big / "results.csv", std::ios::binary | std::ios::app) << extra;
+    rehash(big);
+    expect_input_error(
+        [&] {
+          merge_shards({dirs[0], big.string(), dirs[2]});
+        },
+        {"big/results.csv", "more than the limit of"});
+  }
+  // A forged shard count: bounded by the directories given, refused before any allocation.
+  for (const std::string count : {"1000000000", "9223372036854775807"}) {
+    std::vector<std::string> forged;
+    for (std::size_t i = 0; i < dirs.size(); ++i) {
+      const fs::path f = root / ("forged" + std::to_string(i));
+      fs::remove_all(f);
+      fs::copy(dirs[i], f);
+      std::string toml = read(f / "sweep.toml");
+      const auto at = toml.find("count = 3\n");
+      ASSERT_NE(at, std::string::npos) << toml;
+      toml.replace(at, 9, "count = " + count);
+      std::ofstream(f / "sweep.toml", std::ios::binary) << toml;
+      forged.push_back(f.string());
+    }
+    expect_input_error(
+        [&] { merge_shards(forged); },
+        {("forged0/sweep.toml: shard.count = " + count).c_str(),
+         "only 3 shard directories were given", ("a merge needs all " + count).c_str()});
   }
   expect_input_error([&] { merge_shards({(root / "nothing").string()}); }, {"no sweep.toml"});
   fs::remove_all(root);
@@ -476,7 +533,7 @@ TEST(Sweep, AResumedSweepRunsOnlyTheMissingRowsAndGivesTheSameRows) {
   const Shard all;
   std::vector<std::string> full;
   {
-    RowJournal j(path, sw.journal_id(all), false);
+    RowJournal j(path, sw, all, false);
     RunSettings rs;
     rs.journal = &j;
     full = run_sweep(sw, rs);
@@ -491,18 +548,18 @@ TEST(Sweep, AResumedSweepRunsOnlyTheMissingRowsAndGivesTheSameRows) {
     std::ofstream out(path, std::ios::binary | std::ios::trunc);
     out << text.substr(0, cut + 17);
   }
-  RowJournal j(path, sw.journal_id(all), true);
+  RowJournal j(path, sw, all, true);
   EXPECT_EQ(j.done().size(), 5u);
   RunSettings rs;
   rs.journal = &j;
   EXPECT_EQ(run_sweep(sw, rs), full);
   EXPECT_EQ(j.rows(), 12u);
   // The journal now holds every row once: a second resume runs nothing.
-  RowJournal again(path, sw.journal_id(all), true);
+  RowJournal again(path, sw, all, true);
   EXPECT_EQ(again.done().size(), 12u);
   // Another sweep's journal is refused with --resume.
   const Sweep other(short_def({"wind.magnitude=0:1:2"}), 1);
-  expect_input_error([&] { RowJournal k(path, other.journal_id(all), true); }, {"--resume", "another sweep"});
+  expect_input_error([&] { RowJournal k(path, other, all, true); }, {"--resume", "another sweep"});
   fs::remove_all(dir);
 }
 
@@ -514,4 +571,121 @@ TEST(Bench, ProbesDoTheirWorkAndReportTheUnitsCounted) {
   testing::internal::CaptureStderr();
   EXPECT_EQ(awquad::study::run_probe("no-such-probe"), 2);
   EXPECT_NE(testing::internal::GetCapturedStderr().find("unknown probe"), std::string::npos);
+}
+
+namespace {
+
+/// The rows of a full journal of `sw` (12 runs), in (sample, case) order, and the journal's
+/// header line.
+std::pair<std::vector<std::string>, std::string> full_rows(const Sweep& sw,
+                                                           const std::string& path) {
+  std::vector<std::string> rows;
+  {
+    RowJournal j(path, sw, Shard{}, false);
+    RunSettings rs;
+    rs.journal = &j;
+    rows = run_sweep(sw, rs);
+  }
+  const std::string text = read(path);
+  return {rows, text.substr(0, text.find('\n') + 1)};
+}
+
+void write_text(const std::string& path, const std::string& text) {
+  std::ofstream(path, std::ios::binary | std::ios::trunc) << text;
+}
+
+}  // namespace
+
+// A record with a valid checksum whose key did not match its row (or whose row was short)
+// was used as it was: one row lost, another duplicated. The checksum now covers the key, and
+// a record's row must be one CSV line of the sweep's columns whose sample and case are the
+// key's. The first record that fails is dropped with all after it; those runs are run again.
+TEST(Sweep, AJournalRecordMustMatchItsKeyAndTheSweepsColumns) {
+  const Sweep sw(short_def({"wind.magnitude=0:1:3"}), 1);
+  const fs::path dir = temp_dir("journal_records");
+  fs::create_directories(dir);
+  const std::string path = (dir / kRowJournalName).string();
+  const auto [full, header] = full_rows(sw, path);
+  ASSERT_EQ(full.size(), 12u);
+  const auto key = [](std::size_t k) { return RowJournal::Key{k / 3, k % 3}; };
+  const auto good = [&](std::size_t k) { return RowJournal::record(k / 3, k % 3, full[k]); };
+  std::string short_row = full[1];
+  short_row.erase(short_row.rfind(','));  // one field fewer
+  short_row += '\n';
+  std::string row_of_sample_0 = full[3];  // sample 1, case 0: claims sample 0
+  row_of_sample_0.replace(0, row_of_sample_0.find(','), "0");
+  const struct {
+    const char* what;
+    std::string bad;  // the record after the good records 0..2
+  } cases[] = {
+      {"a row filed under another key (valid checksum)", RowJournal::record(1, 1, full[3])},
+      {"the row of another sample in its own key's slot",
+       RowJournal::record(1, 0, row_of_sample_0)},
+      {"a short row", RowJournal::record(1, 0, short_row)},
+      {"two rows in one record", RowJournal::record(1, 0, full[3] + full[4])},
+      {"a key outside the sweep", RowJournal::record(9, 0, full[3])},
+      {"a case outside the sweep", RowJournal::record(1, 3, full[3])},
+      {"a duplicate", good(0)},
+      {"the checksum of the row alone (format 1)",
+       "1 0 " + std::to_string(full[3].size()) + " " + fnv1a64_hex(full[3]) + " " + full[3]},
+      {"a number with a sign", "+" + good(3)},
+      {"a row without its newline",
+       RowJournal::record(1, 0, full[3].substr(0, full[3].size() - 1))},
+  };
+  for (const auto& c : cases) {
+    write_text(path, header + good(0) + good(1) + good(2) + c.bad + good(4) + good(5));
+    const std::size_t before = read(path).size();
+    RowJournal j(path, sw, Shard{}, true);
+    EXPECT_EQ(j.done().size(), 3u) << c.what;
+    for (std::size_t k = 0; k < 3; ++k) EXPECT_EQ(j.done().at(key(k)), full[k]) << c.what;
+    EXPECT_EQ(j.dropped_bytes(), before - (header + good(0) + good(1) + good(2)).size()) << c.what;
+    RunSettings rs;
+    rs.journal = &j;
+    EXPECT_EQ(run_sweep(sw, rs), full) << c.what;
+    RowJournal again(path, sw, Shard{}, true);
+    EXPECT_EQ(again.done().size(), 12u) << c.what << ": the journal holds every row once";
+    EXPECT_EQ(again.dropped_bytes(), 0u) << c.what;
+  }
+  // A shard's journal keeps only the samples of its shard.
+  const Shard half = parse_shard("1/2");
+  const Sweep sh(short_def({"wind.magnitude=0:1:3"}), 1, half);
+  {
+    RowJournal j(path, sh, half, false);
+    j.append(1, 0, full[3]);
+    j.append(0, 0, full[0]);  // sample 0 belongs to shard 0/2
+    j.append(3, 0, full[9]);
+  }
+  RowJournal j(path, sh, half, true);
+  EXPECT_EQ(j.done().size(), 1u);
+  fs::remove_all(dir);
+}
+
+// What is at OUT/results.partial must be a journal file: a link is never followed (a fresh
+// start replaces it, --resume refuses it), a directory is refused.
+TEST(Sweep, AJournalThatIsALinkOrADirectoryIsNeverFollowed) {
+  const Sweep sw(short_def({"wind.magnitude=0:1:3"}), 1);
+  const fs::path dir = temp_dir("journal_links");
+  fs::create_directories(dir);
+  const std::string path = (dir / kRowJournalName).string();
+  std::ofstream(dir / "victim.txt") << "precious";
+  fs::create_symlink(dir / "victim.txt", path);
+  expect_input_error([&] { RowJournal j(path, sw, Shard{}, true); },
+                     {"results.partial", "symbolic link"});
+  {
+    RowJournal j(path, sw, Shard{}, false);
+    j.append(0, 0, "0,x\n");
+  }
+  EXPECT_EQ(read(dir / "victim.txt"), "precious");
+  EXPECT_TRUE(fs::is_regular_file(fs::symlink_status(path)));
+  // A hard link shares the bytes of another name: not appended to.
+  fs::create_hard_link(path, dir / "other");
+  expect_input_error([&] { RowJournal j(path, sw, Shard{}, true); },
+                     {"results.partial", "hard links"});
+  fs::remove(path);
+  fs::remove(dir / "other");
+  fs::create_directories(path);
+  for (const bool resume : {false, true})
+    expect_input_error([&] { RowJournal j(path, sw, Shard{}, resume); },
+                       {"results.partial", "directory"});
+  fs::remove_all(dir);
 }

@@ -1,6 +1,6 @@
 #pragma once
 /// @file Runs a program for a hostile-input test in its own process session under a time
-/// limit, then kills whatever is left in that session (header-only). A regression that makes
+/// limit, then kills whatever is left in its process session (header-only). A regression that makes
 /// a child fork without end (a gnuplot script calling itself) cannot outlive the test: as
 /// root `ulimit -u` does not bind, so the session is the handle.
 #include <dirent.h>
@@ -36,8 +36,16 @@ inline std::vector<pid_t> session_members(pid_t sid) {
   while (dirent* e = ::readdir(d)) {
     const pid_t pid = static_cast<pid_t>(std::atol(e->d_name));
     if (pid <= 0) continue;
-    std::ifstream in(std::string("/proc/") + e->d_name + "/stat");
-    std::string s((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    // read(2), not an ifstream: a process that exits between open and read makes read fail
+    // with ESRCH, which libstdc++'s filebuf turns into an exception whatever the stream's
+    // exception mask (a flaky "basic_filebuf::underflow ... No such process").
+    const int fd = ::open((std::string("/proc/") + e->d_name + "/stat").c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) continue;
+    char buf[1024];
+    const ssize_t n = ::read(fd, buf, sizeof buf - 1);
+    ::close(fd);
+    if (n <= 0) continue;
+    const std::string s(buf, static_cast<std::size_t>(n));
     const auto close = s.rfind(')');
     if (close == std::string::npos) continue;
     std::istringstream f(s.substr(close + 2));

@@ -3,8 +3,14 @@
 // the vehicle through while the wall and the corridor's sides do not.
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
+#include <cstdio>
+#include <ctime>
 #include <deque>
+#include <random>
+
+#include <fmt/format.h>
 #include <vector>
 
 #include "awquad/math/error.hpp"
@@ -185,4 +191,169 @@ TEST(Course, TheCorridorIsClosedAndGapWide) {
     // and a point outside the corridor is walled off from the start.
     EXPECT_GE(w.signed_distance(kStart), c.free_radius_m);
   }
+}
+
+namespace {
+
+/// FNV-1a over the bits of every obstacle of many layouts: families x start/goal pairs x
+/// configurations x seeds x layouts (the layouts the course benchmark has been run on).
+std::uint64_t layouts_fingerprint(bool exhaustive, std::uint64_t seeds, std::uint64_t layouts,
+                                  std::size_t* count = nullptr) {
+  std::uint64_t h = 1469598103934665603ull;
+  auto mix = [&h](std::uint64_t v) {
+    for (int i = 0; i < 8; ++i) {
+      h ^= (v >> (8 * i)) & 0xff;
+      h *= 1099511628211ull;
+    }
+  };
+  auto mixd = [&](double d) { mix(std::bit_cast<std::uint64_t>(d)); };
+  auto mixv = [&](const Vec3& v) { mixd(v.x()), mixd(v.y()), mixd(v.z()); };
+  const std::vector<std::pair<Vec3, Vec3>> missions = {
+      {kStart, kGoal}, {Vec3(0, 0, -2), Vec3(12, 5, -2)}, {Vec3(0, 0, -2), Vec3(3, -20, -1)}};
+  std::vector<CourseConfig> configs(6);
+  configs[1].density_per_m2 = 1.0, configs[1].gap_m = 0.5;
+  configs[2].density_per_m2 = 5.0, configs[2].gap_m = 0.3, configs[2].radius_min_m = 0.1,
+  configs[2].radius_max_m = 0.2;
+  configs[3].radius_min_m = 0.05, configs[3].radius_max_m = 2.0, configs[3].gap_m = 0.1,
+  configs[3].density_per_m2 = 2.0;
+  configs[4].free_radius_m = 2.0, configs[4].wall_thickness_m = 0.5;
+  configs[5].field_margin_m = 5.0, configs[5].gap_m = 2.0, configs[5].density_per_m2 = 0.5;
+  std::size_t n = 0;
+  for (CourseFamily f : all_course_families())
+    for (const auto& [s, g] : missions)
+      for (CourseConfig c : configs) {
+        c.family = f;
+        for (std::uint64_t seed = 1; seed <= seeds; ++seed)
+          for (std::uint64_t k = 0; k < layouts; ++k) {
+            const CourseLayout L = exhaustive ? generate_course_exhaustive(c, s, g, seed, k)
+                                              : generate_course(c, s, g, seed, k);
+            mix(static_cast<std::uint64_t>(L.status));
+            mix(L.obstacles.size());
+            n += L.obstacles.size();
+            for (const Obstacle& o : L.obstacles) {
+              mix(o.index());
+              if (const auto* b = std::get_if<Box>(&o)) mixv(b->center_W), mixv(b->size_m);
+              if (const auto* y = std::get_if<Cylinder>(&o))
+                mixv(y->center_W), mixd(y->radius_m), mixd(y->height_m);
+              if (const auto* p = std::get_if<Sphere>(&o)) mixv(p->center_W), mixd(p->radius_m);
+            }
+          }
+      }
+  if (count) *count = n;
+  return h;
+}
+
+}  // namespace
+
+// The layouts are those the course benchmark results were made with: the fingerprint of 1 080
+// layouts (every family, three missions, six configurations, seeds 1 to 4, layouts 0 to 2) is
+// the one the quadratic placement produced, and the exhaustive gap test (the reference, kept
+// quadratic) gives the same fingerprint on a part of them.
+TEST(Course, LayoutsAreUnchangedBitForBit) {
+  std::size_t n = 0;
+  const std::uint64_t fast = layouts_fingerprint(false, 4, 3, &n);
+  EXPECT_EQ(n, 54115u);
+  EXPECT_EQ(fast, 0x6c06fc285936b598ull) << std::hex << fast;
+  EXPECT_EQ(layouts_fingerprint(true, 2, 1), layouts_fingerprint(false, 2, 1));
+}
+
+// The exhaustive gap test and the indexed one give the same layouts on random configurations
+// (sizes, gaps and densities over their valid ranges, missions far and near).
+TEST(Course, IndexedPlacementEqualsTheExhaustiveOne) {
+  std::mt19937_64 rng(12345);
+  std::size_t obstacles = 0;
+  for (int trial = 0; trial < 80; ++trial) {
+    CourseConfig c;
+    const CourseFamily families[] = {CourseFamily::Forest, CourseFamily::GoalClutter, CourseFamily::Mixed};
+    c.family = families[trial % 3];
+    c.density_per_m2 = uniform(rng, 0.0, 5.0);
+    c.gap_m = std::exp(uniform(rng, std::log(0.05), std::log(4.0)));
+    c.radius_min_m = std::exp(uniform(rng, std::log(0.01), std::log(2.0)));
+    c.radius_max_m = c.radius_min_m * std::exp(uniform(rng, 0.0, std::log(5.0)));
+    c.field_margin_m = uniform(rng, 0.0, 3.0);
+    c.free_radius_m = uniform(rng, 0.1, 3.0);
+    ASSERT_NO_THROW(c.validate());
+    const Vec3 s(uniform(rng, -50, 50), uniform(rng, -50, 50), -2.0);
+    const Vec3 g = s + Vec3(uniform(rng, -12, 12), uniform(rng, -12, 12), uniform(rng, -1, 1));
+    const std::uint64_t seed = rng(), k = rng() % 100;
+    const CourseLayout fast = generate_course(c, s, g, seed, k), ref = generate_course_exhaustive(c, s, g, seed, k);
+    ASSERT_EQ(fast.status, ref.status);
+    ASSERT_EQ(fast.obstacles.size(), ref.obstacles.size()) << "trial " << trial;
+    for (std::size_t i = 0; i < fast.obstacles.size(); ++i)
+      ASSERT_TRUE(same(fast.obstacles[i], ref.obstacles[i])) << "trial " << trial << " obstacle " << i;
+    obstacles += fast.obstacles.size();
+  }
+  EXPECT_GT(obstacles, 2000u);
+}
+
+namespace {
+
+double cpu_seconds() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
+
+}  // namespace
+
+// CPU-time bounds are for an optimised build; under AddressSanitizer the same work takes a few
+// times longer (the counts of gap tests are the machine-independent check).
+#if defined(__SANITIZE_ADDRESS__)
+constexpr double kCpuBoundScale = 8.0;
+#else
+constexpr double kCpuBoundScale = 1.0;
+#endif
+
+// The most obstacles a layout may ask for, at the sizes that make placement slowest, is
+// generated in well under a second; one more obstacle is refused, naming course.density and
+// the limit. The corridor's grid is bounded likewise, naming course.wall_thickness.
+TEST(Course, TheLargestAcceptedCourseIsGeneratedQuickly) {
+  struct Sizes {
+    double gap, rmin, rmax;
+  };
+  const Sizes sizes[] = {{1.2, 0.15, 0.45}, {0.05, 0.01, 0.01}, {0.05, 0.01, 10.0}, {20.0, 10.0, 10.0}, {0.05, 2.0, 2.0}};
+  for (CourseFamily f : {CourseFamily::Forest, CourseFamily::Mixed, CourseFamily::GoalClutter})
+    for (const Sizes& z : sizes) {
+      CourseConfig c;
+      c.family = f;
+      c.density_per_m2 = 5.0;
+      c.gap_m = z.gap, c.radius_min_m = z.rmin, c.radius_max_m = z.rmax, c.field_margin_m = 0.0;
+      // A square field of exactly the limit (goal_clutter: its ring is fixed, so the most
+      // obstacles come from the largest free radius).
+      const double side = std::sqrt(static_cast<double>(kMaxCourseObstacles) / c.density_per_m2);
+      if (f == CourseFamily::GoalClutter) c.free_radius_m = 20.0;
+      ASSERT_NO_THROW(c.validate());
+      const Vec3 s(0, 0, -2), g(side, side, -2);
+      SCOPED_TRACE(fmt::format("{} gap {} radii {}..{}", course_family_name(f), z.gap, z.rmin, z.rmax));
+      const double t0 = cpu_seconds();
+      const CourseLayout L = generate_course(c, s, g, 3, 0);
+      const double t = cpu_seconds() - t0;
+      ASSERT_EQ(L.status, CourseStatus::Ok) << L.message;
+      EXPECT_LT(t, 1.0 * kCpuBoundScale);
+      // The work: a few gap tests per draw (200 draws per obstacle asked for at most).
+      EXPECT_LT(L.gap_tests, 200u * 10 * kMaxCourseObstacles);
+      std::printf("%s gap %g r %g..%g: %zu obstacles, %llu gap tests, %.3f s\n",
+                  std::string(course_family_name(f)).c_str(), z.gap, z.rmin, z.rmax, L.obstacles.size(),
+                  static_cast<unsigned long long>(L.gap_tests), t);
+    }
+  // One more than the limit: refused with the key and the limit.
+  CourseConfig c;
+  c.density_per_m2 = 5.0, c.field_margin_m = 0.0;
+  const double side = std::sqrt(static_cast<double>(kMaxCourseObstacles + 10) / c.density_per_m2);
+  const CourseLayout L = generate_course(c, Vec3(0, 0, -2), Vec3(side, side, -2), 3, 0);
+  EXPECT_EQ(L.status, CourseStatus::TooManyObstacles);
+  EXPECT_TRUE(L.obstacles.empty());
+  EXPECT_EQ(L.message.rfind("course.density = 5:", 0), 0u) << L.message;
+  EXPECT_NE(L.message.find(std::to_string(kMaxCourseObstacles)), std::string::npos) << L.message;
+  // The corridor: the largest grid accepted, then a thinner wall refused.
+  c.family = CourseFamily::Corridor;
+  c.wall_thickness_m = 0.05;
+  const double h = c.wall_thickness_m, pad = 2 * (c.free_radius_m + 2 * h);
+  const double across = std::ceil((10.0 + pad) / h);
+  const double len = h * std::floor(static_cast<double>(kMaxCorridorCells) / across) - pad - h;
+  const Vec3 cs(0, 0, -2), cg(len, 10.0, -2);
+  double t0 = cpu_seconds();
+  const CourseLayout C = generate_course(c, cs, cg, 3, 0);
+  EXPECT_EQ(C.status, CourseStatus::Ok) << C.message;
+  EXPECT_LT(cpu_seconds() - t0, 1.0 * kCpuBoundScale);
+  c.wall_thickness_m = 0.04;
+  const CourseLayout D = generate_course(c, cs, cg, 3, 0);
+  EXPECT_EQ(D.status, CourseStatus::TooManyObstacles);
+  EXPECT_EQ(D.message.rfind("course.wall_thickness = 0.04:", 0), 0u) << D.message;
 }

@@ -21,6 +21,7 @@
 #include <unistd.h>
 #include <utility>
 
+#include "awquad/io/disk_budget.hpp"
 #include "awquad/io/memory_budget.hpp"
 #include "awquad/io/output_stage.hpp"
 #include "awquad/io/outputs.hpp"
@@ -123,6 +124,7 @@ int run_scenario(RunArgs a) {
                                  a.format));
   if (!a.video.empty()) {  // before any work: what --video needs
     if (a.no_trace) throw InputError("--video needs the traces: drop --no-trace");
+    io::check_output_file_path(a.video, "--video");
     if (const std::string why = report::video_unavailable(report::ReportOptions{}); !why.empty())
       throw InputError(why);
   }
@@ -151,13 +153,24 @@ int run_scenario(RunArgs a) {
   io::RunMemoryPlan mem;
   mem.cases = cases.size();
   // Trace files are streamed in chunks while the runs go (nothing of them is held); a whole
-  // trace is held in memory only for the figures, report.html and results.mat.
-  mem.record_trace = !a.no_trace && (!a.no_figures || a.format != "csv");
+  // trace is held in memory only for the figures, report.html, results.mat and the video.
+  const bool trace_in_memory =
+      !a.no_trace && (!a.no_figures || a.format != "csv" || !a.video.empty());
+  mem.record_trace = trace_in_memory;
   mem.trace_every = a.trace_every;
   mem.csv = false;
   mem.mat = a.format != "csv";
   mem.jobs = jobs;
   io::check_run_memory(sc, mem);
+  io::RunDiskPlan disk;  // what the outputs take on disk, before any is written
+  disk.cases = cases.size();
+  disk.trace_csv = !a.no_trace && a.format != "mat" && io::writes_csv(io::parse_trace_format(a.trace_format));
+  disk.trace_hdf5 = !a.no_trace && a.format != "mat" && io::writes_hdf5(io::parse_trace_format(a.trace_format));
+  disk.trace_columns = columns.size();
+  disk.trace_every = a.trace_every;
+  disk.mat = a.format != "csv" && !a.no_trace;
+  disk.figures = !a.no_figures && !a.no_trace;
+  io::check_run_disk(sc, disk, a.out_dir);
   if (const auto rep = sim::resolve_gains(sc); rep && !a.quiet)
     std::cout << "Gains from the LMI design: " << rep->message << "\n\n";
   // Before any work: a second awquad writing into the same directory fails here, at once.
@@ -167,10 +180,9 @@ int run_scenario(RunArgs a) {
     std::cerr << "awquad: warning: --no-trace: no figures and no report.html (they are drawn from "
                  "the traces); add --no-figures to say so\n";
   // Trace files are written while the runs go (RunOptions::on_row into an io::TraceThinner),
-  // thinned as rows are recorded. The figures, report.html and results.mat are drawn from a
-  // whole trace held in memory, so it is recorded only for them.
+  // thinned as rows are recorded. The figures, report.html, results.mat and the video are drawn
+  // from a whole trace held in memory, so it is recorded only for them.
   const bool trace_files = !a.no_trace && a.format != "mat";
-  const bool trace_in_memory = !a.no_trace && (!a.no_figures || a.format != "csv");
   const io::TraceFormat tf = io::parse_trace_format(a.trace_format);
 
   try {

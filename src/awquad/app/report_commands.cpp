@@ -7,6 +7,7 @@
 
 #include "awquad/app/registry.hpp"
 #include "awquad/io/output_stage.hpp"
+#include "awquad/io/outputs.hpp"
 #include "awquad/math/error.hpp"
 #include "awquad/report/report.hpp"
 
@@ -46,8 +47,10 @@ void register_report_commands(CLI::App& app, CommandRegistry& reg) {
   reg.add(cmd, [] {
     report::ReportOptions opt;
     opt.video = a.video;
-    if (!a.video.empty())
+    if (!a.video.empty()) {
+      io::check_output_file_path(a.video, "--video");
       if (const std::string why = report::video_unavailable(opt); !why.empty()) throw InputError(why);
+    }
     opt.plotly_js = a.plotly;
     opt.gnuplot = a.gnuplot;
     opt.buckets = a.buckets;

@@ -12,7 +12,9 @@
 #include <optional>
 
 #include "awquad/app/registry.hpp"
+#include "awquad/io/disk_budget.hpp"
 #include "awquad/io/output_stage.hpp"
+#include "awquad/io/scenario_file.hpp"
 #include "awquad/io/outputs.hpp"
 #include "awquad/math/error.hpp"
 #include "awquad/study/bench.hpp"
@@ -22,6 +24,7 @@
 #include "awquad/study/progress.hpp"
 #include "awquad/study/row_journal.hpp"
 #include "awquad/study/sweep.hpp"
+#include "awquad/world/course.hpp"
 
 namespace awquad::app {
 
@@ -104,11 +107,15 @@ int run_sweep_command(const SweepArgs& a) {
     if (shard.count > 1) out += fmt::format("-shard-{}-of-{}", shard.index, shard.count);
   }
   const std::size_t all_runs = sweep.run_count(shard);
+  // results.partial and results.csv (a row per run each), the tables and plots.
+  io::check_disk(2 * study::sweep_memory_estimate(all_runs, def.random > 0, def.params.size(), 1) + (16u << 20),
+                 out, fmt::format("awquad {}: {} run(s)", a.command, all_runs),
+                 "use fewer samples (a smaller --random N or coarser --param ranges) or fewer --cases");
   const bool existed = std::filesystem::exists(out);
   input.end();
   const io::OutputLock lock(out);  // fails early on an unwritable or busy directory
   // Finished rows go to OUT/results.partial as they come (docs/scaling.md, --resume).
-  study::RowJournal journal(out + "/" + study::kRowJournalName, sweep.journal_id(shard), a.resume);
+  study::RowJournal journal(out + "/" + study::kRowJournalName, sweep, shard, a.resume);
   const std::size_t runs = all_runs - std::min(all_runs, journal.rows());
   if (!a.quiet) {
     fmt::print(stderr, "awquad {}: {} sample(s) x {} case(s){}: {} run(s) on {} thread(s) -> {}/\n",
@@ -206,7 +213,8 @@ void register_study_commands(CLI::App& app, CommandRegistry& reg) {
   sweep->add_option("--set", sw.sets, "Override a scenario key for every sample, KEY=VALUE")->allow_extra_args(false);
   sweep->add_option("--random", sw.random, "N random samples (every --param uniform(A,B))")
       ->check(CLI::Range(std::uint64_t{1}, std::uint64_t{100000000}));
-  sweep->add_option("--seed", sw.seed, "Seed of the random samples (std::mt19937_64; default 1)");
+  sweep->add_option("--seed", sw.seed, "Seed of the random samples (std::mt19937_64; default 1)")
+      ->check(CLI::Range(std::uint64_t{0}, io::kMaxSeed));
   sweep->add_option("--cases", sw.cases, "Cases, e.g. 1,3 or names (default: all)")->delimiter(',');
   add_run_options(sweep, sw,
                   {"Output directory (default: out/sweep/NAME)",
@@ -227,8 +235,9 @@ void register_study_commands(CLI::App& app, CommandRegistry& reg) {
   course->add_option("scenario", co.scenario,
                      "Scenario TOML file whose cases are compared (default: the built-in paper scenario)");
   course->add_option("--count", co.count, "Number of layouts: 0 .. N-1 (default 200)")
-      ->check(CLI::Range(std::uint64_t{1}, std::uint64_t{100000000}));
-  course->add_option("--seed", co.seed, "Seed of the course (course.seed; default 1)");
+      ->check(CLI::Range(std::uint64_t{1}, study::kMaxValuesPerParam));
+  course->add_option("--seed", co.seed, "Seed of the course (course.seed; default 1)")
+      ->check(CLI::Range(std::uint64_t{0}, io::kMaxSeed));
   course->add_option("--family", co.family,
                      "Layout family: forest, wall_gap, corridor, goal_clutter, mixed (default forest)");
   course->add_option("--density", co.density_per_m2, "Obstacles per m^2 (course.density)");
@@ -252,6 +261,7 @@ void register_study_commands(CLI::App& app, CommandRegistry& reg) {
                    "No progress, no summary and no table on stdout"});
   reg.add(course, [] {
     InputPhase input;  // reading the scenario for the ground height
+    world::parse_course_family("--family", co.family);  // the option typed, did-you-mean
     co.ground = !no_ground;
     co.stall = !no_stall;
     co.sets = course_sets;
@@ -325,6 +335,7 @@ void register_study_commands(CLI::App& app, CommandRegistry& reg) {
       ->group("");
   reg.add(bench, [] {
     if (!probe.empty()) return study::run_probe(probe);
+    if (!bench_out.empty()) io::check_output_file_path(bench_out, "--out");
     const std::string before = study::machine_description();
     std::vector<study::Figure> figures;
     if (!instructions_only) figures = study::run_benchmarks(bo, true);

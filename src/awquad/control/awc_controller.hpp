@@ -99,6 +99,10 @@ class AwcController final : public Controller {
   /// Tells the controller what the rotors achieved for its last command (for the achieved
   /// model thrust and the one-sample-delay AWC).
   void commit(const actuation::ActuatorOutput& act) override;
+  /// static_awc when the case turns the AWC terms on (ctx.awc), else none.
+  AntiWindup antiwindup_applied() const override {
+    return awc_active_ ? AntiWindup::StaticAwc : AntiWindup::None;
+  }
 
   const actuation::Mixer& mixer() const { return mixer_; }
   /// The settings in force (awc_loop as closed for this case).

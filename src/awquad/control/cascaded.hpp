@@ -76,6 +76,7 @@ class CascadedController final : public Controller {
   void commit(const actuation::ActuatorOutput& act) override;
 
   AntiWindup scheme() const { return scheme_; }
+  AntiWindup antiwindup_applied() const override { return scheme_; }
   const CascadedState& state() const { return st_; }
   const CascadeLimits& limits() const { return lim_; }
   const MrawGains& mraw_gains() const { return mraw_; }

@@ -86,6 +86,9 @@ class Controller {
   /// What the allocator and rotors made of the last step's u_cmd (u_app, deadzone...), before
   /// the plant is integrated. Default: ignored.
   virtual void commit(const actuation::ActuatorOutput& /*act*/) {}
+  /// The anti-windup this controller applies in its case (what the table's AWC column and
+  /// summary.json's "awc" report). Default: none (a controller that ignores ctx.antiwindup).
+  virtual AntiWindup antiwindup_applied() const { return AntiWindup::None; }
 };
 
 }  // namespace awquad::control

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "awquad/guidance/grid_planner.hpp"
 #include "awquad/math/error.hpp"
 
 namespace awquad::guidance {
@@ -20,6 +21,8 @@ void GuidanceParams::validate(const std::string& p) const {
   require_in_range(p + ".U_max", U_max, 0.0, 1e3);
   require_in_range(p + ".s_d", s_d, 0.0, 1e3);
   require_in_range(p + ".d_s", d_s, 1e-6, 1e4);
+  if (terminal_radius_m) require_in_range(p + ".terminal_radius", *terminal_radius_m, 0.0, 1e3);
+  if (terminal_gain_1_s) require_in_range(p + ".terminal_gain", *terminal_gain_1_s, 1e-3, 1e3);
 }
 
 namespace {
@@ -92,6 +95,30 @@ GuidanceCommand velocity_command_eq45(const GuidanceParams& gp, const Vec3& p_W,
   return c;
 }
 
+void terminal_command(const GuidanceParams& gp, const Vec3& p_W, const Mat3& R_WB,
+                      const Vec3& goal_W, const std::vector<Vec3>& points_B, GuidanceCommand& c) {
+  const Vec3 p_g = goal_W - p_W;
+  const double d = p_g.norm();
+  const double k = gp.terminal_gain_1_s ? *gp.terminal_gain_1_s : gp.s_d / gp.d_s;
+  c.attr_W = k * p_g;
+  const double speed = c.attr_W.norm();
+  if (speed > gp.s_d) c.attr_W *= gp.s_d / speed;
+  // (48) over the points closer than the goal (no allocation: the sum is formed here).
+  Vec3 sum_B = Vec3::Zero();
+  int n_e = 0;
+  for (const Vec3& q : points_B) {
+    const double n = q.norm();
+    if (!(n < d) || n <= 0.0) continue;
+    const double outer = q.cwiseQuotient(gp.outer_axes_m).squaredNorm();
+    if (outer > 1.0) continue;
+    ++n_e;
+    sum_B += potential_given_outer(gp, q, outer, n) * q / n;
+  }
+  c.n_e = n_e;
+  c.rep_W = n_e > 0 ? Vec3(-(R_WB * sum_B) / n_e) : Vec3(Vec3::Zero());
+  c.vel_c_W = c.rep_W + c.attr_W;
+}
+
 GuidanceRegistry& guidance_registry() {
   // Built on first use, never destroyed.
   static GuidanceRegistry& reg = *[] {
@@ -101,6 +128,13 @@ GuidanceRegistry& guidance_registry() {
             {},
             [](const GuidanceSettings& s) -> std::unique_ptr<Guidance> {
               return std::make_unique<PotentialFieldGuidance>(s.potential_field);
+            }});
+    r->add({kGridPlannerKind,
+            "a sensor-based planner: occupancy grid of the sensed points, A*, carrot pursuit "
+            "(docs/guidance.md); settings in [guidance.params]",
+            grid_planner_schema(),
+            [](const GuidanceSettings& s) -> std::unique_ptr<Guidance> {
+              return std::make_unique<GridPlannerGuidance>(GridPlannerParams::from(s.params), s);
             }});
     return r;
   }();

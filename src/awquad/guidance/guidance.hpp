@@ -5,6 +5,7 @@
 #include <functional>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -21,6 +22,11 @@ struct GuidanceParams {
   double U_max = 5.5;                  ///< maximum potential [m/s]
   double s_d = 2.87;                   ///< desired speed [m/s]
   double d_s = 2.87;                   ///< stopping distance [m]
+  /// Terminal mode (not from the paper; docs/guidance.md): within this distance of the goal
+  /// [m] the command is terminal_command(). Unset: off, the paper's law everywhere.
+  std::optional<double> terminal_radius_m;
+  /// Terminal speed per distance to the goal [1/s]; unset: s_d / d_s.
+  std::optional<double> terminal_gain_1_s;
 
   void validate(const std::string& prefix = "guidance") const;
 };
@@ -61,6 +67,13 @@ void velocity_command_eq45(const GuidanceParams& gp, const Vec3& p_W, const Mat3
                            const Vec3& goal_W, const std::vector<Vec3>& points_B,
                            GuidanceCommand& out);
 
+/// Terminal mode of the paper's guidance (not from the paper): within gp.terminal_radius_m of
+/// the goal, the attraction is terminal_gain (goal - p) (speed proportional to the distance,
+/// at most s_d) and only sensed points closer to the vehicle than the goal repel, by (48)
+/// over those points; so the vehicle settles at the goal. Written into out.
+void terminal_command(const GuidanceParams& gp, const Vec3& p_W, const Mat3& R_WB,
+                      const Vec3& goal_W, const std::vector<Vec3>& points_B, GuidanceCommand& out);
+
 /// What a guidance law is given at control step k (valid during the call). SI, W z down.
 struct GuidanceInput {
   double t_s;                          ///< t_k [s]
@@ -68,6 +81,7 @@ struct GuidanceInput {
   const Mat3& R_WB;                    ///< attitude the vehicle knows (body to world)
   const Vec3& goal_W;                  ///< goal [m]
   const std::vector<Vec3>& points_B;   ///< obstacle points in B within sensing_radius_m() [m]
+  const Vec3* v_W = nullptr;           ///< velocity the vehicle knows [m/s] (nullptr: not given)
 };
 
 /// The guidance interface (abstract): a velocity command for the controller every control
@@ -94,10 +108,15 @@ class PotentialFieldGuidance final : public Guidance {
  public:
   explicit PotentialFieldGuidance(const GuidanceParams& gp) : gp_(gp) {}
   GuidanceCommand command(const GuidanceInput& in) override {
-    return velocity_command_eq45(gp_, in.p_W, in.R_WB, in.goal_W, in.points_B);
+    GuidanceCommand c;
+    command_into(in, c);
+    return c;
   }
   void command_into(const GuidanceInput& in, GuidanceCommand& out) override {
-    velocity_command_eq45(gp_, in.p_W, in.R_WB, in.goal_W, in.points_B, out);
+    if (gp_.terminal_radius_m && (in.goal_W - in.p_W).norm() <= *gp_.terminal_radius_m)
+      terminal_command(gp_, in.p_W, in.R_WB, in.goal_W, in.points_B, out);
+    else
+      velocity_command_eq45(gp_, in.p_W, in.R_WB, in.goal_W, in.points_B, out);
   }
   /// A point farther than the largest semi-axis of the outer ellipsoid E_o is outside it
   /// whatever the attitude, so it has no potential (47).
@@ -115,6 +134,10 @@ struct GuidanceSettings {
   const GuidanceParams& potential_field;  ///< the scenario's [guidance] keys (the paper's)
   double control_dt_s;                    ///< control period [s]
   const PartParams& params;                   ///< [guidance.params] resolved against the schema
+  Vec3 start_W = Vec3::Zero();                ///< the mission's start [m] (W, z down)
+  Vec3 goal_W = Vec3::Zero();                 ///< the mission's goal [m]
+  double gravity_m_s2 = 9.81;                 ///< the vehicle's gravity [m/s^2]
+  double vehicle_radius_m = 0.15;             ///< simulation.collision_radius [m]
 };
 using GuidanceFactory = std::function<std::unique_ptr<Guidance>(const GuidanceSettings&)>;
 using GuidanceRegistry = Registry<GuidanceFactory>;

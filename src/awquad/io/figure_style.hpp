@@ -6,6 +6,7 @@
 ///
 /// Scripts are gnuplot text: user text (scenario and case names) never appears here; a script
 /// that prints such text passes it through its own quoting and marks it `noenhanced`.
+#include <cstddef>
 #include <string>
 
 namespace awquad::io {
@@ -26,5 +27,16 @@ std::string gnuplot_style(FigureSize size, const std::string& formats);
 /// ('png', 'svg' or 'pdf'), sized from the variables of gnuplot_style(), on one line each.
 /// The PNG is rendered at png_dpi with the same proportions as the PDF at its printed size.
 std::string gnuplot_terminals(const std::string& indent);
+
+/// The dash pattern of line style i (0-based; cycles after kDashPatterns), as a gnuplot
+/// `dashtype` argument: "1" (solid) for i = 0, else an explicit pattern such as "(7,4)" (solid
+/// and empty lengths in line widths). Explicit patterns scale with the line width and with the
+/// PNG terminal's `dashlength`, so the PNG at 300 dpi shows the dashes of the PDF; gnuplot's
+/// numbered dash types (dt 2, dt 4) do not, and read as solid in a short key sample.
+std::string dash_pattern(std::size_t i);
+/// How many distinct dash patterns dash_pattern() has.
+inline constexpr std::size_t kDashPatterns = 6;
+/// The pattern of thin commanded-value lines (dots).
+inline constexpr const char* kDottedPattern = "(1,2.5)";
 
 }  // namespace awquad::io

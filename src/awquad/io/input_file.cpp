@@ -7,6 +7,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <optional>
 
 #include "awquad/math/error.hpp"
 #include "awquad/math/user_text.hpp"
@@ -37,8 +38,10 @@ class Fd {
 
 }  // namespace
 
-std::string read_input_file(const std::string& path, std::string_view what,
-                            std::uint64_t max_bytes) {
+namespace {
+
+std::optional<std::string> read_bounded(const std::string& path, std::string_view what,
+                                        std::uint64_t max_bytes, bool absent_ok) {
   const std::string shown = user_text(path);
   const auto fail = [&](const std::string& why) {
     throw InputError(fmt::format("{}: cannot read the {}: {}", shown, what, why));
@@ -46,7 +49,10 @@ std::string read_input_file(const std::string& path, std::string_view what,
   if (path.empty()) throw InputError(fmt::format("the {} path is empty", what));
   // O_NONBLOCK: opening a FIFO without a writer must not wait; the type check below refuses it.
   const Fd fd(::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK | O_NOCTTY));
-  if (fd.get() < 0) fail(std::strerror(errno));
+  if (fd.get() < 0) {
+    if (absent_ok && errno == ENOENT) return std::nullopt;
+    fail(std::strerror(errno));
+  }
   struct stat st {};
   if (::fstat(fd.get(), &st) != 0) fail(std::strerror(errno));
   if (S_ISDIR(st.st_mode)) fail("it is a directory, expected a file");
@@ -70,6 +76,19 @@ std::string read_input_file(const std::string& path, std::string_view what,
     text.append(buf, static_cast<std::size_t>(n));
   }
   return text;
+}
+
+}  // namespace
+
+std::string read_input_file(const std::string& path, std::string_view what,
+                            std::uint64_t max_bytes) {
+  return *read_bounded(path, what, max_bytes, false);
+}
+
+std::optional<std::string> read_input_file_if_present(const std::string& path,
+                                                      std::string_view what,
+                                                      std::uint64_t max_bytes) {
+  return read_bounded(path, what, max_bytes, true);
 }
 
 }  // namespace awquad::io

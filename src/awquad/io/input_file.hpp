@@ -8,6 +8,7 @@
 /// advance, as soon as the limit is passed while reading).
 #include <atomic>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -20,5 +21,11 @@ inline constexpr std::uint64_t kMaxTextInputBytes = std::uint64_t{64} << 20;
 /// path is not a readable regular file or holds more than max_bytes bytes.
 std::string read_input_file(const std::string& path, std::string_view what,
                             std::uint64_t max_bytes = kMaxTextInputBytes);
+
+/// read_input_file, or std::nullopt when nothing is at `path` (also a link to nothing). Anything
+/// else that is not a readable regular file within max_bytes is refused as read_input_file does.
+std::optional<std::string> read_input_file_if_present(const std::string& path,
+                                                      std::string_view what,
+                                                      std::uint64_t max_bytes = kMaxTextInputBytes);
 
 }  // namespace awquad::io

@@ -248,9 +248,17 @@ std::vector<std::string> mat_variable_names(const std::vector<sim::RunResult>& r
 
 void write_results_mat(const std::string& path, const sim::Scenario& sc,
                        const std::vector<sim::RunResult>& runs, int every) {
-  const std::string tmp = fmt::format("{}.tmp.{}", path, static_cast<long>(::getpid()));
+  // matio opens its file by name: it writes into a fresh directory of awquad's own, and the
+  // finished file is moved into place as write_file_atomic does (never through a link).
+  if (const std::string kind = detail::unreplaceable_kind(path); !kind.empty())
+    throw OutputError(
+        fmt::format("{}: is {}; awquad replaces only a regular file there: remove "
+                    "it or choose another directory",
+                    path, kind));
+  const ScratchDir scratch(path);
+  const std::string tmp = scratch.path() + "/results.mat";
   const std::vector<std::string> vars = mat_variable_names(runs);
-  try {
+  {
     const std::string header =
         fmt::format("MATLAB 5.0 MAT-file, written by awquad: scenario {}", user_text(sc.name, 60));
     MatPtr mat(Mat_CreateVer(tmp.c_str(), header.c_str(), MAT_FT_MAT5));
@@ -264,15 +272,8 @@ void write_results_mat(const std::string& path, const sim::Scenario& sc,
     if (Mat_VarWrite(mat.get(), s.get(), MAT_COMPRESSION_ZLIB) != 0)
       throw OutputError(fmt::format("{}: write failed (variable summary)", path));
     if (Mat_Close(mat.release()) != 0) throw OutputError(fmt::format("{}: close failed", path));
-  } catch (...) {
-    std::remove(tmp.c_str());
-    throw;
   }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    const int err = errno;
-    std::remove(tmp.c_str());
-    throw OutputError(fmt::format("{}: cannot rename into place: {}", path, std::strerror(err)));
-  }
+  install_file(tmp, path);
 }
 
 std::vector<std::string> mat_variables(const std::string& path) {

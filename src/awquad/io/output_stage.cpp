@@ -10,6 +10,8 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -72,10 +74,21 @@ bool same_inode(const fs::path& a, const fs::path& b) {
          sa.st_ino == sb.st_ino;
 }
 
+/// Creates the empty token file `p` afresh. Its name is awquad's own: whatever non-directory
+/// has it (a stale token, a planted link) is removed first, never followed or written through.
 void touch_token(const fs::path& p) {
-  const int fd = ::open(p.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  struct stat st {};
+  if (::lstat(p.c_str(), &st) == 0 && !S_ISDIR(st.st_mode)) ::unlink(p.c_str());
+  const int fd =
+      ::open(p.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_NOCTTY | O_CLOEXEC, 0644);
   if (fd < 0) throw OutputError(fmt::format("{}: cannot write: {}", p.string(), std::strerror(errno)));
   ::close(fd);
+}
+
+/// Whether `p` is a regular file (lstat: a link is not one).
+bool is_regular_nofollow(const fs::path& p) {
+  struct stat st {};
+  return ::lstat(p.c_str(), &st) == 0 && S_ISREG(st.st_mode);
 }
 
 std::optional<long> pid_after(const std::string& name, std::string_view prefix) {
@@ -131,15 +144,19 @@ void remove_orphans(const fs::path& dir) {
     const std::string name = e.path().filename().string();
     const auto pid = pid_after(name, prefix);
     if (!pid || !e.is_directory(ec) || e.is_symlink(ec) || !process_gone(*pid)) continue;
-    if (fs::is_regular_file(e.path() / kRetiredToken, ec)) {
-      // Killed after the swap: this is the old set, maybe with files the user added late.
+    if (is_regular_nofollow(e.path() / kRetiredToken)) {
+      // Killed after the swap: this is the old set, maybe with files the user added late. Its
+      // own files are gone from DIR or replaced there; every other file is moved to DIR
+      // (unless DIR has it already, linked before the swap). Without a manifest (the first
+      // set written into a directory, e.g. a sweep's that held only results.partial) no file
+      // of it counts as awquad's: all are moved, as the commit itself would have kept them.
       const auto old_list = read_manifest_strict(e.path().string());
-      const std::set<std::string> prev(old_list ? old_list->begin() : std::vector<std::string>::const_iterator{},
-                                       old_list ? old_list->end() : std::vector<std::string>::const_iterator{});
-      if (!old_list) continue;  // cannot tell awquad's files from the user's: leave it
+      const std::set<std::string> prev(
+          old_list ? old_list->begin() : std::vector<std::string>::const_iterator{},
+          old_list ? old_list->end() : std::vector<std::string>::const_iterator{});
       rescue(e.path(), dir, {}, prev, now);
       fs::remove_all(e.path(), ec);
-    } else if (fs::is_regular_file(e.path() / kStagingToken, ec)) {
+    } else if (is_regular_nofollow(e.path() / kStagingToken)) {
       fs::remove_all(e.path(), ec);  // killed before the swap: a set that never became DIR
     }
   }
@@ -147,11 +164,14 @@ void remove_orphans(const fs::path& dir) {
     const std::string name = e.path().filename().string();
     const auto pid = pid_after(name, kInnerStagingPrefix);
     if (pid && e.is_directory(ec) && !e.is_symlink(ec) && process_gone(*pid) &&
-        fs::is_regular_file(e.path() / kStagingToken, ec))
+        is_regular_nofollow(e.path() / kStagingToken))
       fs::remove_all(e.path(), ec);
   }
-  for (const auto t : {kStagingToken, kRetiredToken})
-    if (fs::is_regular_file(dir / t, ec)) fs::remove(dir / t, ec);
+  for (const auto t : {kStagingToken, kRetiredToken}) {
+    struct stat st {};
+    if (::lstat((dir / t).c_str(), &st) == 0 && (S_ISREG(st.st_mode) || S_ISLNK(st.st_mode)))
+      fs::remove(dir / t, ec);  // a link of that name is removed, never followed
+  }
 }
 
 struct LinkFailed {
@@ -256,6 +276,9 @@ OutputLock::OutputLock(const std::string& dir) {
   s->add(key);
   locks()[key] = s;
   state_ = s;
+  // The lock is ours: clean up after awquad processes killed while writing here, whatever
+  // this command goes on to do (it may fail or be interrupted before it writes anything).
+  remove_orphans(fs::path(key));
 }
 
 OutputLock::~OutputLock() {
@@ -283,8 +306,10 @@ OutputStage::OutputStage(std::string dir, std::string marker, const std::atomic<
           beside.filename().string().size() < 250 && ::mkdir(beside.c_str(), 0755) == 0;
   staging_ = swap_ ? beside.string() : (abs / (std::string(kInnerStagingPrefix) + id)).string();
   if (!swap_) {
-    fs::remove_all(staging_, ec);
-    make_directories(staging_);
+    fs::remove_all(staging_, ec);  // a link of that name is removed, not followed
+    if (::mkdir(staging_.c_str(), 0755) != 0)
+      throw OutputError(
+          fmt::format("{}: cannot create the directory: {}", staging_, std::strerror(errno)));
   }
   touch_token(fs::path(staging_) / kStagingToken);
 }
@@ -326,6 +351,9 @@ std::vector<std::string> OutputStage::commit() {
   std::erase(files, marker_);
   files.push_back(marker_);
   g_step = 0;
+  if (g_kill_step.load() == 0)
+    if (const char* k = std::getenv("AWQUAD_TEST_COMMIT_KILL_STEP"))  // for awquad's own tests
+      g_kill_step = std::max(0, std::atoi(k));
   if (swap_) {
     try {
       return commit_by_swap(files);
@@ -421,12 +449,42 @@ std::string manifest_text(const std::vector<std::string>& files) {
   return s;
 }
 
+namespace {
+/// The manifest's text, if it is a regular file (not a link, FIFO or device: nothing is
+/// followed or waited for) of at most kMaxManifestBytes.
+constexpr std::size_t kMaxManifestBytes = std::size_t{64} << 20;
+std::optional<std::string> read_manifest_file(const fs::path& p) {
+  const int fd = ::open(p.c_str(), O_RDONLY | O_NOFOLLOW | O_NONBLOCK | O_NOCTTY | O_CLOEXEC);
+  if (fd < 0) return std::nullopt;
+  struct stat st {};
+  std::optional<std::string> out;
+  if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) &&
+      static_cast<std::uint64_t>(st.st_size) <= kMaxManifestBytes) {
+    std::string t;
+    char buf[1 << 16];
+    bool ok = true;
+    while (true) {
+      const ssize_t n = ::read(fd, buf, sizeof buf);
+      if (n < 0 && errno == EINTR) continue;
+      if (n < 0) ok = false;
+      if (n <= 0) break;
+      t.append(buf, static_cast<std::size_t>(n));
+      if (t.size() > kMaxManifestBytes) {
+        ok = false;
+        break;
+      }
+    }
+    if (ok) out = std::move(t);
+  }
+  ::close(fd);
+  return out;
+}
+}  // namespace
+
 std::optional<std::vector<std::string>> read_manifest_strict(const std::string& dir) {
-  std::ifstream in(fs::path(dir) / kManifestName, std::ios::binary);
-  if (!in) return std::nullopt;
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  const std::string t = ss.str();
+  const std::optional<std::string> text = read_manifest_file(fs::path(dir) / kManifestName);
+  if (!text) return std::nullopt;
+  const std::string& t = *text;
   const std::string header = std::string(kManifestHeader) + "\n";
   if (t.rfind(header, 0) != 0) return std::nullopt;
   std::vector<std::string> out;

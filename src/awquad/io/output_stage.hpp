@@ -15,7 +15,10 @@
 /// Files that no manifest lists (the user's own) are kept. If the command fails or is
 /// interrupted before the swap, the staging directory is removed and DIR is as it was; one
 /// left by a killed process (its pid no longer exists) is removed (or, after the swap,
-/// finished) by the next OutputStage on the same DIR. Where the swap cannot be done (DIR is
+/// finished) by the next OutputLock or OutputStage on the same DIR, whatever the command.
+/// Token files are created O_EXCL | O_NOFOLLOW, and the manifest is read only from a regular
+/// file (O_NOFOLLOW | O_NONBLOCK, at most 64 MiB): nothing planted in DIR is written through
+/// or waited on. Where the swap cannot be done (DIR is
 /// a mount point, its parent is not writable, the file system has no hard links) the set is
 /// staged inside DIR and moved in file by file: then only "the marker marks a complete set"
 /// holds.
@@ -36,8 +39,9 @@ namespace awquad::io {
 /// created beside or inside it). Locks taken in one process on one directory are shared.
 class OutputLock {
  public:
-  /// Creates `dir` (and parents) when missing, then locks it. Throws OutputError when another
-  /// process holds the lock, or the directory cannot be created or opened.
+  /// Creates `dir` (and parents) when missing, then locks it and cleans up after awquad
+  /// processes killed while committing into it (see the file comment). Throws OutputError
+  /// when another process holds the lock, or the directory cannot be created or opened.
   explicit OutputLock(const std::string& dir);
   ~OutputLock();
   OutputLock(const OutputLock&) = delete;
@@ -106,7 +110,9 @@ void add_to_manifest(const std::string& dir, const std::vector<std::string>& fil
 
 namespace detail {
 /// Test hook: the commit raises SIGKILL on itself after its `step`-th step (0: never), so that
-/// a test can check what a kill at each point of the commit leaves.
+/// a test can check what a kill at each point of the commit leaves. For awquad's own tests
+/// only, the environment variable AWQUAD_TEST_COMMIT_KILL_STEP=N does the same in a command
+/// (read at the commit when no step was set; it only ever kills the process itself).
 void set_commit_kill_step(int step);
 }  // namespace detail
 

@@ -1,6 +1,9 @@
 #include "awquad/io/process.hpp"
 
 #include <fcntl.h>
+#include <fmt/format.h>
+#include <signal.h>
+#include <sys/prctl.h>
 #include <sys/stat.h>
 #include <sys/types.h>
 #include <sys/wait.h>
@@ -8,11 +11,18 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <thread>
+
+#include "awquad/io/outputs.hpp"
+#include "awquad/math/error.hpp"
+#include "awquad/math/user_text.hpp"
 
 extern char** environ;
 
@@ -68,10 +78,18 @@ pid_t spawn(const ProcessSpec& s) {
   for (auto& e : env_s) envp.push_back(e.data());
   envp.push_back(nullptr);
 
+  const pid_t parent = ::getpid();
   const pid_t pid = ::fork();
   if (pid != 0) return pid;  // parent (or -1)
+  // The child dies with awquad, however awquad ends (SIGKILL included): no gnuplot or ffmpeg
+  // is left behind, re-parented to init. A parent that died before the prctl() took effect
+  // is seen by getppid() no longer being it.
+  if (::prctl(PR_SET_PDEATHSIG, SIGKILL) != 0 || ::getppid() != parent) ::_exit(127);
+  ::setpgid(0, 0);  // a group of its own: a time limit kills what it started too
   const int in = ::open("/dev/null", O_RDONLY);
-  const int out = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  // A log is a new file: whatever had its name (a planted link) is removed, never written through.
+  const int out = s.log_path.empty() ? ::open(log.c_str(), O_WRONLY)
+                                     : (::unlink(log.c_str()), ::open(log.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW, 0644));
   if (in < 0 || out < 0) ::_exit(127);
   ::dup2(in, 0);
   ::dup2(out, 1);
@@ -81,10 +99,7 @@ pid_t spawn(const ProcessSpec& s) {
   ::_exit(127);
 }
 
-int wait_for(pid_t pid) {
-  int status = 0;
-  while (::waitpid(pid, &status, 0) < 0)
-    if (errno != EINTR) return 127;
+int exit_code(int status) {
   if (WIFEXITED(status)) return WEXITSTATUS(status);
   if (WIFSIGNALED(status)) return 128 + WTERMSIG(status);
   return 127;
@@ -92,15 +107,72 @@ int wait_for(pid_t pid) {
 
 }  // namespace
 
-std::vector<int> run_processes(const std::vector<ProcessSpec>& specs, int jobs) {
+double tool_timeout_s() {
+  const char* e = std::getenv("AWQUAD_TOOL_TIMEOUT");
+  if (!e || !*e) return kDefaultToolTimeoutS;
+  char* end = nullptr;
+  const double v = std::strtod(e, &end);
+  if (end == e || *end != '\0' || !std::isfinite(v) || v <= 0)
+    throw InputError(
+        fmt::format("AWQUAD_TOOL_TIMEOUT = \"{}\": expected a positive number of seconds, e.g. 600",
+                    user_text(e)));
+  return v;
+}
+
+std::vector<int> run_processes(const std::vector<ProcessSpec>& specs, int jobs,
+                               std::vector<bool>* timed_out) {
+  const double limit_s = tool_timeout_s();
   std::vector<int> rc(specs.size(), 127);
+  if (timed_out) timed_out->assign(specs.size(), false);
   const std::size_t batch = static_cast<std::size_t>(std::max(jobs, 1));
+  using Clock = std::chrono::steady_clock;
   for (std::size_t i = 0; i < specs.size(); i += batch) {
     const std::size_t end = std::min(specs.size(), i + batch);
-    std::vector<pid_t> pids;
-    for (std::size_t k = i; k < end; ++k) pids.push_back(spawn(specs[k]));
-    for (std::size_t k = i; k < end; ++k)
-      rc[k] = pids[k - i] > 0 ? wait_for(pids[k - i]) : 127;
+    std::vector<pid_t> pids;  // 0 once reaped
+    for (std::size_t k = i; k < end; ++k) {
+      const pid_t pid = spawn(specs[k]);
+      if (pid > 0) ::setpgid(pid, pid);  // also done by the child: whichever runs first
+      pids.push_back(pid > 0 ? pid : 0);
+    }
+    const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                             std::chrono::duration<double>(limit_s));
+    auto pause = std::chrono::milliseconds(1);
+    while (true) {
+      bool running = false;
+      for (std::size_t k = i; k < end; ++k) {
+        pid_t& pid = pids[k - i];
+        if (pid == 0) continue;
+        int status = 0;
+        const pid_t w = ::waitpid(pid, &status, WNOHANG);
+        if (w == pid) {
+          rc[k] = exit_code(status);
+          ::kill(-pid, SIGKILL);  // anything the tool left behind in its group
+          pid = 0;
+        } else if (w < 0 && errno != EINTR) {
+          pid = 0;
+        } else {
+          running = true;
+        }
+      }
+      if (!running) break;
+      if (Clock::now() >= deadline) {
+        for (std::size_t k = i; k < end; ++k) {
+          pid_t& pid = pids[k - i];
+          if (pid == 0) continue;
+          ::kill(-pid, SIGKILL);
+          ::kill(pid, SIGKILL);
+          int status = 0;
+          while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+          }
+          rc[k] = 128 + SIGKILL;
+          if (timed_out) (*timed_out)[k] = true;
+          pid = 0;
+        }
+        break;
+      }
+      std::this_thread::sleep_for(pause);
+      pause = std::min(pause * 2, std::chrono::milliseconds(50));
+    }
   }
   return rc;
 }
@@ -133,13 +205,12 @@ bool make_pdf_reproducible(const std::string& path) {
     if (pdf.compare(a, v.size(), v) != 0) pdf.replace(a, v.size(), v), changed = true;
   }
   if (!changed) return true;
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    out << pdf;
-    if (!out.flush()) return false;
+  try {
+    write_file_atomic(path, pdf);  // a fresh temporary file, never through a link
+  } catch (const OutputError&) {
+    return false;
   }
-  return std::rename(tmp.c_str(), path.c_str()) == 0;
+  return true;
 }
 
 }  // namespace awquad::io

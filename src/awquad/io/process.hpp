@@ -29,7 +29,18 @@ struct ProcessSpec {
 /// Runs the processes, at most `jobs` at a time, stdin from /dev/null, and returns their exit
 /// statuses in order (128 + signal when killed; 127 when it could not be started). Each gets
 /// SOURCE_DATE_EPOCH=0 in its environment unless it is set already (reproducible outputs).
-std::vector<int> run_processes(const std::vector<ProcessSpec>& specs, int jobs);
+/// Each child is sent SIGKILL when awquad ends, however it ends (PR_SET_PDEATHSIG), so none
+/// outlives it. Each child leads a process group of its own; one still running
+/// tool_timeout_s() seconds after it started is killed with its whole group (SIGKILL) and
+/// gets status 128 + 9, with (*timed_out)[i] set when `timed_out` is given.
+std::vector<int> run_processes(const std::vector<ProcessSpec>& specs, int jobs,
+                               std::vector<bool>* timed_out = nullptr);
+
+/// The default time limit of a helper program [s].
+inline constexpr double kDefaultToolTimeoutS = 600;
+/// The time limit of a helper program [s]: $AWQUAD_TOOL_TIMEOUT (seconds, a positive number)
+/// when set, else kDefaultToolTimeoutS. Throws InputError on a malformed value.
+double tool_timeout_s();
 
 /// Makes a PDF written by cairo (gnuplot's pdfcairo) reproducible byte for byte: its
 /// /CreationDate becomes $SOURCE_DATE_EPOCH (else 1970-01-01), written in the same number of

@@ -107,8 +107,16 @@ class Reader {
   void operator()(const char* key, std::uint64_t& v) {
     if (const toml::node* n = get(key)) {
       auto i = n->as_integer();
-      if (!i || i->get() < 0)
-        fail(*n, key, fmt::format("expected a non-negative integer seed, found {}", type_name(*n)));
+      if (!i || i->get() < 0) {
+        // A number above 2^63 - 1 is no TOML integer: --set takes its digits as a bare word.
+        const auto* text = n->as_string();
+        const bool digits = text && !text->get().empty() &&
+                            std::all_of(text->get().begin(), text->get().end(),
+                                        [](char ch) { return ch >= '0' && ch <= '9'; });
+        fail(*n, key, fmt::format("expected an integer seed in 0 .. {}, found {}", kMaxSeed,
+                                  digits ? user_text(text->get()) + " (too large)"
+                                         : std::string(type_name(*n))));
+      }
       v = static_cast<std::uint64_t>(i->get());
     }
   }
@@ -395,6 +403,8 @@ void visit(V& v, guidance::GuidanceParams& g) {
   v("U_max", g.U_max);
   v("s_d", g.s_d);
   v("d_s", g.d_s);
+  v("terminal_radius", g.terminal_radius_m);  // unset (off) is not written
+  v("terminal_gain", g.terminal_gain_1_s);
 }
 
 template <class V>
@@ -656,13 +666,30 @@ std::string locate(const toml::table& root, const Origin& origin, const std::str
   return origin.file;
 }
 
+/// Throws InputError "<where>: an array of N elements; at most kMaxArrayElements" for the
+/// first array in n (at any depth) longer than the limit.
+void check_array_sizes(const toml::node& n,
+                       const std::function<std::string(const toml::node&)>& at) {
+  if (const toml::array* a = n.as_array()) {
+    if (a->size() > kMaxArrayElements)
+      throw InputError(fmt::format("{}: an array of {} elements; a scenario value holds at most {}",
+                                   at(n), a->size(), kMaxArrayElements));
+    for (const auto& e : *a) check_array_sizes(e, at);
+  } else if (const toml::table* t = n.as_table()) {
+    for (const auto& [k, v] : *t) check_array_sizes(v, at);
+  }
+}
+
 toml::table parse_toml(std::string_view text, const std::string& source) {
+  toml::table t;
   try {
-    return toml::parse(text, std::string_view(source));
+    t = toml::parse(text, std::string_view(source));
   } catch (const toml::parse_error& e) {
     throw InputError(fmt::format("{}:{}:{}: invalid TOML: {}", source, e.source().begin.line,
                                  e.source().begin.column, e.description()));
   }
+  check_array_sizes(t, [&](const toml::node& n) { return where(source, n.source()); });
+  return t;
 }
 
 }  // namespace
@@ -680,8 +707,15 @@ namespace {
 /// The override's value as a TOML node: VALUE parsed as TOML, or, when it is not valid TOML and
 /// is a bare word of [A-Za-z0-9_-], that word as a string (controller.derivatives=command_filter).
 toml::table override_value(const Override& ov) {
+  // The size limit of a scenario file holds for one value too (checked before parsing).
+  if (ov.value.size() > kMaxTextInputBytes)
+    throw InputError(fmt::format("--set {}=...: the value is {} bytes; at most {} (the size limit "
+                                 "of a scenario file)", user_text(ov.key), ov.value.size(),
+                                 kMaxTextInputBytes));
   try {
-    return toml::parse("v = " + ov.value, std::string_view("--set"));
+    toml::table t = toml::parse("v = " + ov.value, std::string_view("--set"));
+    check_array_sizes(t, [&](const toml::node&) { return set_text(ov); });
+    return t;
   } catch (const toml::parse_error& e) {
     const bool bare_word = std::all_of(ov.value.begin(), ov.value.end(), [](char ch) {
       return std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '-';

@@ -4,6 +4,7 @@
 /// Every key is documented in docs/scenario.md. Reading starts from the built-in defaults
 /// (the paper's values), so a file only needs the keys it changes. Unknown keys are errors,
 /// with the nearest valid key suggested.
+#include <cstdint>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -20,6 +21,13 @@ struct Override {
 };
 /// Parses "KEY=VALUE"; throws InputError if malformed.
 Override parse_override(const std::string& text);
+
+/// The largest array a scenario value may hold, elements (a file's or a --set's; the Python
+/// module's Scenario.set checks a list's length against it before converting it). Far above
+/// any real scenario (obstacle lists, gain vectors): a longer one is refused, not parsed on.
+inline constexpr std::size_t kMaxArrayElements = 1'000'000;
+/// The largest seed (course.seed, a study's seed, --seed): TOML integers are signed 64-bit.
+inline constexpr std::uint64_t kMaxSeed = 9'223'372'036'854'775'807ULL;
 
 /// Reads a scenario from TOML text; `source` names it in error messages (a path or
 /// "<builtin paper>"). Throws InputError("source:line:col: key: ...") on any problem,

@@ -11,6 +11,8 @@
 
 #include <algorithm>
 #include <bit>
+#include <cerrno>
+#include <cstring>
 
 #include <fmt/format.h>
 
@@ -63,6 +65,17 @@ class Handle {
   hid_t id_ = -1;
   herr_t (*close_)(hid_t) = nullptr;
 };
+
+// libhdf5 1.10 keeps a file whose H5Fclose failed (its last flush hit a full disk) among its
+// open files, half torn down, and its clean-up at exit (H5_term_library, from atexit) then
+// crashes on it. awquad closes every file it opened itself, so that clean-up is turned off:
+// H5dont_atexit() has to come before the library's first use, hence at load time. (Calling
+// H5Fclose again, or H5close(), on such a file crashes as well: a failed close is never
+// retried; the library has closed its descriptor already.)
+[[maybe_unused]] const bool kNoHdf5AtExit = [] {
+  H5dont_atexit();
+  return true;
+}();
 
 // Errors become OutputErrors instead of HDF5's own printout (the setting is per thread in a
 // thread-safe libhdf5, so every writer sets it).
@@ -199,8 +212,10 @@ class Hdf5TraceWriter final : public TraceSink {
       std::fill(chunk + in_block_, chunk + kChunkRows, 0.0);
       const hid_t ds = datasets_[c].get();
       check(H5Dset_extent(ds, &total), "cannot extend a dataset");
-      check(H5Dwrite_chunk(ds, H5P_DEFAULT, 0, &start, kChunkRows * sizeof(double), chunk),
-            "write failed (disk full?)");
+      errno = 0;
+      if (H5Dwrite_chunk(ds, H5P_DEFAULT, 0, &start, kChunkRows * sizeof(double), chunk) < 0)
+        check(-1, errno != 0 ? fmt::format("write failed: {}", std::strerror(errno))
+                             : std::string("write failed (disk full?)"));
     }
     rows_ = total;
     in_block_ = 0;

@@ -14,10 +14,11 @@
 
 #include "awquad/io/escape.hpp"
 #include "awquad/io/figure_style.hpp"
+#include "awquad/io/input_file.hpp"
 #include "awquad/io/outputs.hpp"
-#include "awquad/report/geometry.hpp"
 #include "awquad/io/process.hpp"
-
+#include "awquad/math/assert.hpp"
+#include "awquad/report/geometry.hpp"
 #include "awquad/version.hpp"
 
 namespace awquad::report {
@@ -29,14 +30,35 @@ using io::run_processes;
 using Member = double sim::TraceRow::*;
 
 // Case colours (dark enough to stay apart in greyscale, with the dash patterns of
-// kCaseDash) and rotor colours.
+// io::dash_pattern) and rotor colours.
 const char* const kCaseColours[] = {"#0b3c8c", "#c0392b", "#1e7b34", "#7a4a00", "#6a3d9a",
                                     "#8c564b", "#e377c2", "#4d4d4d", "#bcbd22", "#17becf"};
-const int kCaseDash[] = {1, 2, 4, 5, 6, 3, 1, 2, 4, 5};
 const char* const kRotorColours[] = {"#0b3c8c", "#c0392b", "#1e7b34", "#7a4a00"};
 
 const char* case_colour(std::size_t i) { return kCaseColours[i % 10]; }
-int case_dash(std::size_t i) { return kCaseDash[i % 10]; }
+/// Case i's dash pattern: solid, dashed, dash-dot, ... (the dotted one is kept for commands).
+std::string case_dash(std::size_t i) { return io::dash_pattern(i % (io::kDashPatterns - 1)); }
+
+/// How a run ended when it ended early: the terminal event a figure marks ("collision",
+/// "flip", "divergence", "stall", "interruption"), or "" for an arrival or a timeout (the run
+/// went on to its end, or stopped at the goal).
+std::string terminal_event(const sim::RunResult& r) {
+  switch (r.metrics.outcome) {
+    case sim::Outcome::Collision: return "collision";
+    case sim::Outcome::Flipped: return "flip";
+    case sim::Outcome::Diverged: return "divergence";
+    case sim::Outcome::Stalled: return "stall";
+    case sim::Outcome::Interrupted: return "interruption";
+    default: return "";
+  }
+}
+
+/// True when the last row of the trace is the row of a terminal event: the state there is
+/// recorded, but no control step ran (commands and applied speeds read 0). A figure holds the
+/// values of the last control step there, which act until the event.
+bool last_row_is_event(const sim::RunResult& r) {
+  return !terminal_event(r).empty() && r.trace.size() >= 2;
+}
 
 std::string num(double v) { return std::isfinite(v) ? fmt::format("{:.9g}", v) : "NaN"; }
 
@@ -100,13 +122,23 @@ std::string script_text(const Job& j, const ReportOptions& opt) {
 struct Series {
   std::string name;  ///< the trace column
   Member member;
+  /// Computed by the control step (commands, applied speeds, desired values): at the row of a
+  /// terminal event, where no control step ran, the previous row's value is written.
+  bool from_control = false;
 };
+
+/// The value of series s at row k as a figure draws it (see Series::from_control).
+double series_value(const sim::RunResult& r, const Series& s, std::size_t k) {
+  if (s.from_control && k + 1 == r.trace.size() && last_row_is_event(r)) return r.trace[k - 1].*(s.member);
+  return r.trace[k].*(s.member);
+}
 
 /// A data file of time series, one index block per series (t, value), each decimated on its
 /// own with M4 (first, last, min and max of each bucket of rows: exact on screen at up to
 /// `buckets` pixels across).
-std::string series_file(const sim::Trace& t, const std::vector<Series>& series, int buckets,
+std::string series_file(const sim::RunResult& r, const std::vector<Series>& series, int buckets,
                         const std::string& what) {
+  const sim::Trace& t = r.trace;
   fmt::memory_buffer b;
   auto out = std::back_inserter(b);
   fmt::format_to(out,
@@ -123,7 +155,7 @@ std::string series_file(const sim::Trace& t, const std::vector<Series>& series, 
     fmt::format_to(out, "{}# index {}: {} [{}]\n", i ? "\n\n" : "", i,
                    io::gnuplot_comment(series[i].name), unit);
     for (std::size_t k : m4_rows(t, {series[i].member}, buckets))
-      fmt::format_to(out, "{} {}\n", num(t[k].t), num(t[k].*(series[i].member)));
+      fmt::format_to(out, "{} {}\n", num(t[k].t), num(series_value(r, series[i], k)));
   }
   return fmt::to_string(b);
 }
@@ -235,9 +267,10 @@ std::array<double, 2> padded_range(const std::vector<std::array<double, 2>>& pts
 }
 
 /// The (t, value) points of the rows a series file keeps (what the figure draws).
-void add_points(std::vector<std::array<double, 2>>& pts, const sim::Trace& t, Member m,
+void add_points(std::vector<std::array<double, 2>>& pts, const sim::RunResult& r, const Series& s,
                 int buckets) {
-  for (std::size_t k : m4_rows(t, {m}, buckets)) pts.push_back({t[k].t, t[k].*m});
+  for (std::size_t k : m4_rows(r.trace, {s.member}, buckets))
+    pts.push_back({r.trace[k].t, series_value(r, s, k)});
 }
 
 /// A round tick step (1, 2 or 5 times a power of ten) giving about n ticks over span.
@@ -248,10 +281,25 @@ double nice_step(double span, int n) {
   return (f < 1.5 ? 1.0 : f < 3.5 ? 2.0 : f < 7.5 ? 5.0 : 10.0) * mag;
 }
 
+// The 3D view's vertical axis is the height h = -z_W (up on the page is up in the world), but
+// its tick labels read z_W itself, the coordinate of the scenario file and of the paper (z
+// down): a tick at h carries the label -h. `h0`, `h1`: the axis range [m]; `step` its spacing.
+std::string z_down_tics(double h0, double h1, double step) {
+  AWQUAD_ASSERT(step > 0.0 && h1 >= h0, "z_down_tics: an empty axis");
+  std::string t = "set ztics out nomirror (";
+  const double first = std::ceil(h0 / step - 1e-9) * step;
+  int n = 0;
+  for (double h = first; h <= h1 + 1e-9 * step && n < 64; h = first + (++n) * step) {
+    const double z = -h == 0.0 ? 0.0 : -h;  // no "-0"
+    t += fmt::format("{}'{}' {}", n ? ", " : "", num(z), num(h));
+  }
+  return t + ")   # labels: z [m], down; positions: h = -z\n";
+}
+
 /// The legend's share of the axes for `rows` x `cols` entries of up to `chars` characters in
 /// an axes box of w_in x h_in inches (7 pt text, spacing 1).
 std::array<double, 2> key_fraction(int rows, int cols, int chars, double w_in, double h_in) {
-  const double line_in = 8.4 / 72.0, char_in = 3.6 / 72.0, sample_in = 0.30;
+  const double line_in = 8.4 / 72.0, char_in = 3.6 / 72.0, sample_in = 0.40;
   const double w = cols * (sample_in + (chars + 2) * char_in) + 0.08;
   const double h = rows * line_in + 0.10;
   return {std::min(1.0, w / w_in), std::min(0.9, h / h_in)};
@@ -259,10 +307,32 @@ std::array<double, 2> key_fraction(int rows, int cols, int chars, double w_in, d
 
 // ---- Fig. 2 ---------------------------------------------------------------------------------
 
+/// The axes of the top view [m] in W: the bounding box of the paths, start, goal and the
+/// footprints of the obstacles in the view box (those near the paths), grown by a margin of
+/// 4 % of its larger side (at least 0.15 m).
+struct TopRange {
+  double x0, x1, y0, y1, margin;
+};
+TopRange top_range(const sim::Scenario& sc, const std::vector<sim::RunResult>& runs,
+                   const std::vector<std::size_t>& with_trace, const Box3& vb) {
+  double x0 = std::min(sc.start_W.x(), sc.goal_W.x()), x1 = std::max(sc.start_W.x(), sc.goal_W.x());
+  double y0 = std::min(sc.start_W.y(), sc.goal_W.y()), y1 = std::max(sc.start_W.y(), sc.goal_W.y());
+  auto add = [&](double x, double y) {
+    if (!std::isfinite(x) || !std::isfinite(y)) return;
+    x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
+  };
+  for (std::size_t i : with_trace)
+    for (const auto& row : runs[i].trace) add(row.x, row.y);
+  for (const auto& o : sc.obstacles)
+    for (const auto& q : footprint(o, vb)) add(q[0], q[1]);
+  const double margin = std::max(0.15, 0.04 * std::max(x1 - x0, y1 - y0));
+  return {x0 - margin, x1 + margin, y0 - margin, y1 + margin, margin};
+}
+
 void fig2(std::vector<Job>& jobs, const sim::Scenario& sc, const std::vector<sim::RunResult>& runs) {
   const Box3 vb = view_box(sc, runs);
   const double diag = (vb.hi - vb.lo).norm();
-  // Trajectories: one block per case (index i), columns t x y z.
+  // Trajectories: one block per case (index i), columns t x y z h (altitude h = -z, up).
   std::string traj;
   std::vector<std::size_t> with_trace;
   for (std::size_t i = 0; i < runs.size(); ++i) {
@@ -270,44 +340,72 @@ void fig2(std::vector<Job>& jobs, const sim::Scenario& sc, const std::vector<sim
     if (t.empty()) continue;
     if (!with_trace.empty()) traj += "\n\n";
     traj += fmt::format("# index {}: case {} of the scenario (its name: case{} in the scripts)\n"
-                        "# t x y z\n",
+                        "# t x y z h [s, m]: h = -z is the altitude (W is z down)\n",
                         with_trace.size(), i + 1, with_trace.size());
     for (std::size_t k : path_rows(t, 1e-3 * diag))
-      traj += fmt::format("{} {} {} {}\n", num(t[k].t), num(t[k].x), num(t[k].y), num(t[k].z));
+      traj += fmt::format("{} {} {} {} {}\n", num(t[k].t), num(t[k].x), num(t[k].y), num(t[k].z),
+                          num(-t[k].z));
     with_trace.push_back(i);
   }
   // Obstacles: wireframe polylines (blank-line separated), pm3d surfaces (index per grid),
   // footprints (index per obstacle).
-  std::string wire = "# obstacle wireframes: x y z, one polyline per block\n";
-  std::string surf = "# obstacle surfaces: x y z grids for pm3d, one grid per index\n";
-  std::string top = "# obstacle footprints seen from above: x y, one polygon per index\n";
+  std::string wire = "# obstacle wireframes: x y z h (h = -z), one polyline per block\n";
+  std::string surf = "# obstacle surfaces: x y z h (h = -z) grids for pm3d, one grid per index\n";
+  std::string top_fp = "# obstacle footprints seen from above: x y, one polygon per index\n";
   int n_surf = 0, n_top = 0, n_wire = 0;
   for (const auto& o : sc.obstacles) {
     for (const auto& line : wireframe(o, vb)) {
-      for (const Vec3& p : line) wire += fmt::format("{} {} {}\n", num(p.x()), num(p.y()), num(p.z()));
+      for (const Vec3& p : line)
+        wire += fmt::format("{} {} {} {}\n", num(p.x()), num(p.y()), num(p.z()), num(-p.z()));
       wire += "\n";
       ++n_wire;
     }
     for (const auto& grid : surface_grids(o, vb)) {
       if (n_surf++) surf += "\n\n";
       for (const auto& row : grid) {
-        for (const Vec3& p : row) surf += fmt::format("{} {} {}\n", num(p.x()), num(p.y()), num(p.z()));
+        for (const Vec3& p : row)
+          surf += fmt::format("{} {} {} {}\n", num(p.x()), num(p.y()), num(p.z()), num(-p.z()));
         surf += "\n";
       }
     }
     const auto fp = footprint(o, vb);
     if (!fp.empty()) {
-      if (n_top++) top += "\n\n";
-      for (const auto& p : fp) top += fmt::format("{} {}\n", num(p[0]), num(p[1]));
+      if (n_top++) top_fp += "\n\n";
+      for (const auto& p : fp) top_fp += fmt::format("{} {}\n", num(p[0]), num(p[1]));
     }
   }
   const std::string markers = fmt::format(
-      "# index 0: start, index 1: goal (x y z)\n{} {} {}\n\n\n{} {} {}\n", num(sc.start_W.x()),
-      num(sc.start_W.y()), num(sc.start_W.z()), num(sc.goal_W.x()), num(sc.goal_W.y()),
-      num(sc.goal_W.z()));
+      "# index 0: start, index 1: goal (x y z h, h = -z)\n{} {} {} {}\n\n\n{} {} {} {}\n",
+      num(sc.start_W.x()), num(sc.start_W.y()), num(sc.start_W.z()), num(-sc.start_W.z()),
+      num(sc.goal_W.x()), num(sc.goal_W.y()), num(sc.goal_W.z()), num(-sc.goal_W.z()));
+  // Where runs ended early: one index per kind of terminal event (collision, flip, ...), a
+  // row per case that ended so (x y z h at its last row), drawn as a cross with a legend entry.
+  std::vector<std::string> event_kinds;
+  std::string events = "# terminal events: one index per kind, x y z h (h = -z) of each run's end\n";
+  for (std::size_t i : with_trace) {
+    const std::string e = terminal_event(runs[i]);
+    if (!e.empty() && std::find(event_kinds.begin(), event_kinds.end(), e) == event_kinds.end())
+      event_kinds.push_back(e);
+  }
+  for (std::size_t e = 0; e < event_kinds.size(); ++e) {
+    events += fmt::format("{}# index {}: {}\n", e ? "\n\n" : "", e, event_kinds[e]);
+    for (std::size_t i : with_trace)
+      if (terminal_event(runs[i]) == event_kinds[e]) {
+        const auto& b = runs[i].trace.back();
+        events += fmt::format("{} {} {} {}   # case {}\n", num(b.x), num(b.y), num(b.z), num(-b.z), i + 1);
+      }
+  }
+  auto event_plots = [&](bool three_d) {
+    std::string p;
+    for (std::size_t e = 0; e < event_kinds.size(); ++e)
+      p += fmt::format(", \\\n     'fig2_events.dat' index {} using 2:1{} with points pt 2 ps 1.6 lw "
+                       "1.5 lc rgb 'black' title {}",
+                       e, three_d ? ":4" : "", gp_quote(event_kinds[e]));
+    return p;
+  };
 
   const std::string ranges = fmt::format(
-      "# The view box [m] in W. The plot axes are (y, x, altitude -z): with z down, (y, x, -z)\n"
+      "# The view box [m] in W. The plot axes are (y, x, altitude h = -z): with z down, (y, x, h)\n"
       "# is right-handed, so the picture is not mirrored (x points up the page seen from above).\n"
       "x0 = {}; x1 = {}; y0 = {}; y1 = {}; alt0 = {}; alt1 = {}\n",
       num(vb.lo.x()), num(vb.hi.x()), num(vb.lo.y()), num(vb.hi.y()), num(-vb.hi.z()),
@@ -315,7 +413,7 @@ void fig2(std::vector<Job>& jobs, const sim::Scenario& sc, const std::vector<sim
   // Cases whose path lies on an earlier one's (within a line width) say so in the legend, and
   // the later one is drawn dashed over it (every case has its own dash pattern).
   std::vector<std::string> case_titles;
-  std::string colours;
+  std::string colours = "# The line styles of the cases (11, 12, ...): colour and dash pattern\n";
   for (std::size_t j = 0; j < with_trace.size(); ++j) {
     const auto& tj = runs[with_trace[j]].trace;
     std::string title = display_name(runs[with_trace[j]].case_spec.name);
@@ -333,8 +431,8 @@ void fig2(std::vector<Job>& jobs, const sim::Scenario& sc, const std::vector<sim
       break;
     }
     case_titles.push_back(title);
-    colours += fmt::format("colour{} = '{}'; dash{} = {}   # case {}\n", j, case_colour(with_trace[j]),
-                           j, case_dash(with_trace[j]), with_trace[j] + 1);
+    colours += fmt::format("set style line {} lw 1.2 lc rgb '{}' dt {}   # case {}\n", 11 + j,
+                           case_colour(with_trace[j]), case_dash(with_trace[j]), with_trace[j] + 1);
   }
   std::vector<std::pair<std::string, std::string>> names;
   for (std::size_t j = 0; j < with_trace.size(); ++j)
@@ -343,9 +441,9 @@ void fig2(std::vector<Job>& jobs, const sim::Scenario& sc, const std::vector<sim
   auto traj_plots = [&](bool three_d) {
     std::string p;
     for (std::size_t j = 0; j < with_trace.size(); ++j)
-      p += fmt::format(", \\\n     'fig2_trajectories.dat' index {} using 3:2{} with lines lw 1.2 "
-                       "dt dash{} lc rgb colour{} title case{} noenhanced",
-                       j, three_d ? ":(-$4)" : "", j, j, j);
+      p += fmt::format(", \\\n     'fig2_trajectories.dat' index {} using 3:2{} with lines ls {} "
+                       "title case{} noenhanced",
+                       j, three_d ? ":5" : "", 11 + j, j);
     return p;
   };
   // Start and goal are labelled beside their markers (not in the legend).
@@ -365,9 +463,11 @@ void fig2(std::vector<Job>& jobs, const sim::Scenario& sc, const std::vector<sim
   {  // 3D
     Job j;
     j.info = {"fig2_trajectories_3d", "Trajectories in 3D",
-              "Fig. 2: the trajectories of all cases in 3D with the obstacles (translucent solids), "
-              "start (circle) and goal (star). Altitude -z is up; the horizontal axes are y and x, "
-              "which with altitude up is the z-down world unmirrored."};
+              "Fig. 2: the trajectories of all cases in 3D with the obstacles (solids with a "
+              "wireframe, all drawn alike), start (circle) and goal (star); a cross marks where a "
+              "run ended early (collision, flip, ...). The vertical axis points up; its ticks read z, "
+              "the world frame's z-down coordinate (so z falls as the vehicle climbs); the "
+              "horizontal axes are y and x, which with up on the page is the world unmirrored. Paths are drawn over the solids."};
     j.size = {3.5, 3.1};
     j.names = names;
     j.setup = ranges + colours +
@@ -375,43 +475,55 @@ void fig2(std::vector<Job>& jobs, const sim::Scenario& sc, const std::vector<sim
               "set yrange [x0:x1]\n"
               "set zrange [alt0:alt1]\n"
               "set xyplane at alt0\n"
-              "set view 62, 32, 1.45 # rotation about x, then z [deg], and zoom: turn the view here\n"
-              "set view equal xyz   # equal scales on the three axes\n" +
-              fmt::format("set xtics {} offset 0, -0.2; set ytics {} offset 0.3, -0.2; set ztics {}\n",
-                          num(step(sx)), num(step(sy)), num(step(sz))) +
+              "set view 62, 32, 1.3 # rotation about x, then z [deg], and zoom: turn the view here\n"
+              "set view equal xyz   # equal scales on the three axes\n"
               "unset mxtics; unset mytics; unset mztics\n"
-              "set xtics out nomirror; set ytics out nomirror; set ztics out nomirror\n"
-              "set xlabel 'y [m]' offset 0, -0.6\nset ylabel 'x [m]' offset 1.5, -0.3\n"
-              "set zlabel 'altitude −z [m]' rotate parallel offset -2.2, 0\n"
-              "set border 31 lw 0.5   # the floor box and the vertical axis\n"
-              "set grid x y z vertical lw 0.35 lc rgb '#dcdcdc'\n"
-              "set key at screen 0.01, screen 0.99 left top reverse Left box opaque samplen 2\n"
+              "set key at screen 0.01, screen 0.99 left top reverse Left box opaque\n"
+              "# The plot fills the canvas less a margin on each side, so that no label is cut\n"
               "set lmargin 0; set rmargin 0; set tmargin 0; set bmargin 0\n"
-              "set origin 0.11, -0.06; set size 0.91, 1.0   # room for the altitude label\n" +
-              marker_labels(true) +
-              "set style fill transparent solid 0.25 noborder\n"
+              "set origin 0.09, -0.05; set size 0.85, 1.02\n"
+              "# The solids: opaque, one shade, hidden surfaces removed (pm3d depthorder), so\n"
+              "# that overlapping obstacles look alike\n"
+              "obstacle_colour = '#d3d7dc'\n"
+              "set style fill solid 1.0 noborder\n"
               "set pm3d depthorder\nunset colorbox\n";
-    std::string p = "splot ";
-    std::string first = "NaN notitle";  // keeps the command valid when there is nothing to draw
+    // Two layers with one view: the axes and the solids, then the wireframes, paths and markers
+    // over them (gnuplot draws depth-sorted pm3d after the lines of the same plot).
+    const std::string axes = fmt::format(
+        "set border 31 lw 0.5   # the floor box and the vertical axis\n"
+        "set xtics {} offset 0, -0.2 out nomirror; set ytics {} offset 0.3, -0.2 out nomirror\n"
+        "{}"
+        "set grid x y z vertical lw 0.35 lc rgb '#dcdcdc'\n"
+        "# Axis labels beside their tick labels, inside the canvas\n"
+        "set xlabel 'y [m]' offset 0, -0.4\nset ylabel 'x [m]' offset 0.5, -0.5\n"
+        "set zlabel 'z [m] (down)' rotate parallel offset -0.6, 0\n",
+        num(step(sx)), num(step(sy)), z_down_tics(-vb.hi.z(), -vb.lo.z(), step(sz)));
+    std::string p = "set multiplot\n# Layer 1: the axes, the shadows of the paths on the floor, the solids\n" +
+                    axes + "unset label\nunset key\nsplot NaN notitle";
     if (n_surf)
-      first = "'fig2_obstacles_surface.dat' using 2:1:(-$3) with pm3d fillcolor rgb '#8a9099' "
-              "notitle";
-    p += first;
-    if (n_wire)
-      p += ", \\\n     'fig2_obstacles_wire.dat' using 2:1:(-$3) with lines lw 0.3 dt 1 lc rgb "
-           "'#6b7078' notitle";
-    // Shadows of the paths on the floor of the box, then the paths.
+      p += ", \\\n     'fig2_obstacles_surface.dat' using 2:1:4 with pm3d fillcolor rgb "
+           "obstacle_colour notitle";
     for (std::size_t k = 0; k < with_trace.size(); ++k)
       p += fmt::format(", \\\n     'fig2_trajectories.dat' index {} using 3:2:(alt0) with lines "
                        "lw 0.6 dt 1 lc rgb '#c8c8c8' notitle",
                        k);
+    p += "\n# Layer 2: the same view without axes: wireframes, paths, markers, legend\n"
+         "unset border; unset xtics; unset ytics; unset ztics; unset grid\n"
+         "unset xlabel; unset ylabel; unset zlabel\nset key\n" +
+         marker_labels(true) + "splot NaN notitle";
+    if (n_wire)
+      p += ", \\\n     'fig2_obstacles_wire.dat' using 2:1:4 with lines lw 0.3 dt 1 lc rgb "
+           "'#6b7078' notitle";
     p += traj_plots(true);
-    p += ", \\\n     'fig2_markers.dat' index 0 using 2:1:(-$3) with points pt 7 ps 0.7 lc rgb "
+    p += event_plots(true);
+    p += ", \\\n     'fig2_markers.dat' index 0 using 2:1:4 with points pt 7 ps 0.7 lc rgb "
          "'black' notitle";
-    p += ", \\\n     'fig2_markers.dat' index 1 using 2:1:(-$3) with points pt 3 ps 1.1 lw 1 lc "
+    p += ", \\\n     'fig2_markers.dat' index 1 using 2:1:4 with points pt 3 ps 1.1 lw 1 lc "
          "rgb 'black' notitle\n";
+    p += "unset multiplot\n";
     j.plot = p;
     j.data = {{"fig2_trajectories.dat", traj}, {"fig2_markers.dat", markers}};
+    if (!event_kinds.empty()) j.data.emplace_back("fig2_events.dat", events);
     if (n_wire) j.data.emplace_back("fig2_obstacles_wire.dat", wire);
     if (n_surf) j.data.emplace_back("fig2_obstacles_surface.dat", surf);
     jobs.push_back(std::move(j));
@@ -421,52 +533,60 @@ void fig2(std::vector<Job>& jobs, const sim::Scenario& sc, const std::vector<sim
     j.info = {"fig2_trajectories_top", "Trajectories seen from above",
               "Fig. 2, top view: the trajectories seen from above (x up the page, y to the right, "
               "as the z-down world looks from above), obstacle footprints shaded, start (circle) and goal "
-              "(star)."};
-    // The axes box: 3.5 in wide less the margins; its height follows the equal scales.
-    const double box_w = 3.5 - 0.50 - 0.10, box_h = box_w * sy / std::max(sx, 1e-9);
-    j.size = {3.5, std::clamp(box_h + 0.45, 2.0, 4.5)};
+              "(star); a cross marks where a run ended early. The axes fit the paths and the "
+              "obstacles near them, at equal scales."};
     j.names = names;
-    // The legend goes to a corner free of paths and obstacles.
-    std::vector<std::array<double, 2>> pts;
-    for (std::size_t i : with_trace)
-      for (const auto& row : runs[i].trace) pts.push_back({row.y, row.x});
-    for (const auto& o : sc.obstacles)
-      for (const auto& q : footprint(o, vb)) pts.push_back({q[1], q[0]});
-    pts.push_back({sc.start_W.y(), sc.start_W.x()});
-    pts.push_back({sc.goal_W.y(), sc.goal_W.x()});
-    int chars = 8;
-    for (const auto& t : case_titles) chars = std::max(chars, static_cast<int>(t.size()));
-    const auto kf = key_fraction(static_cast<int>(with_trace.size()) + 3, 1, chars, box_w,
-                                 std::min(box_h, j.size.height_in - 0.45));
-    const KeyPlace kp = place_key(pts, vb.lo.y(), vb.hi.y(), vb.lo.x(), vb.hi.x(), kf[0], kf[1]);
-    // With the x range raised for the legend, the figure grows (the width stays one column).
-    j.size.height_in = std::clamp(box_w * (kp.y1 - vb.lo.x()) / std::max(sx, 1e-9) + 0.45, 2.0, 5.5);
+    // The axes fit what is drawn (paths, start, goal, the footprints of the obstacles near the
+    // paths, clipped to the view box) with a small margin; the legend is below the axes.
+    const TopRange tr = top_range(sc, runs, with_trace, vb);
+    const double tx = tr.y1 - tr.y0, ty = tr.x1 - tr.x0;
+    // The axes box: 3.5 in wide less the margins, its height from the equal scales; when that
+    // would be too tall, the box narrows instead (the width stays one column).
+    const double left = 0.50, right = 0.10, top = 0.07, bottom = 0.38;
+    const int key_entries = static_cast<int>(with_trace.size() + event_kinds.size()) + (n_top ? 1 : 0);
+    const double key_h = 0.105 * key_entries + 0.08;  // one entry a line
+    double box_w = 3.5 - left - right, box_h = box_w * ty / tx;
+    const double max_box_h = 4.2;
+    if (box_h > max_box_h) {
+      box_w *= max_box_h / box_h;
+      box_h = max_box_h;
+    }
+    j.size = {3.5, top + box_h + bottom + key_h};
+    const double box_left = left + 0.5 * (3.5 - left - right - box_w);  // centred when narrowed
     j.setup = ranges + colours +
-              fmt::format("x1 = {}   # raised above the paths when no corner is free for the legend\n",
-                          num(kp.y1)) +
+              fmt::format("# The axes: the paths and the obstacles near them, a margin of {} m\n"
+                          "x0 = {}; x1 = {}; y0 = {}; y1 = {}\n",
+                          num(tr.margin), num(tr.x0), num(tr.x1), num(tr.y0), num(tr.y1)) +
               "set xrange [y0:y1]   # seen from above (z down): y to the right, x up the page\n"
               "set yrange [x0:x1]\n"
               "set size ratio -1    # equal scales\n"
-              "set xlabel 'y [m]'\nset ylabel 'x [m]'\n"
-              "set key inside " + kp.corner + " vertical reverse Left\n" + marker_labels(false) +
-              "set lmargin at screen 0.50/width_in; set rmargin at screen 1 - 0.10/width_in\n"
-              "set bmargin at screen 0.38/height_in; set tmargin at screen 1 - 0.07/height_in\n";
+              "set xlabel 'y [m]'\nset ylabel 'x [m]'\n" +
+              fmt::format("key_h = {}   # the legend's height below the axes [in]\n", num(key_h)) +
+              "set key at screen 0.5, screen 0.02/height_in center bottom vertical reverse Left\n" +
+              marker_labels(false) +
+              fmt::format("set lmargin at screen {}/width_in; set rmargin at screen {}/width_in\n",
+                          num(box_left), num(box_left + box_w)) +
+              fmt::format("set bmargin at screen ({} + key_h)/height_in; set tmargin at screen 1 - "
+                          "{}/height_in\n",
+                          num(bottom), num(top));
     std::string p = "plot ";
     if (n_top)
       p += fmt::format("for [i=0:{}] 'fig2_obstacles_top.dat' index i using 2:1 with filledcurves "
                        "closed fillcolor rgb '#b9bec5' fillstyle solid 0.6 border lc rgb '#6b7078' "
-                       "title (i == 0 ? 'obstacle' : '')",
+                       "lw 0.5 dt 1 title (i == 0 ? 'obstacle' : '')",
                        n_top - 1);
     else
       p += "NaN notitle";
     p += traj_plots(false);
+    p += event_plots(false);
     p += ", \\\n     'fig2_markers.dat' index 0 using 2:1 with points pt 7 ps 0.7 lc rgb 'black' "
          "notitle";
     p += ", \\\n     'fig2_markers.dat' index 1 using 2:1 with points pt 3 ps 1.1 lw 1 lc rgb "
          "'black' notitle\n";
     j.plot = p;
     j.data = {{"fig2_trajectories.dat", traj}, {"fig2_markers.dat", markers}};
-    if (n_top) j.data.emplace_back("fig2_obstacles_top.dat", top);
+    if (!event_kinds.empty()) j.data.emplace_back("fig2_events.dat", events);
+    if (n_top) j.data.emplace_back("fig2_obstacles_top.dat", top_fp);
     jobs.push_back(std::move(j));
   }
 }
@@ -490,52 +610,74 @@ void rotors(std::vector<Job>& jobs, const sim::Scenario& sc, const std::vector<s
       stem = fmt::format("rotors_{}_{}", slug, k);
     const bool sat = r.case_spec.saturation;
     using R = sim::TraceRow;
-    const std::vector<Series> series = {{"w1", &R::w1},         {"w2", &R::w2},
-                                        {"w3", &R::w3},         {"w4", &R::w4},
-                                        {"w1_cmd", &R::w1_cmd}, {"w2_cmd", &R::w2_cmd},
-                                        {"w3_cmd", &R::w3_cmd}, {"w4_cmd", &R::w4_cmd}};
-    const std::string data = series_file(r.trace, series, opt.buckets,
-                                         fmt::format("rotor speeds [rad/s] of case {}", i + 1));
+    const std::vector<Series> series = {
+        {"w1", &R::w1, true},         {"w2", &R::w2, true},         {"w3", &R::w3, true},
+        {"w4", &R::w4, true},         {"w1_cmd", &R::w1_cmd, true}, {"w2_cmd", &R::w2_cmd, true},
+        {"w3_cmd", &R::w3_cmd, true}, {"w4_cmd", &R::w4_cmd, true}};
+    std::string data = series_file(r, series, opt.buckets,
+                                   fmt::format("rotor speeds [rad/s] of case {}", i + 1));
+    // The terminal event (collision, flip, ...): the curves end there and a cross marks it.
+    const std::string event = terminal_event(r);
+    const double t_event = r.trace.back().t;
+    if (!event.empty()) {
+      data += fmt::format("\n\n# index 8: the terminal event ({}) at t = {} s: t and the applied "
+                          "speed of each rotor there, one row per rotor\n",
+                          event, num(t_event));
+      for (int k = 0; k < 4; ++k)
+        data += fmt::format("{} {}\n", num(t_event),
+                            num(series_value(r, series[static_cast<std::size_t>(k)], r.trace.size() - 1)));
+    }
     Job j;
     j.info.stem = stem;
     j.info.title = "Rotor speeds, " + display_name(r.case_spec.name);
     j.info.caption = fmt::format(
         "{}Rotor speeds of {} (saturation {}, AWC {}): applied ω1..ω4{}, and the limit "
-        "ω_max = {} rad/s (thin black). The gust window is shaded.",
+        "ω_max = {} rad/s (thin black). {}Speeds are signed roots sign(s)·√|s| of the squared "
+        "speeds s = ω² of eq. (54), so a negative value is a negative ω² ({}). The gust window "
+        "is shaded.",
         i < 3 && paper_like ? fmt::format("Fig. {}: ", 3 + i) : "", r.case_spec.name,
         sat ? "on" : "off", r.case_spec.awc ? "on" : "off",
-        sat ? " (solid and dashed) and commanded (thin dotted, before clipping)"
+        sat ? " (solid, dashed, dash-dot, dash-dot-dot) and commanded (thin dotted, before "
+              "clipping)"
             : " (commanded = applied: this case does not clip)",
-        num(sc.vehicle.rotor_speed_max));
+        num(sc.vehicle.rotor_speed_max),
+        event.empty() ? ""
+                      : fmt::format("The run ends in a {} at t = {} s (×): the curves end there. ",
+                                    event, num(t_event)),
+        sat ? "commanded only: the rotors apply 0" : "this case applies it");
     const double t_zoom = activity_end(runs, sc);
     const bool zoom = t_zoom < t_end;
-    j.size = {3.5, zoom ? 3.3 : 2.3};
+    // The legend sits above the axes, outside them: the y ranges are those of the data.
+    const int entries = 4 + (sat ? 1 : 0) + 1 + (gust_shown(sc, t_end) ? 1 : 0) + (event.empty() ? 0 : 1);
+    // Three columns fit one column's width at 7 pt; a row is 0.125 in.
+    const int key_cols = std::min(3, entries), key_rows = (entries + key_cols - 1) / key_cols;
+    const double key_h = 0.125 * key_rows + 0.08, top = 0.06 + key_h, bottom = 0.36, gap = 0.46,
+                 panel_h = 1.1;
+    j.size = {3.5, top + bottom + (zoom ? 2.0 * panel_h + gap : 1.6 * panel_h)};
     const double wmax = sc.vehicle.rotor_speed_max;
-    // The legend (2 rows) goes to a free corner of the lower panel, or above the data.
     std::vector<std::array<double, 2>> pts;
     for (std::size_t s2 = 0; s2 < series.size(); ++s2)
-      if (sat || s2 < 4) add_points(pts, r.trace, series[s2].member, opt.buckets);
-    const double t_key = zoom ? t_zoom : t_end;
-    pts.push_back({0.0, wmax});
-    pts.push_back({t_key, wmax});
-    for (int k = 0; k <= 20; ++k) pts.push_back({t_key * k / 20.0, wmax});
-    auto yr = padded_range(pts, 0.0, t_key);
-    const int entries = 4 + (sat ? 1 : 0) + 1 + (gust_shown(sc, t_end) ? 1 : 0);
-    const int key_rows = 2, key_cols = (entries + 1) / 2;
-    const double box_w = 3.5 - 0.47 - 0.08;
-    const double box_h = zoom ? (3.3 - 0.36 - 0.06 - 0.46) / 2.0 : 2.3 - 0.36 - 0.06;
-    const auto kf = key_fraction(key_rows, key_cols, 9, box_w, box_h);
-    const KeyPlace kp = place_key(pts, 0.0, t_key, yr[0], yr[1], kf[0], kf[1]);
+      if (sat || s2 < 4) add_points(pts, r, series[s2], opt.buckets);
+    for (int k = 0; k <= 20; ++k) pts.push_back({t_end * k / 20.0, wmax});
+    const auto yr_all = padded_range(pts, 0.0, t_end);
+    const auto yr_zoom = padded_range(pts, 0.0, zoom ? t_zoom : t_end);
     std::string setup = fmt::format("wmax = {}   # rotor_speed_max [rad/s]\n", num(wmax));
     for (int k = 0; k < 4; ++k) setup += fmt::format("colour{} = '{}'\n", k + 1, kRotorColours[k]);
     setup += gust_object(sc, t_end);
-    setup += fmt::format("t_end = {}   # the run's end [s]\n", num(t_end));
+    setup += fmt::format("t_end = {}   # the time axis of the whole run [s]\n", num(t_end));
+    if (!event.empty())
+      setup += fmt::format("t_event = {}   # this case's run ends here: {}\n", num(t_event), event);
     if (zoom)
-      setup += fmt::format("t_zoom = {}   # the lower panel shows 0 <= t <= t_zoom [s]\n", num(t_zoom));
-    setup += fmt::format("w_lo = {}; w_hi = {}   # the rotor speed axis [rad/s] (room for the legend)\n",
-                         num(kp.y0), num(kp.y1));
-    const auto yr_all = padded_range(pts, 0.0, t_end);
-    setup += "set ylabel 'rotor speed [rad/s]'\n";
+      setup += fmt::format("t_zoom = {}   # panel (b) shows 0 <= t <= t_zoom [s]\n", num(t_zoom));
+    setup += fmt::format(
+        "w_lo = {}; w_hi = {}   # the rotor speed axis [rad/s]: the data's range, padded\n",
+        num(yr_all[0]), num(yr_all[1]));
+    if (zoom)
+      setup += fmt::format("w_lo_zoom = {}; w_hi_zoom = {}   # that of panel (b)\n",
+                           num(yr_zoom[0]), num(yr_zoom[1]));
+    setup += "set ylabel 'rotor speed [rad/s]'\n"
+             "# Panel labels (a), (b): opaque, over the data in the top left corner\n"
+             "set style textbox opaque noborder margins 1, 1\n";
     j.setup = setup;
     const std::string file = stem + ".dat";
     auto plot = [&](bool with_key) {
@@ -548,38 +690,48 @@ void rotors(std::vector<Job>& jobs, const sim::Scenario& sc, const std::vector<s
       };
       if (sat)
         for (int k = 1; k <= 4; ++k)
-          p += fmt::format("{}'{}' index {} using 1:2 with lines lw 0.5 dt 3 lc rgb colour{} notitle",
-                           sep(), file, 3 + k, k);
+          p += fmt::format("{}'{}' index {} using 1:2 with lines lw 0.5 dt {} lc rgb colour{} notitle",
+                           sep(), file, 3 + k, io::kDottedPattern, k);
       for (int k = 1; k <= 4; ++k)
         p += fmt::format("{}'{}' index {} using 1:2 with lines lt {} lc rgb colour{} title {}", sep(),
                          file, k - 1, k, k, with_key ? fmt::format("'ω_{}'", k) : "''");
-      if (sat && with_key) p += ", \\\n     NaN with lines lw 0.5 dt 3 lc rgb 'black' title 'commanded'";
+      if (sat && with_key)
+        p += fmt::format(", \\\n     NaN with lines lw 0.5 dt {} lc rgb 'black' title 'commanded'",
+                         io::kDottedPattern);
       p += fmt::format(", \\\n     wmax with lines ls 9 title {}", with_key ? "'ω_{max}'" : "''");
       if (with_key) p += gust_key(sc, t_end);
+      if (!event.empty())
+        p += fmt::format(", \\\n     '{}' index 8 using 1:2 with points pt 2 ps 1.3 lw 1.5 lc rgb "
+                         "'black' title {}",
+                         file, with_key ? gp_quote(event) : "''");
       return p + "\n";
     };
-    std::string p;
-    // gnuplot wraps a horizontal key by its width unless maxcols fixes the columns: two rows.
     const std::string key = fmt::format(
-        "set key inside {} horizontal maxcols {} maxrows 2 width 1 samplen 1.5 Left reverse\n",
-        kp.corner, key_cols);
+        "set key at screen 0.5, screen 1 - 0.03/height_in center top horizontal maxcols {} "
+        "maxrows {} width 1 Left reverse\n",
+        key_cols, key_rows);
+    std::string p;
     if (zoom) {
-      p += "set multiplot layout 2,1 margins 0.47/width_in, 1 - 0.08/width_in, 0.36/height_in, "
-           "1 - 0.06/height_in spacing 0, 0.46/height_in\n";
-      p += "# Upper panel: the whole run\n"
-           "set xrange [0:t_end]\nunset key\nset xlabel 't [s]' offset 0, 0.4\n" +
-           fmt::format("set yrange [{}:{}]\nset ytics {}\n", num(yr_all[0]), num(yr_all[1]),
-                       num(nice_step(yr_all[1] - yr_all[0], 4))) +
-           plot(false);
-      p += "# Lower panel: the start, where the rotors clip\n"
-           "set xrange [0:t_zoom]\nset xlabel 't [s]' offset 0, 0.4\nset yrange [w_lo:w_hi]\n" +
-           fmt::format("set ytics {}\n", num(nice_step(kp.y1 - kp.y0, 4))) + key +
-           plot(true);
+      p += fmt::format(
+          "set multiplot layout 2,1 margins 0.47/width_in, 1 - 0.08/width_in, {}/height_in, "
+          "1 - {}/height_in spacing 0, {}/height_in\n",
+          num(bottom), num(top), num(gap));
+      p += "# Panel (a): the whole run\n"
+           "set xrange [0:t_end]\nset xlabel 't [s]' offset 0, 0.4\nset yrange [w_lo:w_hi]\n" +
+           fmt::format("set ytics {}\n", num(nice_step(yr_all[1] - yr_all[0], 4))) + key +
+           "set label 20 '(a)' at graph 0.015, graph 0.88 left front boxed\n" + plot(true);
+      p += "# Panel (b): the start, where the rotors clip\n"
+           "unset key\nset xrange [0:t_zoom]\nset xlabel 't [s]' offset 0, 0.4\n"
+           "set yrange [w_lo_zoom:w_hi_zoom]\n" +
+           fmt::format("set ytics {}\n", num(nice_step(yr_zoom[1] - yr_zoom[0], 4))) +
+           "set label 20 '(b)' at graph 0.015, graph 0.88 left front boxed\n" + plot(false);
       p += "unset multiplot\n";
     } else {
-      p += "set lmargin at screen 0.47/width_in; set rmargin at screen 1 - 0.08/width_in\n"
-           "set bmargin at screen 0.36/height_in; set tmargin at screen 1 - 0.06/height_in\n"
-           "set xrange [0:t_end]\nset xlabel 't [s]'\nset yrange [w_lo:w_hi]\n" + key + plot(true);
+      p += fmt::format(
+          "set lmargin at screen 0.47/width_in; set rmargin at screen 1 - 0.08/width_in\n"
+          "set bmargin at screen {}/height_in; set tmargin at screen 1 - {}/height_in\n",
+          num(bottom), num(top));
+      p += "set xrange [0:t_end]\nset xlabel 't [s]'\nset yrange [w_lo:w_hi]\n" + key + plot(true);
     }
     j.plot = p;
     j.data = {{file, data}};
@@ -635,8 +787,8 @@ void tracking(std::vector<Job>& jobs, const sim::Scenario& sc,
       };
       const std::size_t ia = index_of(pn.actual), id = index_of(pn.desired);
       std::vector<std::array<double, 2>> pts;
-      add_points(pts, r.trace, series[ia].member, opt.buckets);
-      add_points(pts, r.trace, series[id].member, opt.buckets);
+      add_points(pts, r, series[ia], opt.buckets);
+      add_points(pts, r, series[id], opt.buckets);
       // Small signals are shown in milli-units, so the tick labels stay short.
       double peak = 0.0;
       for (const auto& q : pts)
@@ -651,17 +803,17 @@ void tracking(std::vector<Job>& jobs, const sim::Scenario& sc,
       p += fmt::format("set ylabel '{} [{}{}]'\nset yrange [{}:{}]\nset ytics {}\n", pn.label,
                        scale == 1.0 ? "" : "m", unit, num(kp.y0), num(kp.y1), num(nice_step(yr[1] - yr[0], 4)));
       p += fmt::format("scale = {}   # the values are plotted times this (1000: milli-units)\n", num(scale));
-      p += "set key inside " + kp.corner + " horizontal\n";
+      p += "set key inside " + kp.corner + " horizontal width 1\n";
       p += k + 1 == panels.size() ? "set xlabel 't [s]'\nset format x '% h'\n"
                                   : "unset xlabel\nset format x ''\n";
       p += fmt::format(
           "plot '{}' index {} using 1:($2*scale) with lines lw 1.0 dt 1 lc rgb colour_actual title '{}', \\\n"
-          "     '{}' index {} using 1:($2*scale) with lines lw 0.8 dt 2 lc rgb colour_desired title '{}'{}\n",
+          "     '{}' index {} using 1:($2*scale) with lines lw 0.8 dt (7,4) lc rgb colour_desired title '{}'{}\n",
           file, ia, pn.a_title, file, id, pn.d_title, gust ? gust_key(sc, t_end) : "");
     }
     p += "unset multiplot\n";
     j.plot = p;
-    j.data = {{file, series_file(r.trace, series, opt.buckets,
+    j.data = {{file, series_file(r, series, opt.buckets,
                                  fmt::format("{} of case {}", stem, fi + 1))}};
     jobs.push_back(std::move(j));
   };
@@ -674,8 +826,8 @@ void tracking(std::vector<Job>& jobs, const sim::Scenario& sc,
                    paper_like ? "Fig. 6: " : "", r.case_spec.name),
        "m/s",
        {{"vx", "u_d", "u", "u", "u_d"}, {"vy", "v_d", "v", "v", "v_d"}, {"vz", "w_d", "w", "w", "w_d"}},
-       {{"vx", &R::vx}, {"vy", &R::vy}, {"vz", &R::vz}, {"u_d", &R::u_d}, {"v_d", &R::v_d},
-        {"w_d", &R::w_d}});
+       {{"vx", &R::vx}, {"vy", &R::vy}, {"vz", &R::vz}, {"u_d", &R::u_d, true},
+        {"v_d", &R::v_d, true}, {"w_d", &R::w_d, true}});
   make("fig7_euler", "Euler angles vs desired, " + who,
        fmt::format("{}Euler angles (φ, θ, ψ) of {} (solid) against the commanded (φ_d, θ_d, ψ_d) "
                    "of eq. (52) (dashed). The gust window is shaded.",
@@ -683,8 +835,8 @@ void tracking(std::vector<Job>& jobs, const sim::Scenario& sc,
        "rad",
        {{"phi", "phi_d", "φ", "φ", "φ_d"}, {"theta", "theta_d", "θ", "θ", "θ_d"},
         {"psi", "psi_d", "ψ", "ψ", "ψ_d"}},
-       {{"phi", &R::phi}, {"theta", &R::theta}, {"psi", &R::psi}, {"phi_d", &R::phi_d},
-        {"theta_d", &R::theta_d}, {"psi_d", &R::psi_d}});
+       {{"phi", &R::phi}, {"theta", &R::theta}, {"psi", &R::psi}, {"phi_d", &R::phi_d, true},
+        {"theta_d", &R::theta_d, true}, {"psi_d", &R::psi_d, true}});
 }
 
 // ---- Timelines --------------------------------------------------------------------------------
@@ -972,7 +1124,9 @@ FigureOutcome render_figures(const std::string& fig_dir, const std::string& gnup
   }
   int jobs_n = opt.jobs;
   if (jobs_n <= 0) jobs_n = std::clamp(static_cast<int>(std::thread::hardware_concurrency()), 1, 4);
-  const std::vector<int> rc = specs.empty() ? std::vector<int>{} : run_processes(specs, jobs_n);
+  std::vector<bool> timed_out;
+  const std::vector<int> rc =
+      specs.empty() ? std::vector<int>{} : run_processes(specs, jobs_n, &timed_out);
   std::string index;
   for (std::size_t i = 0; i < jobs.size(); ++i) {
     const auto& info = jobs[i].info;
@@ -990,6 +1144,13 @@ FigureOutcome render_figures(const std::string& fig_dir, const std::string& gnup
       if (f == FigureFormat::Pdf) io::make_pdf_reproducible(fig_dir + "/" + file);
     }
     const std::string log = fig_dir + "/" + info.stem + ".log";
+    if (timed_out[i]) {
+      res.warnings.push_back(fmt::format(
+          "figure {} failed: gnuplot did not finish within {:g} s and was stopped (raise the "
+          "limit with AWQUAD_TOOL_TIMEOUT=SECONDS); see {}{}",
+          info.stem, io::tool_timeout_s(), log, log_tail(log)));
+      continue;
+    }
     if (rc[i] != 0 || !missing.empty()) {
       res.warnings.push_back(fmt::format(
           "figure {} failed (gnuplot exit status {}{}); see {}{}", info.stem, rc[i],
@@ -1010,8 +1171,19 @@ FigureOutcome render_figures(const std::string& fig_dir, const std::string& gnup
 
 std::vector<FigureInfo> read_figure_index(const std::string& fig_dir) {
   std::vector<FigureInfo> out;
-  std::ifstream in(fig_dir + "/index.tsv");
-  if (in) {
+  std::set<std::string> seen;
+  // A stem names files in fig_dir: only a plain file name (no '/', no leading '.'), once each,
+  // at most kMaxReportFigures of them (a hostile index.tsv must not repeat or reach out).
+  const auto add = [&](FigureInfo f) {
+    if (f.stem.empty() || f.stem.size() > 200 || f.stem != file_slug(f.stem)) return;
+    if (out.size() >= kMaxReportFigures || !seen.insert(f.stem).second) return;
+    if (f.title.size() > 4096) f.title.resize(4096);
+    if (f.caption.size() > 65536) f.caption.resize(65536);
+    out.push_back(std::move(f));
+  };
+  if (const auto text = io::read_input_file_if_present(fig_dir + "/index.tsv", "figure index",
+                                                       kMaxFigureIndexBytes)) {
+    std::stringstream in(*text);
     for (std::string line; std::getline(in, line);) {
       if (line.empty()) continue;
       FigureInfo f;
@@ -1019,7 +1191,7 @@ std::vector<FigureInfo> read_figure_index(const std::string& fig_dir) {
       std::getline(ss, f.stem, '\t');
       std::getline(ss, f.title, '\t');
       std::getline(ss, f.caption);
-      if (!f.stem.empty()) out.push_back(f);
+      add(std::move(f));
     }
     return out;
   }
@@ -1029,7 +1201,7 @@ std::vector<FigureInfo> read_figure_index(const std::string& fig_dir) {
     const auto ext = e.path().extension().string();
     if (ext == ".svg" || ext == ".png") stems.insert(e.path().stem().string());
   }
-  for (const auto& s : stems) out.push_back({s, s, ""});
+  for (const auto& s : stems) add({s, s, ""});
   return out;
 }
 

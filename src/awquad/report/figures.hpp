@@ -30,8 +30,10 @@ FigureOutcome render_figures(const std::string& fig_dir, const std::string& gnup
                              const sim::Scenario& sc, const std::vector<sim::RunResult>& runs,
                              const ReportOptions& opt);
 
-/// Reads figures/index.tsv (stem, title, caption per line); when absent, lists the stems of the
-/// .svg and .png files in fig_dir with the stem as title.
+/// Reads figures/index.tsv (stem, title, caption per line; at most kMaxFigureIndexBytes, a
+/// regular file, else InputError); when absent, lists the stems of the .svg and .png files in
+/// fig_dir with the stem as title. Each stem once, only plain file names (file_slug), at most
+/// kMaxReportFigures.
 std::vector<FigureInfo> read_figure_index(const std::string& fig_dir);
 
 /// Quotes a string for a gnuplot script: single quotes, '' for a quote, no control characters.

@@ -8,10 +8,11 @@
 #include <sstream>
 
 #include "awquad/io/escape.hpp"
+#include "awquad/io/input_file.hpp"
 #include "awquad/io/outputs.hpp"
+#include "awquad/math/error.hpp"
 #include "awquad/report/geometry.hpp"
 #include "awquad/report/playback.hpp"
-
 #include "awquad/version.hpp"
 
 namespace awquad::report {
@@ -21,12 +22,11 @@ namespace {
 const char* const kCaseColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd",
                                     "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"};
 
+/// A figure file to inline, "" when there is none; a FIFO, device or a file over
+/// kMaxFigureFileBytes is an InputError (io::read_input_file).
 std::string read_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return {};
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  return io::read_input_file_if_present(path, "figure", kMaxFigureFileBytes)
+      .value_or(std::string());
 }
 
 std::string jstr(const std::string& s) { return io::json_string(s); }
@@ -53,6 +53,7 @@ std::string jvec(const Vec3& v) { return fmt::format("[{},{},{}]", jnum(v.x()), 
 std::string data_json(const HtmlInput& in) {
   const sim::Scenario& sc = *in.scenario;
   const auto& runs = *in.runs;
+  const bool paper = io::compares_with_paper(runs);  // the paper's bars only beside its controller
   const Box3 vb = view_box(sc, runs);
   const double tol = 2e-3 * (vb.hi - vb.lo).norm();
   std::string s = "{";
@@ -64,10 +65,13 @@ std::string data_json(const HtmlInput& in) {
          const auto rows = path_rows(r.trace, tol);
          std::string c = "{\"name\":" + jstr(r.case_spec.name);
          c += ",\"colour\":" + jstr(kCaseColours[i % 10]);
-         c += fmt::format(",\"saturation\":{},\"awc\":{}", r.case_spec.saturation, r.case_spec.awc);
+         c += fmt::format(",\"saturation\":{},\"awc\":{}", r.case_spec.saturation,
+                          io::antiwindup_applied(r) != control::AntiWindup::None);
          c += ",\"outcome\":" + jstr(sim::to_string(r.metrics.outcome));
          c += ",\"distance\":" + jnum(r.metrics.distance_m);
-         c += ",\"paper\":" + (r.case_spec.paper_distance_m ? jnum(*r.case_spec.paper_distance_m) : "null");
+         c += ",\"paper\":" + (paper && r.case_spec.paper_distance_m
+                                     ? jnum(*r.case_spec.paper_distance_m)
+                                     : std::string("null"));
          const auto& t = r.trace;
          c += ",\"t\":" + jarray(rows.size(), [&](std::size_t k) { return jnum(t[rows[k]].t); });
          c += ",\"x\":" + jarray(rows.size(), [&](std::size_t k) { return jnum(t[rows[k]].x); });
@@ -607,7 +611,7 @@ std::string build_html(const HtmlInput& in) {
   for (const auto& r : runs)
     cases += (cases.empty() ? "" : "; ") +
              fmt::format("{} (saturation {}, AWC {})", r.case_spec.name,
-                         r.case_spec.saturation ? "on" : "off", r.case_spec.awc ? "on" : "off");
+                         r.case_spec.saturation ? "on" : "off", io::awc_applied_text(r));
   h += dl_row("cases", cases);
   h += "</dl>\n";
   if (!in.scenario_toml.empty())
@@ -627,8 +631,10 @@ std::string build_html(const HtmlInput& in) {
   h += "<section id=\"playback\"><h2>Playback</h2>\n"
        "<p class=\"note\">The flight replayed: drag the slider or press Play. The black cross is the "
        "vehicle (its arms turned by the attitude, drawn larger than life; rotors 1-4 coloured as "
-       "the bars), the coloured line the path flown so far. The trace holds no sensed points, so "
-       "the obstacles are shown with the distance to the nearest one (the clearance).</p>\n"
+       "the bars), the coloured line the path flown so far, the orange dots the points the range "
+       "sensor senses at that time (its rays cast again from the traced pose against the "
+       "obstacles; the trace holds the pose, not the points). The line below the bars gives their "
+       "number and the distance to the nearest obstacle (the clearance).</p>\n"
        "<div class=\"pb-controls\"><label>case <select id=\"pb-case\"></select></label>"
        "<button id=\"pb-play\" type=\"button\">Play</button>"
        "<input id=\"pb-slider\" type=\"range\" min=\"0\" max=\"0\" step=\"1\" value=\"0\" "
@@ -648,6 +654,7 @@ std::string build_html(const HtmlInput& in) {
   h += "<p class=\"note\">Each figure is also in " + html_escape(in.fig_href) +
        "/ as PNG, SVG and PDF, with the gnuplot script (.gp) and data (.dat) that made it "
        "(docs/report.md).</p>\n<div class=\"figures\">\n";
+  std::uint64_t inlined_bytes = 0;  // bounds report.html (kMaxReportHtmlBytes)
   for (const auto& f : in.figures) {
     const std::string base = in.fig_dir + "/" + f.stem;
     std::string img;
@@ -657,6 +664,12 @@ std::string build_html(const HtmlInput& in) {
       img = "data:image/png;base64," + base64(png);
     else
       continue;
+    inlined_bytes += img.size();
+    if (inlined_bytes + in.plotly_js.size() > kMaxReportHtmlBytes)
+      throw io::OutputError(fmt::format(
+          "report.html would be larger than {} MiB with the figures of {}: remove figures from "
+          "{}/index.tsv, or rerun `awquad report DIR --figures`",
+          kMaxReportHtmlBytes >> 20, in.fig_dir, in.fig_dir));
     std::string links;
     for (const char* ext : {"png", "svg", "pdf", "gp"})
       if (std::filesystem::exists(base + "." + ext))
@@ -673,6 +686,10 @@ std::string build_html(const HtmlInput& in) {
   h += "<script type=\"application/json\" id=\"awquad-data\">" + data_json(in) + "</script>\n";
   h += "<script>\n" + safe_script(in.plotly_js) + "\n</script>\n";
   h += std::string("<script>") + kPageScript + "</script>\n</body>\n</html>\n";
+  if (h.size() > kMaxReportHtmlBytes)
+    throw io::OutputError(
+        fmt::format("report.html would be {} bytes, more than the limit of {} MiB", h.size(),
+                    kMaxReportHtmlBytes >> 20));
   return h;
 }
 

@@ -1,28 +1,32 @@
 #include "awquad/report/report.hpp"
 
 #include <fmt/format.h>
+#include <sys/stat.h>
 
+#include <algorithm>
+#include <cerrno>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <ostream>
 #include <sstream>
 
+#include "awquad/control/controller_registry.hpp"
+#include "awquad/io/escape.hpp"
 #include "awquad/io/input_file.hpp"
 #include "awquad/io/mat_file.hpp"
 #include "awquad/io/memory_budget.hpp"
 #include "awquad/io/outputs.hpp"
+#include "awquad/io/process.hpp"
 #include "awquad/io/scenario_file.hpp"
 #include "awquad/math/error.hpp"
-#include "awquad/io/escape.hpp"
 #include "awquad/math/names.hpp"
 #include "awquad/math/user_text.hpp"
 #include "awquad/report/figures.hpp"
 #include "awquad/report/html.hpp"
 #include "awquad/report/video.hpp"
-#include "awquad/io/process.hpp"
-
 
 namespace awquad::report {
 
@@ -49,12 +53,28 @@ class Messages {
   std::ostream* os_;
 };
 
-std::string read_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return {};
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+/// The file, "" when there is none; anything but a regular file within max_bytes is an
+/// InputError (io::read_input_file: never waits on a FIFO, never reads a device).
+std::string read_text(const std::string& path, std::string_view what,
+                      std::uint64_t max_bytes = io::kMaxTextInputBytes) {
+  return io::read_input_file_if_present(path, what, max_bytes).value_or(std::string());
+}
+
+/// DIR/figures must be a directory of DIR's own, or absent: a symbolic link (or a file, FIFO,
+/// ...) planted there would have the figures written into, and read from, wherever it points.
+void check_figures_dir(const std::string& dir) {
+  const std::string fig = dir + "/figures";
+  struct stat st {};
+  if (::lstat(fig.c_str(), &st) != 0) {
+    if (errno == ENOENT) return;
+    throw io::OutputError(
+        fmt::format("{}: cannot inspect: {}", user_text(fig), std::strerror(errno)));
+  }
+  if (S_ISDIR(st.st_mode)) return;
+  throw io::OutputError(fmt::format(
+      "{}: is {}; awquad report reads and writes figures only in a real directory there, never "
+      "through a link: remove it (or rerun `awquad paper --out {}`)",
+      user_text(fig), S_ISLNK(st.st_mode) ? "a symbolic link" : "not a directory", user_text(dir)));
 }
 
 bool any_trace(const std::vector<sim::RunResult>& runs) {
@@ -98,7 +118,14 @@ bool html_step(const std::string& dir, const std::string& shown, const sim::Scen
                const std::string& table_md, std::vector<std::string> notes,
                const ReportOptions& opt, bool required, ReportResult& res, Messages& msg) {
   const std::string js_path = plotly_js_path(opt);
-  const std::string js = js_path.empty() ? std::string() : read_text(js_path);
+  std::string js;
+  try {
+    if (!js_path.empty()) js = read_text(js_path, "plotly.min.js", kMaxPlotlyJsBytes);
+  } catch (const InputError& e) {
+    if (required) throw;
+    msg.warn(fmt::format("report.html not written: {}", e.what()));
+    return false;
+  }
   if (js.empty()) {
     const std::string why = fmt::format(
         "report.html not written: plotly.min.js not found at \"{}\"; run ./scripts/install-deps.sh "
@@ -196,6 +223,14 @@ std::vector<sim::RunResult> read_table_csv(const std::string& path, const sim::S
     m.peak_rotor_speed = number("peak_rotor_speed_applied").value_or(0.0);
     m.saturated_percent = number("saturated_percent").value_or(0.0);
     m.final_goal_distance_m = number("final_goal_distance_m").value_or(0.0);
+    // What the controller that flew applied: table.csv's awc column (io::table_csv).
+    m.paper_controller = sc.controller_choice.kind == control::kPaperControllerKind;
+    const control::AntiWindup asked = r.case_spec.antiwindup_scheme();
+    const std::optional<double> awc = number("awc");
+    m.antiwindup = !awc ? asked
+                   : *awc == 0.0 ? control::AntiWindup::None
+                   : asked != control::AntiWindup::None ? asked
+                                                        : control::AntiWindup::StaticAwc;
     runs.push_back(std::move(r));
   }
   return runs;
@@ -307,6 +342,7 @@ ReportResult write_report_from_dir(const std::string& dir, const ReportOptions& 
   Messages msg(res, messages);
   namespace fs = std::filesystem;
   if (!fs::is_directory(dir)) throw InputError(fmt::format("{}: not a directory", dir));
+  check_figures_dir(dir);
   const std::string toml_path = dir + "/scenario.toml";
   if (!fs::exists(toml_path))
     throw InputError(fmt::format("{}: missing (run `awquad paper --out {}` first)", toml_path, dir));
@@ -325,10 +361,35 @@ ReportResult write_report_from_dir(const std::string& dir, const ReportOptions& 
     }
   }
   std::vector<std::string> without;
+  // The memory budget (io::memory_budget_bytes) bounds what the traces hold: each file's text is
+  // read only within what is left of it, and its rows are counted against it before parsing.
+  const std::uint64_t budget = io::memory_budget_bytes();
+  std::uint64_t held = 0;  // what the parsed traces so far hold [bytes]
   for (auto& r : runs) {
     const std::string csv = dir + "/" + r.case_spec.name + "/trace.csv";
     if (fs::exists(csv)) {
-      r.trace = io::parse_trace_csv(io::read_input_file(csv, "trace", io::memory_budget_bytes()));
+      const auto over = [&](std::uint64_t need) {
+        throw InputError(fmt::format(
+            "{}: reading the traces of {} would need about {} of memory, more than the memory "
+            "budget of {}; raise the budget with AWQUAD_MEMORY_BUDGET (e.g. "
+            "AWQUAD_MEMORY_BUDGET=16G)",
+            user_text(csv), user_text(dir), io::bytes_text(need), io::bytes_text(budget)));
+      };
+      std::uint64_t text_bytes = 0;
+      {
+        struct stat st {};
+        if (::stat(csv.c_str(), &st) == 0 && S_ISREG(st.st_mode))
+          text_bytes = static_cast<std::uint64_t>(st.st_size);
+      }
+      if (held + text_bytes > budget) over(held + text_bytes);
+      const std::string text = io::read_input_file(csv, "trace", budget - held);
+      const auto rows = static_cast<std::uint64_t>(std::count(text.begin(), text.end(), '\n'));
+      // Four times the parsed rows: the trace and what the report builds from it (measured: a
+      // 280 MB trace.csv of 200 000 rows peaked at 746 MB resident; this counts 850 MB).
+      const std::uint64_t parsed = 4 * rows * sizeof(sim::TraceRow);
+      if (held + text.size() + parsed > budget) over(held + text.size() + parsed);
+      held += parsed;
+      r.trace = io::parse_trace_csv(text, csv);
       continue;
     }
     bool done = false;
@@ -350,10 +411,10 @@ ReportResult write_report_from_dir(const std::string& dir, const ReportOptions& 
   if (render_figures || (!have_figures && !find_gnuplot(options).empty()))
     res.figures_written = figures_step(dir, dir, sc, runs, options, res, msg);
 
-  std::string table_md = read_text(dir + "/table.md");
+  std::string table_md = read_text(dir + "/table.md", "table");
   if (table_md.empty()) table_md = io::table_markdown(sc, runs);
-  res.html_written =
-      html_step(dir, dir, sc, runs, read_text(toml_path), table_md, notes, options, true, res, msg);
+  res.html_written = html_step(dir, dir, sc, runs, read_text(toml_path, "scenario file"), table_md,
+                               notes, options, true, res, msg);
   if (!options.video.empty()) res.video_written = video_step(dir, sc, runs, options, msg);
   return res;
 }

@@ -6,6 +6,7 @@
 /// files. Nothing here prints: messages come back in ReportResult (and go to
 /// ReportRequest::messages when set).
 #include <atomic>
+#include <cstdint>
 #include <iosfwd>
 #include <string>
 #include <vector>
@@ -13,6 +14,15 @@
 #include "awquad/sim/closed_loop.hpp"
 
 namespace awquad::report {
+
+/// Limits of what `awquad report DIR` reads from DIR and inlines into report.html (DIR may come
+/// from someone else: docs/report.md, "A directory from someone else").
+inline constexpr std::uint64_t kMaxPlotlyJsBytes = std::uint64_t{64} << 20;    ///< plotly.min.js
+inline constexpr std::uint64_t kMaxFigureFileBytes = std::uint64_t{64} << 20;  ///< one SVG/PNG
+inline constexpr std::uint64_t kMaxFigureIndexBytes = std::uint64_t{1}
+                                                      << 20;  ///< figures/index.tsv
+inline constexpr std::size_t kMaxReportFigures = 256;  ///< figures shown (index entries kept)
+inline constexpr std::uint64_t kMaxReportHtmlBytes = std::uint64_t{512} << 20;  ///< report.html
 
 /// Figure file formats (each figure is rendered in all of the requested ones).
 enum class FigureFormat { Png, Svg, Pdf };

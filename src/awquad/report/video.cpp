@@ -51,10 +51,31 @@ VideoOutcome write_video(const VideoRequest& req, const sim::Scenario& sc,
   const Box3 vb = view_box(sc, runs);
   const double glyph = std::max(1.0, 0.045 * (vb.hi - vb.lo).norm() / std::max(sc.vehicle.arm_length_m, 1e-3));
 
+  // The video goes to a user-named file: a directory or special file there is refused before
+  // any frame is drawn (the command line checks it before the runs too).
+  if (const std::string kind = io::detail::unreplaceable_kind(req.mp4_path); !kind.empty()) {
+    out.message =
+        fmt::format("{} is {}; awquad writes the video only to a regular file", req.mp4_path, kind);
+    return out;
+  }
+  // A directory of awquad's own: removed if a killed run left it (a link there is removed, not
+  // followed), then made afresh (mkdir fails if anything took its name meanwhile).
   const std::string dir = req.work_dir + "/.video-frames";
   std::error_code ec;
   fs::remove_all(dir, ec);
-  io::make_directories(dir);
+  io::make_directories(req.work_dir);
+  if (!fs::create_directory(dir, ec) || ec) {
+    out.message = fmt::format("cannot make the scratch directory {}: {}", dir,
+                              ec ? ec.message() : std::string("it exists"));
+    return out;
+  }
+  struct RemoveAtEnd {
+    std::string dir;
+    ~RemoveAtEnd() {
+      std::error_code e;
+      std::filesystem::remove_all(dir, e);
+    }
+  } const remove_at_end{dir};
   // Data: every case's path, the frames (t x y z w1..w4), the arms and rotors per frame.
   std::string paths, frames, arms, rotors, sensed, wire;
   const double diag = (vb.hi - vb.lo).norm();
@@ -146,27 +167,27 @@ VideoOutcome write_video(const VideoRequest& req, const sim::Scenario& sc,
   if (rc_gp != 0 || !fs::exists(first)) {
     out.message = fmt::format("gnuplot failed drawing the frames (exit status {}){}", rc_gp,
                               tail_of(dir + "/gnuplot.log"));
-    fs::remove_all(dir, ec);
     return out;
   }
-  const std::string tmp = fmt::format("{}.tmp-{}.mp4", req.mp4_path, static_cast<long>(::getpid()));
+  // ffmpeg writes into the scratch directory; the finished file is moved to the user's path
+  // as io::write_file_atomic does (never through a link, never over a special file).
+  const std::string tmp = dir + "/video.mp4";
   // Bit-exact flags and no metadata: the same frames give the same file.
   const std::vector<std::string> args = {
       "-hide_banner", "-loglevel", "error", "-nostdin", "-y", "-framerate", std::to_string(req.fps),
       "-i", "frame_%05d.png", "-c:v", "libx264", "-pix_fmt", "yuv420p", "-preset", "medium",
       "-fflags", "+bitexact", "-flags:v", "+bitexact", "-map_metadata", "-1", "-movflags", "+faststart",
-      fs::absolute(tmp).string()};
+      "video.mp4"};
   const int rc_ff = io::run_processes({{req.ffmpeg, args, dir, dir + "/ffmpeg.log"}}, 1)[0];
-  if (rc_ff != 0 || !fs::exists(tmp)) {
-    out.message = fmt::format("ffmpeg failed (exit status {}){}", rc_ff, tail_of(dir + "/ffmpeg.log"));
-    fs::remove(tmp, ec);
-    fs::remove_all(dir, ec);
+  if (rc_ff != 0 || !fs::is_regular_file(fs::symlink_status(tmp, ec))) {
+    out.message =
+        fmt::format("ffmpeg failed (exit status {}){}", rc_ff, tail_of(dir + "/ffmpeg.log"));
     return out;
   }
-  fs::rename(tmp, req.mp4_path, ec);
-  fs::remove_all(dir, ec);
-  if (ec) {
-    out.message = fmt::format("could not move the video to {}: {}", req.mp4_path, ec.message());
+  try {
+    io::install_file(tmp, req.mp4_path);
+  } catch (const io::OutputError& e) {
+    out.message = fmt::format("could not move the video into place: {}", e.what());
     return out;
   }
   out.written = true;

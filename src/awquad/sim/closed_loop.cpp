@@ -118,7 +118,8 @@ struct ClosedLoop::Model {
     const auto& e = guidance::guidance_registry().find("guidance.kind", sc.guidance_choice.kind);
     const PartParams params = sc.guidance_params();
     std::unique_ptr<guidance::Guidance> g =
-        e.make({sc.guidance, control_dt, params});
+        e.make({sc.guidance, control_dt, params, sc.start_W, sc.goal_W, sc.vehicle.gravity,
+                sc.simulation.collision_radius_m});
     AWQUAD_ASSERT(g != nullptr, "a guidance factory returned no guidance");
     return g;
   }
@@ -184,6 +185,8 @@ const RunMetrics& ClosedLoop::metrics() const {
   metrics_ = started_ ? metrics_obs_.metrics() : RunMetrics{};
   if (started_) metrics_.regimes = regime_obs_.stats();
   metrics_.outcome = outcome_;
+  metrics_.antiwindup = ctrl_->antiwindup_applied();
+  metrics_.paper_controller = dynamic_cast<const control::AwcController*>(ctrl_) != nullptr;
   return metrics_;
 }
 double ClosedLoop::time() const {
@@ -318,7 +321,8 @@ const StepView& ClosedLoop::step() {
   // 3.-5. Guidance (45) -> controller (9), (27) -> rotors (54), (55).
   const actuation::Mixer& mixer = md.mixer;
   if (!fault) {
-    guidance_->command_into({t, x_meas.p_W, R_meas, sc.goal_W, s.points_B}, v.guidance);
+    guidance_->command_into({t, x_meas.p_W, R_meas, sc.goal_W, s.points_B, &x_meas.v_W},
+                            v.guidance);
     // Ideal accelerometer: the plant's own acceleration at t_k (its eq. (3) with the wind, the
     // drag and the thrust it sees now: the rotors' state with rotor dynamics, else the thrust
     // applied over the last period).

@@ -4,6 +4,8 @@
 #include <array>
 #include <optional>
 
+#include "awquad/control/antiwindup.hpp"
+
 namespace awquad::sim {
 
 enum class Outcome {
@@ -47,6 +49,12 @@ struct RunMetrics {
   double final_goal_distance_m = 0.0;        ///< |p - goal| at the end [m]
   long control_steps = 0;
   RegimeStats regimes;
+  /// The anti-windup the controller that flew applied (Controller::antiwindup_applied); unset
+  /// (metrics not from a run): the case's scheme (CaseSpec::antiwindup_scheme).
+  std::optional<control::AntiWindup> antiwindup;
+  /// The paper's controller flew (control::AwcController): Table I's comparison and the
+  /// Remark 1/2 regime figures describe it; another controller's regimes are not reported.
+  bool paper_controller = true;
 };
 
 }  // namespace awquad::sim

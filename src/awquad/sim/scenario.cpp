@@ -59,6 +59,14 @@ void Scenario::validate() const {
   sensor.validate();
   wind.validate("wind");
   simulation.validate("simulation");
+  {
+    // The guidance is built once, so its own checks (e.g. the planner's grid size) fail here,
+    // before any run.
+    const PartParams gparams = guidance_params();
+    const auto& e = guidance::guidance_registry().find("guidance.kind", guidance_choice.kind);
+    (void)e.make({guidance, simulation.control_dt(), gparams, start_W, goal_W, vehicle.gravity,
+                  simulation.collision_radius_m});
+  }
   ground.validate("ground");
   stall.validate("stall");
   actuation::AllocationConfig{actuation::AllocationStrategy::Clip, px4_yaw_headroom}.validate("actuation");
@@ -184,6 +192,7 @@ void expand_course(Scenario& sc) {
   if (!sc.course.enabled || sc.course_obstacle_count > 0) return;
   const world::CourseLayout L =
       world::generate_course(sc.course.config, sc.start_W, sc.goal_W, sc.course.seed, sc.course.layout);
+  if (L.status == world::CourseStatus::TooManyObstacles) throw InputError(L.message);  // names its key
   if (L.status != world::CourseStatus::Ok)
     throw InputError(fmt::format("course.family = \"{}\": {}",
                                  world::course_family_name(sc.course.config.family), L.message));

@@ -431,13 +431,12 @@ std::vector<Figure> run_benchmarks(const BenchOptions& opt, bool verbose) {
   const int jobs = opt.jobs > 0 ? opt.jobs : tbb::info::default_concurrency();
   say(fmt::format("sweep on {} thread(s)", jobs));
   {
-    // The bench scene as the sweep's scenario file (a study names its scenario by path).
-    const std::filesystem::path scene =
-        std::filesystem::temp_directory_path() / fmt::format("awquad-bench-{}.toml", static_cast<long>(::getpid()));
-    {
-      std::ofstream o(scene, std::ios::binary);
-      o << io::paper_pillar_scenario_toml();
-    }
+    // The bench scene as the sweep's scenario file (a study names its scenario by path), in a
+    // fresh directory of its own under TMPDIR (mkdtemp: nothing planted there is written through).
+    const io::ScratchDir scratch(
+        (std::filesystem::temp_directory_path() / "awquad-bench").string());
+    const std::filesystem::path scene = std::filesystem::path(scratch.path()) / "bench.toml";
+    io::write_file_atomic(scene.string(), std::string(io::paper_pillar_scenario_toml()));
     StudyDefinition def;
     def.name = "bench";
     def.scenario = scene.string();
@@ -457,8 +456,6 @@ std::vector<Figure> run_benchmarks(const BenchOptions& opt, bool verbose) {
                          "parsing included",
                          sweep.run_count({}), sweep.sample_count());
     out.push_back(f);
-    std::error_code ec;
-    std::filesystem::remove(scene, ec);
   }
   return out;
 }

@@ -28,8 +28,9 @@ std::string num(double v) { return toml_literal(Value(v)); }
 
 StudyDefinition course_definition(const CourseOptions& o) {
   if (o.count < 1) throw InputError("--count = 0: expected at least one layout");
-  if (o.count > 100000000)
-    throw InputError(fmt::format("--count = {}: expected at most 100000000 layouts", o.count));
+  if (o.count > kMaxValuesPerParam)
+    throw InputError(
+        fmt::format("--count = {}: expected at most {} layouts", o.count, kMaxValuesPerParam));
   StudyDefinition d;
   d.scenario = o.scenario;
   std::vector<std::string> sets;

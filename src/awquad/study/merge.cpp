@@ -1,6 +1,7 @@
 #include "awquad/study/merge.hpp"
 
 #include <fmt/format.h>
+#include <toml++/toml.h>
 
 #include <algorithm>
 #include <charconv>
@@ -9,11 +10,11 @@
 #include <fstream>
 #include <map>
 #include <sstream>
-#include <toml++/toml.h>
 
 #include "awquad/actuation/allocator.hpp"
 #include "awquad/io/input_file.hpp"
 #include "awquad/io/memory_budget.hpp"
+#include "awquad/math/assert.hpp"
 #include "awquad/math/error.hpp"
 #include "awquad/math/user_text.hpp"
 #include "awquad/study/table.hpp"
@@ -145,19 +146,8 @@ MergedSweep merge_shards(const std::vector<std::string>& dirs) {
     s.count = static_cast<std::size_t>(get_int(s, "shard", "count"));
     s.rows = static_cast<std::size_t>(get_int(s, "shard", "rows"));
     if (s.count == 0 || s.index >= s.count)
-      throw InputError(fmt::format("{}/sweep.toml: shard {}/{} is not valid", dir, s.index, s.count));
-    s.csv = read_file(dir, "results.csv", io::memory_budget_bytes());
-    // The checksum written with the shard (sweep.toml [shard] results_hash): any edit of
-    // results.csv after the sweep is refused.
-    const auto hash = s.root["shard"]["results_hash"].value<std::string>();
-    if (s.count > 1 && !hash)
-      throw InputError(fmt::format("{}/sweep.toml: [shard] has no results_hash (written by awquad "
-                                   "sweep --shard); cannot check results.csv",
-                                   user_text(dir)));
-    if (hash && *hash != shard_results_hash(s.csv))
-      throw InputError(fmt::format("{}/results.csv: its checksum {} differs from results_hash = {} "
-                                   "in sweep.toml: the file was changed after the sweep",
-                                   user_text(dir), shard_results_hash(s.csv), user_text(*hash)));
+      throw InputError(
+          fmt::format("{}/sweep.toml: shard {}/{} is not valid", dir, s.index, s.count));
     s.scenario = read_file(dir, "scenario.toml");
     shards.push_back(std::move(s));
   }
@@ -175,21 +165,33 @@ MergedSweep merge_shards(const std::vector<std::string>& dirs) {
       throw InputError(fmt::format("{}/scenario.toml differs from {}/scenario.toml", s.dir, first.dir));
   }
   const std::size_t N = first.count;
-  std::vector<const Shard_*> by_index(N, nullptr);
+  // Everything indexed by the shard count is bounded by the directories actually given: a
+  // merge needs every shard, so a count above their number is refused before any allocation.
+  std::map<std::size_t, const Shard_*> given;
   for (const Shard_& s : shards) {
-    if (by_index[s.index])
-      throw InputError(fmt::format("shard {}/{} is given twice: {} and {}", s.index, N,
-                                   by_index[s.index]->dir, s.dir));
-    by_index[s.index] = &s;
+    if (const auto [it, fresh] = given.emplace(s.index, &s); !fresh)
+      throw InputError(
+          fmt::format("shard {}/{} is given twice: {} and {}", s.index, N, it->second->dir, s.dir));
   }
-  std::string missing;
-  for (std::size_t i = 0; i < N; ++i)
-    if (!by_index[i]) missing += fmt::format("{}{}/{}", missing.empty() ? "" : ", ", i, N);
-  if (!missing.empty())
-    throw InputError(fmt::format("incomplete shard set: missing shard(s) {} of {} (given {} "
-                                 "director{})",
-                                 missing, N, shards.size(), shards.size() == 1 ? "y" : "ies"));
-
+  if (N > shards.size()) {
+    // The missing indices, listed when there are only a few.
+    std::string missing;
+    if (N - shards.size() <= 10) {
+      missing = " (missing shard(s) ";
+      for (std::size_t i = 0, listed = 0; i < N; ++i)
+        if (!given.count(i)) missing += fmt::format("{}{}/{}", listed++ == 0 ? "" : ", ", i, N);
+      missing += ")";
+    }
+    throw InputError(
+        fmt::format("incomplete shard set: {}/sweep.toml: shard.count = {}: only {} "
+                    "shard director{} given; a merge needs all {} shards{}",
+                    user_text(first.dir), N, shards.size(),
+                    shards.size() == 1 ? "y was" : "ies were", N, missing));
+  }
+  std::vector<Shard_*> by_index(N, nullptr);
+  for (Shard_& s : shards) by_index[s.index] = &s;
+  // Distinct indices below N and no more than N shards: each index is given exactly once.
+  AWQUAD_ASSERT(shards.size() == N, "merge: a shard index is missing after the checks");
   // The definition and the expected rows.
   MergedSweep m;
   const toml::table& st = *first.root["study"].as_table();
@@ -226,6 +228,33 @@ MergedSweep merge_shards(const std::vector<std::string>& dirs) {
     throw InputError(fmt::format("{}/sweep.toml: record.samples = {} and record.columns do not "
                                  "match the plan of [study] ({} samples)",
                                  user_text(first.dir), samples, plan.size()));
+  // Each shard's results.csv, read only up to a generous size for the rows it must hold (the
+  // header, then per row the columns of sweep.toml and their longest plausible text).
+  std::size_t longest_case = 0;
+  for (const std::string& c : m.definition.cases) longest_case = std::max(longest_case, c.size());
+  const std::uint64_t row_bytes = 1024 + 128 * columns.size() + longest_case;
+  for (Shard_* sp : by_index) {
+    Shard_& s = *sp;
+    const std::uint64_t expected =
+        (samples > s.index ? (samples - s.index + N - 1) / N : 0) * ncases;
+    const std::uint64_t max_bytes =
+        std::min<std::uint64_t>(io::memory_budget_bytes(), (expected + 1) * row_bytes);
+    s.csv = read_file(s.dir, "results.csv", max_bytes);
+    // The checksum written with the shard (sweep.toml [shard] results_hash): any edit of
+    // results.csv after the sweep is refused.
+    const auto hash = s.root["shard"]["results_hash"].value<std::string>();
+    if (s.count > 1 && !hash)
+      throw InputError(
+          fmt::format("{}/sweep.toml: [shard] has no results_hash (written by awquad "
+                      "sweep --shard); cannot check results.csv",
+                      user_text(s.dir)));
+    if (hash && *hash != shard_results_hash(s.csv))
+      throw InputError(
+          fmt::format("{}/results.csv: its checksum {} differs from results_hash = {} "
+                      "in sweep.toml: the file was changed after the sweep",
+                      user_text(s.dir), shard_results_hash(s.csv), user_text(*hash)));
+  }
+
   std::map<std::string, std::size_t> case_order;
   for (std::size_t c = 0; c < ncases; ++c) case_order[m.definition.cases[c]] = c;
 
@@ -252,7 +281,14 @@ MergedSweep merge_shards(const std::vector<std::string>& dirs) {
       std::size_t sample = 0;
       bool ok = f.size() == columns.size() && !f[0].empty() &&
                 std::all_of(f[0].begin(), f[0].end(), [](char ch) { return ch >= '0' && ch <= '9'; });
-      if (ok) sample = std::stoul(f[0]);
+      if (ok) {
+        const auto res = std::from_chars(f[0].data(), f[0].data() + f[0].size(), sample);
+        if (res.ec != std::errc() || res.ptr != f[0].data() + f[0].size() || sample >= samples)
+          throw InputError(
+              fmt::format("{}: line {}, column {}: \"{}\": expected a sample index "
+                          "below {} (record.samples)",
+                          where, r + 1, user_text(columns[0]), user_text(f[0]), samples));
+      }
       const auto co = ok ? case_order.find(f[col_case]) : case_order.end();
       if (!ok || co == case_order.end() || sample >= samples || sample % N != s->index)
         throw InputError(fmt::format("{}: line {} is not a row of shard {}/{}", where, r + 1,

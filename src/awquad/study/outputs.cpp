@@ -2,11 +2,14 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 
 #include "awquad/io/escape.hpp"
 #include "awquad/io/figure_style.hpp"
+#include "awquad/io/input_file.hpp"
+#include "awquad/io/memory_budget.hpp"
 #include "awquad/io/outputs.hpp"
 #include "awquad/io/process.hpp"
 
@@ -73,7 +76,12 @@ SweepLayout layout_of(const StudyDefinition& def) {
   return l;
 }
 
+bool is_course_layout(const SweepLayout& layout) {
+  return layout.params.size() == 1 && !layout.random && layout.params[0].key == "course.layout";
+}
+
 std::vector<std::string> plot_files(const SweepLayout& layout) {
+  if (is_course_layout(layout)) return {"success_by_case.png", "outcomes_by_case.png"};
   std::vector<std::string> f;
   for (const ParamSpec& p : layout.params) {
     f.push_back("distance_vs_" + file_safe(p.key) + ".png");
@@ -152,6 +160,88 @@ std::string gnuplot_script(const SweepLayout& L) {
   return s;
 }
 
+std::string course_plot_script(const SweepLayout& L, const CourseSummary& S) {
+  const std::size_t nc = S.cases.size();
+  std::size_t longest = 4;
+  for (const CaseSummary& c : S.cases) longest = std::max(longest, c.name.size());
+  // Case names under the axis: slanted when they would not fit side by side [in, 7 pt].
+  const double left = 0.50, right = 0.10, box_w = 3.5 - left - right;
+  const bool slant = nc > 0 && 0.05 * static_cast<double>(longest) > 0.9 * box_w / static_cast<double>(nc);
+  const double names_h = slant ? std::min(1.0, 0.025 * static_cast<double>(longest) + 0.08) : 0.16;
+  std::string s;
+  s += "# awquad course plots: run 'gnuplot plots.gp' in this directory.\n";
+  s += "# Per case: the success rate with its 95 % Wilson score interval (success_by_case.png)\n"
+       "# and the shares of the outcomes (outcomes_by_case.png), from the course's summary\n"
+       "# (table.csv; docs/course.md). The numbers are in the datablocks below.\n";
+  s += io::gnuplot_style({3.5, 2.4 + (names_h - 0.16)}, "png");
+  s += "fmt = 'png'\n" + io::gnuplot_terminals("");
+  s += fmt::format("ncases = {}\nlayouts = {}\narray cases[{}]\n", nc, S.layouts, std::max<std::size_t>(nc, 1));
+  s += "# Names from the study, printed as they are (noenhanced)\n";
+  s += fmt::format("course = {}\n", io::gnuplot_string(L.name));
+  for (std::size_t i = 0; i < nc; ++i)
+    s += fmt::format("cases[{}] = {}\n", i + 1, io::gnuplot_string(S.cases[i].name));
+  s += "# case, success rate, Wilson 95 % interval low and high [%], runs, successes\n$success << EOD\n";
+  for (std::size_t i = 0; i < nc; ++i) {
+    const CaseSummary& c = S.cases[i];
+    s += fmt::format("{} {:.6g} {:.6g} {:.6g} {} {}\n", i + 1, 100.0 * c.rate(0), 100.0 * c.success_ci.lo,
+                     100.0 * c.success_ci.hi, c.runs, c.successes);
+  }
+  s += "EOD\n# case, then the share of each outcome [%]:";
+  for (const auto& o : course_outcomes()) s += " " + o;
+  s += "\n$outcomes << EOD\n";
+  for (std::size_t i = 0; i < nc; ++i) {
+    s += fmt::format("{}", i + 1);
+    for (std::size_t o = 0; o < course_outcomes().size(); ++o)
+      s += fmt::format(" {:.6g}", 100.0 * S.cases[i].rate(o));
+    s += "\n";
+  }
+  s += "EOD\n";
+  s += fmt::format(
+      "set lmargin at screen {}/width_in; set rmargin at screen 1 - {}/width_in\n"
+      "set tmargin at screen 1 - 0.30/height_in; set bmargin at screen {:.3f}/height_in\n",
+      left, right, 0.30 + names_h);
+  s += "set xrange [0.5:ncases + 0.5]\nset grid noxtics\nunset mxtics\n";
+  std::string tics;
+  for (std::size_t i = 0; i < nc; ++i) tics += fmt::format("{}cases[{}] {}", i ? ", " : "", i + 1, i + 1);
+  s += std::string("set xtics scale 0 noenhanced") + (slant ? " rotate by 30 right" : "") + "\n";
+  s += "set xtics (" + tics + ")   # the case names under their bars\n";
+  s += "set xlabel sprintf('case (%s: %d layouts)', course, layouts) noenhanced offset 0, 0.2\n";
+  s += "set key at screen 0.5, screen 1 - 0.03/height_in center top horizontal maxcols 3 noenhanced\n";
+  s += "\nset output 'success_by_case.png'\n"
+       "set ylabel 'success rate [%]'\nset yrange [0:100]\nset ytics 20\nset mytics 2\n"
+       "plot $success using 1:2:3:4 with yerrorbars lw 1 pt 7 ps 0.7 "
+       "lc rgb '#0b3c8c' title 'success rate, 95 % Wilson score interval', \\\n"
+       "     $success using 1:4:(sprintf('%.0f %% [%.0f, %.0f]', $2, $3, $4)) with labels offset "
+       "0, 0.6 font ',7' notitle\n";
+  // Stacked bars: arrived first (bottom), then the failures; fills told apart in greyscale;
+  // an outcome no run had is left out (no bar, no legend entry).
+  const char* const fills[6] = {"fillcolor rgb '#0b3c8c' fillstyle solid 1.0",
+                                "fillcolor rgb '#c0392b' fillstyle solid 1.0",
+                                "fillcolor rgb '#f5b041' fillstyle pattern 4",
+                                "fillcolor rgb '#6a3d9a' fillstyle pattern 2",
+                                "fillcolor rgb '#202020' fillstyle solid 1.0",
+                                "fillcolor rgb '#b9bec5' fillstyle solid 1.0"};
+  s += "\nset output 'outcomes_by_case.png'\n"
+       "set ylabel 'share of the runs [%]'\nset yrange [0:100]\nset ytics 20\nset mytics 2\n"
+       "set style fill border lc rgb 'black'\nset boxwidth 0.5\n"
+       "set key maxcols 6\n";
+  s += "plot NaN notitle";
+  for (std::size_t o = 0; o < course_outcomes().size(); ++o) {
+    std::size_t runs_with_o = 0;
+    for (const CaseSummary& c : S.cases) runs_with_o += c.outcome_counts[o];
+    if (runs_with_o == 0) continue;
+    // Column 2 is the first outcome: bar o spans the sum of the shares before it to that plus its own.
+    std::string below = "0";
+    for (std::size_t q = 0; q < o; ++q) below += fmt::format("+${}", q + 2);
+    s += fmt::format("{}$outcomes using 1:(${} > 0 ? ({})+${}/2.0 : NaN):(0.25):(${}/2.0) with "
+                     "boxxyerror lw 0.5 dt 1 lc rgb 'black' {} title '{}'",
+                     ", \\\n     ", o + 2, below, o + 2, o + 2,
+                     fills[o], course_outcomes()[o]);
+  }
+  s += "\nset output\n";
+  return s;
+}
+
 void write_sweep_files(const std::string& dir, const std::string& header,
                        const std::vector<std::string>& rows, const std::string& sweep_toml,
                        const std::string& scenario_toml) {
@@ -176,7 +266,24 @@ PlotOutcome make_plots(const std::string& dir, const SweepLayout& layout,
     out.message = "no swept parameter: no plots";
     return out;
   }
-  io::write_file_atomic(dir + "/plots.gp", gnuplot_script(layout));
+  std::string script;
+  if (is_course_layout(layout)) {
+    try {
+      const CourseSummary summary = summarize_course(
+          io::read_input_file(dir + "/results.csv", "results.csv", io::memory_budget_bytes()));
+      if (summary.cases.empty()) {
+        out.message = "no course plots: results.csv has no runs";
+        return out;
+      }
+      script = course_plot_script(layout, summary);
+    } catch (const std::exception& e) {
+      out.message = fmt::format("warning: no course plots: {}", e.what());
+      return out;
+    }
+  } else {
+    script = gnuplot_script(layout);
+  }
+  io::write_file_atomic(dir + "/plots.gp", script);
   const std::string gnuplot = io::find_executable("gnuplot");
   if (gnuplot.empty()) {
     out.message = fmt::format(

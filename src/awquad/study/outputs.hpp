@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "awquad/study/course.hpp"
 #include "awquad/study/sweep.hpp"
 
 namespace awquad::study {
@@ -19,10 +20,18 @@ SweepLayout layout_of(const Sweep& sweep);
 /// From a definition (e.g. read back from sweep.toml); cases must be resolved names.
 SweepLayout layout_of(const StudyDefinition& def);
 
+/// True for the layout of a course (`awquad course`): one parameter, course.layout, on a grid.
+/// Its plots are per case (course_plot_script), not over the layout index.
+bool is_course_layout(const SweepLayout& layout);
+
 /// The gnuplot script: for each swept parameter, distance_vs_<key>.png and
 /// outcome_vs_<key>.png, one curve per case, read from results.csv in the same directory.
 std::string gnuplot_script(const SweepLayout& layout);
-/// The PNG files the script makes.
+/// The plots of a course, from its summary (the numbers are in the script, as a datablock):
+/// success_by_case.png, the success rate of each case with its 95 % Wilson interval as an
+/// error bar, and outcomes_by_case.png, the shares of the outcomes of each case as stacked bars.
+std::string course_plot_script(const SweepLayout& layout, const CourseSummary& summary);
+/// The PNG files the script makes (a course's: course_plot_script's).
 std::vector<std::string> plot_files(const SweepLayout& layout);
 
 /// Writes results.csv (header + rows), sweep.toml and scenario.toml into dir (created).
@@ -35,9 +44,10 @@ struct PlotOutcome {
   std::string message;  ///< what happened, for the user (missing gnuplot, failure, files)
 };
 /// Writes dir/plots.gp and runs gnuplot on it in dir when gnuplot is on PATH; without it,
-/// says so (plots.gp is still written). Never throws for a gnuplot failure (reported).
-/// Messages name `shown_dir` (default: dir), e.g. the final directory when dir is a staging
-/// directory (io::OutputStage).
+/// says so (plots.gp is still written). For a course the plots are made from dir/results.csv
+/// (summarize_course); a results.csv that does not parse is reported, not thrown. Never throws for
+/// a gnuplot failure (reported). Messages name `shown_dir` (default: dir), e.g. the final directory
+/// when dir is a staging directory (io::OutputStage).
 PlotOutcome make_plots(const std::string& dir, const SweepLayout& layout,
                        const std::string& shown_dir = {});
 

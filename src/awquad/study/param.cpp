@@ -18,7 +18,6 @@ namespace {
 
 constexpr const char* kForms =
     "expected KEY=START:STEP:STOP, KEY={V1,V2,...} or KEY=uniform(A,B)";
-constexpr std::size_t kMaxValuesPerParam = 10'000'000;
 constexpr std::size_t kMaxSamples = 1'000'000'000;
 
 std::string trim(std::string_view s) {
@@ -126,7 +125,9 @@ void parse_range(ParamSpec& p, const std::string& spec) {
   if (step < 0.0 && start < stop)
     bad(p.text, fmt::format("START {} < STOP {} with a negative STEP; expected START >= STOP",
                             s0, s2));
-  const double span = (stop - start) / step;  // >= 0
+  // >= 0; STOP - START can overflow (-1e308:1e308:1e308 has 3 values), then the quotients do not.
+  const double span =
+      std::isfinite(stop - start) ? (stop - start) / step : stop / step - start / step;
   if (!(span < static_cast<double>(kMaxValuesPerParam)))
     bad(p.text, fmt::format("the range has more than {} values", kMaxValuesPerParam));
   const auto n = static_cast<std::size_t>(std::floor(span + 1e-9)) + 1;
@@ -139,6 +140,9 @@ void parse_range(ParamSpec& p, const std::string& spec) {
   const int dec = (dec0 < 0 || dec1 < 0) ? -1 : std::max(dec0, dec1);
   for (std::size_t i = 0; i < n; ++i) {
     double v = start + static_cast<double>(i) * step;
+    if (!std::isfinite(v))  // i * STEP overflowed although the value itself is within [START, STOP]
+      v = static_cast<double>(static_cast<long double>(start) +
+                              static_cast<long double>(i) * static_cast<long double>(step));
     if (dec >= 0) {
       // Round to the decimals written, so 0:0.1:0.3 gives 0.3, not 0.30000000000000004.
       const std::string r = fmt::format("{:.{}f}", v, dec);

@@ -20,6 +20,10 @@
 
 namespace awquad::study {
 
+/// The most values one swept parameter takes (a range or list); `awquad course --count` is
+/// one range over course.layout, so this is also the most layouts.
+inline constexpr std::uint64_t kMaxValuesPerParam = 10'000'000;
+
 /// One parameter value: a float, an integer, a boolean or a string.
 using Value = std::variant<double, std::int64_t, bool, std::string>;
 

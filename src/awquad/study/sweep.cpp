@@ -208,6 +208,12 @@ StudyDefinition read_study_file(const std::string& path) {
   str("scenario", d.scenario);
   strings("sets", d.sets);
   strings("params", d.params);
+  if (const toml::node* n = st->get("params")) {  // where each entry is, for later messages
+    if (const toml::array* a = n->as_array())
+      for (const auto& e : *a) d.param_origins.emplace(e.as_string()->get(), where(path, e));
+    else
+      d.param_origins.emplace(d.params.front(), where(path, *n));
+  }
   strings("cases", d.cases);
   count("random", d.random);
   count("seed", d.seed);
@@ -354,116 +360,126 @@ Sweep::Sweep(StudyDefinition def, int jobs, const Shard& validate) : def_(std::m
   def_.cases.clear();
   for (const auto& c : cases_) def_.cases.push_back(c.name);
 
-  // Parameters: syntax, duplicates and overlaps.
-  for (const std::string& t : def_.params) params_.push_back(parse_param(t));
-  std::vector<std::vector<PathStep>> paths;
-  for (const ParamSpec& p : params_) paths.push_back(parse_key_path(p.key));
-  for (std::size_t i = 0; i < params_.size(); ++i)
-    for (std::size_t j = 0; j < i; ++j) {
-      const auto& a = paths[i];
-      const auto& b = paths[j];
-      const std::size_t n = std::min(a.size(), b.size());
-      bool prefix = true;
-      for (std::size_t s = 0; s < n && prefix; ++s)
-        prefix = a[s].name == b[s].name && (!a[s].is_index() || a[s].index == b[s].index);
-      if (prefix)
-        throw InputError(fmt::format(
-            "--param \"{}\" and --param \"{}\" set the same value{}", params_[j].text,
-            params_[i].text, a.size() == b.size() ? " (a key may be swept once)" : ""));
-    }
-  check_sweep_memory(def_.random > 0 ? def_.random : SamplePlan::grid(params_).size(),
-                     def_.random > 0, params_.size(), cases_.size());
-  plan_ = def_.random > 0 ? SamplePlan::random(params_, def_.random, def_.seed)
-                          : SamplePlan::grid(params_);
-
-  // Group the parameters by top-level override key against the resolved scenario.
-  const std::string resolved_text = io::write_scenario(base_);
-  const toml::table resolved = toml::parse(resolved_text, std::string_view("<resolved scenario>"));
-  for (std::size_t i = 0; i < params_.size(); ++i) {
-    const ParamSpec& p = params_[i];
-    const auto& steps = paths[i];
-    std::size_t n_names = 0;
-    while (n_names < steps.size() && !steps[n_names].is_index()) ++n_names;
-    const std::string key = join_key(steps, n_names);
-    const std::vector<PathStep> rest(steps.begin() + static_cast<std::ptrdiff_t>(n_names),
-                                     steps.end());
-    // The resolved value at key.
-    const toml::node* node = &resolved;
-    for (std::size_t s = 0; s < n_names && node; ++s)
-      node = node->is_table() ? node->as_table()->get(steps[s].name) : nullptr;
-    auto git = std::find_if(groups_.begin(), groups_.end(),
-                            [&](const auto& g) { return g->key == key; });
-    std::shared_ptr<Group> g;
-    if (git == groups_.end()) {
-      g = std::make_shared<Group>();
-      g->key = key;
-      if (node) {
-        g->holder.emplace();
-        g->holder->insert("v", *node);
+  // Parameters: syntax, duplicates and overlaps. A message about a study file's entry starts
+  // with the entry's file:line:column (StudyDefinition::param_origins).
+  try {
+    for (const std::string& t : def_.params) params_.push_back(parse_param(t));
+    std::vector<std::vector<PathStep>> paths;
+    for (const ParamSpec& p : params_) paths.push_back(parse_key_path(p.key));
+    for (std::size_t i = 0; i < params_.size(); ++i)
+      for (std::size_t j = 0; j < i; ++j) {
+        const auto& a = paths[i];
+        const auto& b = paths[j];
+        const std::size_t n = std::min(a.size(), b.size());
+        bool prefix = true;
+        for (std::size_t s = 0; s < n && prefix; ++s)
+          prefix = a[s].name == b[s].name && (!a[s].is_index() || a[s].index == b[s].index);
+        if (prefix)
+          throw InputError(fmt::format(
+              "--param \"{}\" and --param \"{}\" set the same value{}", params_[j].text,
+              params_[i].text, a.size() == b.size() ? " (a key may be swept once)" : ""));
       }
-      groups_.push_back(g);
-    } else {
-      g = std::const_pointer_cast<Group>(*git);
-    }
-    Group::Entry e{i, rest, false};
-    if (!rest.empty()) {
-      if (!node)
-        throw InputError(fmt::format("--param \"{}\": \"{}\" is not an array of the scenario, so "
-                                     "it cannot be indexed (docs/scenario.md)",
-                                     p.text, key));
-      // Every step below key must exist (the value at the last one is replaced).
-      const toml::node* cur = node;
-      std::string at = key;
-      for (const PathStep& s : rest) {
-        if (s.is_index()) {
-          const toml::array* a = cur->as_array();
-          if (!a)
-            throw InputError(fmt::format("--param \"{}\": \"{}\" is not an array", p.text, at));
-          if (s.index >= a->size())
-            throw InputError(fmt::format("--param \"{}\": \"{}\" has {} element(s); index {} is out "
-                                         "of range",
-                                         p.text, at, a->size(), s.index));
-          cur = a->get(s.index);
-          at += fmt::format("[{}]", s.index);
-        } else {
-          const toml::table* t = cur->as_table();
-          if (!t) throw InputError(fmt::format("--param \"{}\": \"{}\" is not a table", p.text, at));
-          at += "." + s.name;
-          cur = t->get(s.name);
-          if (!cur && &s != &rest.back())
-            throw InputError(fmt::format("--param \"{}\": \"{}\" is not a key of the scenario",
-                                         p.text, at));
-          if (!cur) break;  // a new key in a table: the reader says whether it is valid
+    check_sweep_memory(def_.random > 0 ? def_.random : SamplePlan::grid(params_).size(),
+                       def_.random > 0, params_.size(), cases_.size());
+    plan_ = def_.random > 0 ? SamplePlan::random(params_, def_.random, def_.seed)
+                            : SamplePlan::grid(params_);
+
+    // Group the parameters by top-level override key against the resolved scenario.
+    const std::string resolved_text = io::write_scenario(base_);
+    const toml::table resolved = toml::parse(resolved_text, std::string_view("<resolved scenario>"));
+    for (std::size_t i = 0; i < params_.size(); ++i) {
+      const ParamSpec& p = params_[i];
+      const auto& steps = paths[i];
+      std::size_t n_names = 0;
+      while (n_names < steps.size() && !steps[n_names].is_index()) ++n_names;
+      const std::string key = join_key(steps, n_names);
+      const std::vector<PathStep> rest(steps.begin() + static_cast<std::ptrdiff_t>(n_names),
+                                       steps.end());
+      // The resolved value at key.
+      const toml::node* node = &resolved;
+      for (std::size_t s = 0; s < n_names && node; ++s)
+        node = node->is_table() ? node->as_table()->get(steps[s].name) : nullptr;
+      auto git = std::find_if(groups_.begin(), groups_.end(),
+                              [&](const auto& g) { return g->key == key; });
+      std::shared_ptr<Group> g;
+      if (git == groups_.end()) {
+        g = std::make_shared<Group>();
+        g->key = key;
+        if (node) {
+          g->holder.emplace();
+          g->holder->insert("v", *node);
         }
+        groups_.push_back(g);
+      } else {
+        g = std::const_pointer_cast<Group>(*git);
       }
-    } else if (node && node->is_array() && node->as_array()->size() > 0) {
-      const toml::array& a = *node->as_array();
-      const bool numeric = std::all_of(a.begin(), a.end(), [](const toml::node& x) {
-        return x.is_integer() || x.is_floating_point();
-      });
-      const bool scalar_values =
-          p.kind == ParamSpec::Kind::Uniform ||
-          std::all_of(p.values.begin(), p.values.end(), [](const Value& v) { return is_number(v); });
-      e.broadcast = numeric && scalar_values;
+      Group::Entry e{i, rest, false};
+      if (!rest.empty()) {
+        if (!node)
+          throw InputError(fmt::format("--param \"{}\": \"{}\" is not an array of the scenario, so "
+                                       "it cannot be indexed (docs/scenario.md)",
+                                       p.text, key));
+        // Every step below key must exist (the value at the last one is replaced).
+        const toml::node* cur = node;
+        std::string at = key;
+        for (const PathStep& s : rest) {
+          if (s.is_index()) {
+            const toml::array* a = cur->as_array();
+            if (!a)
+              throw InputError(fmt::format("--param \"{}\": \"{}\" is not an array", p.text, at));
+            if (s.index >= a->size())
+              throw InputError(fmt::format("--param \"{}\": \"{}\" has {} element(s); index {} is out "
+                                           "of range",
+                                           p.text, at, a->size(), s.index));
+            cur = a->get(s.index);
+            at += fmt::format("[{}]", s.index);
+          } else {
+            const toml::table* t = cur->as_table();
+            if (!t) throw InputError(fmt::format("--param \"{}\": \"{}\" is not a table", p.text, at));
+            at += "." + s.name;
+            cur = t->get(s.name);
+            if (!cur && &s != &rest.back())
+              throw InputError(fmt::format("--param \"{}\": \"{}\" is not a key of the scenario",
+                                           p.text, at));
+            if (!cur) break;  // a new key in a table: the reader says whether it is valid
+          }
+        }
+      } else if (node && node->is_array() && node->as_array()->size() > 0) {
+        const toml::array& a = *node->as_array();
+        const bool numeric = std::all_of(a.begin(), a.end(), [](const toml::node& x) {
+          return x.is_integer() || x.is_floating_point();
+        });
+        const bool scalar_values =
+            p.kind == ParamSpec::Kind::Uniform ||
+            std::all_of(p.values.begin(), p.values.end(), [](const Value& v) { return is_number(v); });
+        e.broadcast = numeric && scalar_values;
+      }
+      g->entries.push_back(std::move(e));
     }
-    g->entries.push_back(std::move(e));
-  }
-  design_gains_ = base_.gain_design.source == sim::GainSource::Design;
+    design_gains_ = base_.gain_design.source == sim::GainSource::Design;
 
-  // Each key alone, at its first value: names the parameter in the message.
-  for (std::size_t i = 0; i < params_.size(); ++i) {
-    const ParamSpec& p = params_[i];
-    const Value v = p.kind == ParamSpec::Kind::Uniform ? Value(p.lo) : p.values.front();
-    std::vector<io::Override> ov = sets_;
-    const std::vector<Value> values(params_.size(), v);
-    for (const auto& g : groups_)
-      for (const auto& e : g->entries)
-        if (e.param == i) ov.push_back(g->render(values, i));
-    try {
-      io::read_scenario(scenario_text_, scenario_source_, ov);
-    } catch (const InputError& e) {
-      throw InputError(fmt::format("--param \"{}\": {}", p.text, e.what()));
+    // Each key alone, at its first value: names the parameter in the message.
+    for (std::size_t i = 0; i < params_.size(); ++i) {
+      const ParamSpec& p = params_[i];
+      const Value v = p.kind == ParamSpec::Kind::Uniform ? Value(p.lo) : p.values.front();
+      std::vector<io::Override> ov = sets_;
+      const std::vector<Value> values(params_.size(), v);
+      for (const auto& g : groups_)
+        for (const auto& e : g->entries)
+          if (e.param == i) ov.push_back(g->render(values, i));
+      try {
+        io::read_scenario(scenario_text_, scenario_source_, ov);
+      } catch (const InputError& e) {
+        throw InputError(fmt::format("--param \"{}\": {}", p.text, e.what()));
+      }
     }
+  } catch (const InputError& e) {
+    const std::string msg = e.what();
+    for (const auto& [text, origin] : def_.param_origins)
+      if (msg.rfind(fmt::format("--param \"{}\"", user_text(text)), 0) == 0 ||
+          msg.rfind(fmt::format("--param \"{}\"", text), 0) == 0)
+        throw InputError(fmt::format("{}: study.params: {}", origin, msg));
+    throw;
   }
 
   // Every sample of the shard (in parallel; the first failing sample is reported).
@@ -473,13 +489,17 @@ Sweep::Sweep(StudyDefinition def, int jobs, const Shard& validate) : def_(std::m
                             : 0;
   std::mutex mu;
   std::optional<std::pair<std::size_t, std::string>> first_error;
+  std::optional<std::pair<std::uint64_t, std::pair<std::size_t, sim::Scenario>>> largest;
   tbb::task_arena arena(jobs > 0 ? jobs : tbb::info::default_concurrency());
   arena.execute([&] {
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 16), [&](const auto& r) {
       for (std::size_t j = r.begin(); j != r.end(); ++j) {
         const std::size_t i = validate.index + j * validate.count;
         try {
-          sample_scenario(i);
+          const sim::Scenario s = sample_scenario(i);
+          const std::uint64_t m = io::case_memory_estimate(s);  // the buffers of one run
+          const std::lock_guard<std::mutex> lock(mu);
+          if (!largest || m > largest->first) largest.emplace(m, std::make_pair(i, s));
         } catch (const std::exception& e) {
           const std::lock_guard<std::mutex> lock(mu);
           if (!first_error || i < first_error->first) first_error.emplace(i, e.what());
@@ -489,6 +509,17 @@ Sweep::Sweep(StudyDefinition def, int jobs, const Shard& validate) : def_(std::m
   });
   if (first_error)
     throw InputError(fmt::format("{}: {}", describe_sample(first_error->first), first_error->second));
+  if (largest) {  // the runs at once, each with the buffers of the largest sample
+    io::RunMemoryPlan mem;
+    mem.cases = n * cases_.size();
+    mem.record_trace = false;
+    mem.jobs = static_cast<std::size_t>(jobs > 0 ? jobs : tbb::info::default_concurrency());
+    try {
+      io::check_run_memory(largest->second.second, mem);
+    } catch (const InputError& e) {
+      throw InputError(fmt::format("{}: {}", describe_sample(largest->second.first), e.what()));
+    }
+  }
 }
 
 std::string Sweep::describe_sample(std::size_t i) const {

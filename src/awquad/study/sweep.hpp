@@ -8,6 +8,7 @@
 /// whatever --jobs and --shard are.
 #include <atomic>
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -30,6 +31,9 @@ struct StudyDefinition {
   std::vector<std::string> cases;     ///< case names or 1-based indices; empty: every case
   std::uint64_t random = 0;           ///< N > 0: N random samples instead of a grid
   std::uint64_t seed = 1;             ///< random sweeps: the std::mt19937_64 seed
+  /// A study file's params entry -> its "file:line:column" (read_study_file), so that a
+  /// message about the entry names where it is; empty for command-line --params.
+  std::map<std::string, std::string> param_origins;
 };
 
 /// Reads a study file: a [study] table with the keys of StudyDefinition (name, description,

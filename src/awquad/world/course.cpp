@@ -5,6 +5,8 @@
 #include <cmath>
 #include <random>
 
+#include <fmt/format.h>
+
 #include "awquad/math/assert.hpp"
 #include "awquad/math/error.hpp"
 #include "awquad/math/random.hpp"
@@ -53,6 +55,92 @@ double rect_rect(const Rect& a, const Rect& b) {
   return std::hypot(std::max(gx, 0.0), std::max(gy, 0.0));
 }
 
+/// horizontal_gap() of two footprints [m].
+double footprint_gap(const Footprint& fa, const Footprint& fb) {
+  if (fa.disc && fb.disc) return std::hypot(fa.cx - fb.cx, fa.cy - fb.cy) - fa.r - fb.r;
+  if (fa.disc) return point_rect(fa.cx, fa.cy, fb.rect) - fa.r;
+  if (fb.disc) return point_rect(fb.cx, fb.cy, fa.rect) - fb.r;
+  return rect_rect(fa.rect, fb.rect);
+}
+
+/// The horizontal bounding rectangle of a footprint [m].
+Rect bounds(const Footprint& f) {
+  return f.disc ? Rect{f.cx - f.r, f.cy - f.r, f.cx + f.r, f.cy + f.r} : f.rect;
+}
+
+/// The obstacles placed so far, by the cells of a uniform grid that their bounding rectangles
+/// touch, so that the gap test of a draw looks only at the obstacles near it. It finds every
+/// obstacle closer than the gap that the exhaustive test would find (a footprint lies inside its
+/// rectangle, so two footprints are at least as far apart as their rectangles; the query
+/// rectangle is widened by more than the rounding of horizontal_gap), and the test is "any
+/// obstacle too close", whose answer does not depend on the order: the layouts are those of the
+/// exhaustive test, bit for bit. Positions beyond the grid clamp to its border cells (clamping
+/// is monotone, so overlapping intervals still share a cell).
+class GapGrid {
+ public:
+  /// Cells of about `cell` [m] over `area`, at most ~4 per obstacle wanted and 2^20 in all.
+  void reset(const Rect& area, double cell, std::size_t wanted) {
+    x0_ = area.x0, y0_ = area.y0;
+    const double w = std::max(area.x1 - area.x0, 1e-9), h = std::max(area.y1 - area.y0, 1e-9);
+    const double max_cells = std::min(double{1 << 20}, 4.0 * static_cast<double>(wanted) + 16.0);
+    cell_ = std::max({cell, std::sqrt(w * h / max_cells), 1e-6});
+    nx_ = std::max(1, static_cast<int>(std::min(std::ceil(w / cell_), max_cells)));
+    ny_ = std::max(1, static_cast<int>(std::min(std::ceil(h / cell_), max_cells / nx_)));
+    cells_.assign(static_cast<std::size_t>(nx_) * static_cast<std::size_t>(ny_), {});
+    placed_.clear();
+  }
+  /// Adds the next obstacle placed.
+  void insert(const Obstacle& o) {
+    const auto index = static_cast<std::uint32_t>(placed_.size());
+    placed_.push_back(footprint(o));
+    const Rect r = bounds(placed_.back());
+    for (int j = iy(r.y0); j <= iy(r.y1); ++j)
+      for (int i = ix(r.x0); i <= ix(r.x1); ++i) cells_[at(i, j)].push_back(index);
+  }
+  /// Whether o keeps at least `gap` [m] to every obstacle inserted.
+  bool clear_of(const Obstacle& o, double gap, std::uint64_t& tests) const {
+    const Footprint f = footprint(o);
+    const Rect r = bounds(f);
+    // Far above the rounding of horizontal_gap at |coordinates| <= kMaxCoordinate_m.
+    const double reach = gap + 1e-6 + 1e-9 * std::max({std::abs(r.x0), std::abs(r.x1), std::abs(r.y0),
+                                                       std::abs(r.y1)});
+    for (int j = iy(r.y0 - reach); j <= iy(r.y1 + reach); ++j)
+      for (int i = ix(r.x0 - reach); i <= ix(r.x1 + reach); ++i)
+        for (const std::uint32_t q : cells_[at(i, j)]) {
+          const Footprint& p = placed_[q];
+          // Surely apart (by more than `reach` along an axis, or two discs by more than reach
+          // between their surfaces): horizontal_gap() would be >= gap, without its hypot.
+          const Rect pr = bounds(p);
+          if (pr.x0 - r.x1 > reach || r.x0 - pr.x1 > reach || pr.y0 - r.y1 > reach || r.y0 - pr.y1 > reach)
+            continue;
+          if (f.disc && p.disc) {
+            const double dx = f.cx - p.cx, dy = f.cy - p.cy, s = f.r + p.r + reach;
+            if (dx * dx + dy * dy > s * s) continue;
+          }
+          ++tests;
+          if (footprint_gap(f, p) < gap) return false;
+        }
+    return true;
+  }
+
+ private:
+  static int clamp_index(double f, int n) {
+    if (!(f >= 0.0)) return 0;
+    if (f >= static_cast<double>(n - 1)) return n - 1;
+    return static_cast<int>(f);
+  }
+  int ix(double x) const { return clamp_index(std::floor((x - x0_) / cell_), nx_); }
+  int iy(double y) const { return clamp_index(std::floor((y - y0_) / cell_), ny_); }
+  std::size_t at(int i, int j) const {
+    return static_cast<std::size_t>(j) * static_cast<std::size_t>(nx_) + static_cast<std::size_t>(i);
+  }
+
+  double x0_ = 0, y0_ = 0, cell_ = 1;
+  int nx_ = 1, ny_ = 1;
+  std::vector<std::vector<std::uint32_t>> cells_;
+  std::vector<Footprint> placed_;
+};
+
 /// Builds one layout: the shared checks of every family.
 class Builder {
  public:
@@ -93,14 +181,24 @@ class Builder {
   /// Adds o when it keeps the start and goal free and the gap to every obstacle placed so far.
   bool try_add(const Obstacle& o) {
     if (!keeps_start_and_goal_free(o)) return false;
-    for (const Obstacle& q : out.obstacles)
-      if (horizontal_gap(o, q) < cfg.gap_m) return false;
+    if (exhaustive) {
+      for (const Obstacle& q : out.obstacles) {
+        ++out.gap_tests;
+        if (horizontal_gap(o, q) < cfg.gap_m) return false;
+      }
+    } else if (!grid.clear_of(o, cfg.gap_m, out.gap_tests)) {
+      return false;
+    }
     out.obstacles.push_back(o);
+    if (!exhaustive) grid.insert(out.obstacles.back());
     return true;
   }
-  /// Places up to n obstacles drawn by make() by rejection (at most 200 n draws).
+  /// Places up to n obstacles drawn by make() by rejection (at most 200 n + 200 draws); `area`
+  /// is where they are drawn (the grid's extent [m]).
   template <class Make>
-  void scatter(std::size_t n, Make make) {
+  void scatter(std::size_t n, const Rect& area, Make make) {
+    AWQUAD_ASSERT(out.obstacles.empty(), "scatter starts from an empty layout");
+    if (!exhaustive) grid.reset(area, cfg.gap_m + cfg.radius_min_m + cfg.radius_max_m, n);
     for (std::size_t tries = 0; out.obstacles.size() < n && tries < 200 * n + 200; ++tries)
       try_add(make());
   }
@@ -111,14 +209,31 @@ class Builder {
   Rect field{};
   double z_lo = 0, z_hi = 0;
   CourseLayout out;
+  bool exhaustive = false;
+  GapGrid grid;
 };
 
 std::size_t count_for(double density, double area) {
   return static_cast<std::size_t>(std::max(1.0, std::round(density * area)));
 }
 
+/// Status TooManyObstacles when n is over kMaxCourseObstacles (then nothing is placed).
+bool within_obstacle_limit(Builder& b, std::size_t n, double area_m2, const char* where) {
+  if (n <= kMaxCourseObstacles) return true;
+  b.out.status = CourseStatus::TooManyObstacles;
+  b.out.message = fmt::format(
+      "course.density = {}: {} obstacles per m^2 over {} of {:.0f} m^2 asks for {} obstacles, more "
+      "than the limit of {}; use a lower course.density, a nearer goal or a smaller "
+      "course.field_margin",
+      b.cfg.density_per_m2, b.cfg.density_per_m2, where, area_m2, n, kMaxCourseObstacles);
+  return false;
+}
+
+constexpr const char* kFieldWhere = "the field (the start-goal box widened by course.field_margin)";
+
 void forest(Builder& b) {
-  b.scatter(count_for(b.cfg.density_per_m2, b.area()), [&] {
+  if (!within_obstacle_limit(b, count_for(b.cfg.density_per_m2, b.area()), b.area(), kFieldWhere)) return;
+  b.scatter(count_for(b.cfg.density_per_m2, b.area()), b.field, [&] {
     const double r = b.u(b.cfg.radius_min_m, b.cfg.radius_max_m);
     return Obstacle{b.pillar(b.u(b.field.x0, b.field.x1), b.u(b.field.y0, b.field.y1), r)};
   });
@@ -126,7 +241,8 @@ void forest(Builder& b) {
 
 void mixed(Builder& b) {
   const CourseConfig& c = b.cfg;
-  b.scatter(count_for(c.density_per_m2, b.area()), [&]() -> Obstacle {
+  if (!within_obstacle_limit(b, count_for(c.density_per_m2, b.area()), b.area(), kFieldWhere)) return;
+  b.scatter(count_for(c.density_per_m2, b.area()), b.field, [&]() -> Obstacle {
     const double x = b.u(b.field.x0, b.field.x1), y = b.u(b.field.y0, b.field.y1);
     const double kind = b.u(0.0, 3.0);
     if (kind < 1.0) return b.pillar(x, y, b.u(c.radius_min_m, c.radius_max_m));
@@ -145,7 +261,11 @@ void goal_clutter(Builder& b) {
   const CourseConfig& c = b.cfg;
   const double r0 = c.free_radius_m, r1 = c.free_radius_m + 2.5;  // the annulus around the goal
   const double area = M_PI * (r1 * r1 - r0 * r0);
-  b.scatter(count_for(c.density_per_m2, area), [&]() -> Obstacle {
+  if (!within_obstacle_limit(b, count_for(c.density_per_m2, area), area,
+                             "the ring round the goal (course.free_radius to course.free_radius + 2.5 m)"))
+    return;
+  const Rect around{b.goal_W.x() - r1, b.goal_W.y() - r1, b.goal_W.x() + r1, b.goal_W.y() + r1};
+  b.scatter(count_for(c.density_per_m2, area), around, [&]() -> Obstacle {
     const double rho = std::sqrt(b.u(r0 * r0, r1 * r1)), phi = b.u(0.0, 2.0 * M_PI);
     const double x = b.goal_W.x() + rho * std::cos(phi), y = b.goal_W.y() + rho * std::sin(phi);
     const double r = b.u(c.radius_min_m, c.radius_max_m);
@@ -212,6 +332,16 @@ void corridor(Builder& b) {
   const double a0 = std::min(s_a, g_a) - fr - 2 * h, a1 = std::max(s_a, g_a) + fr + 2 * h;
   const double o0 = std::min(s_o, g_o) - std::max(fr, half) - 2 * h;
   const double o1 = std::max(s_o, g_o) + std::max(fr, half) + 2 * h;
+  const double cells = std::ceil((a1 - a0) / h) * std::ceil((o1 - o0) / h);
+  if (!(cells <= static_cast<double>(kMaxCorridorCells))) {
+    b.out.status = CourseStatus::TooManyObstacles;
+    b.out.message = fmt::format(
+        "course.wall_thickness = {}: the corridor is laid out on a grid of cells of "
+        "course.wall_thickness over {:.4g} m x {:.4g} m round the start and the goal, {:.4g} cells, "
+        "more than the limit of {}; use a larger course.wall_thickness or a nearer goal",
+        h, a1 - a0, o1 - o0, cells, kMaxCorridorCells);
+    return;
+  }
   const int na = static_cast<int>(std::ceil((a1 - a0) / h)), no = static_cast<int>(std::ceil((o1 - o0) / h));
   auto cell = [&](int i, int j) { return Rect{a0 + i * h, o0 + j * h, a0 + (i + 1) * h, o0 + (j + 1) * h}; };
   auto free_cell = [&](int i, int j) {
@@ -287,17 +417,14 @@ void CourseSettings::validate(const std::string& prefix) const {
   if (enabled) config.validate(prefix);
 }
 
-double horizontal_gap(const Obstacle& a, const Obstacle& b) {
-  const Footprint fa = footprint(a), fb = footprint(b);
-  if (fa.disc && fb.disc) return std::hypot(fa.cx - fb.cx, fa.cy - fb.cy) - fa.r - fb.r;
-  if (fa.disc) return point_rect(fa.cx, fa.cy, fb.rect) - fa.r;
-  if (fb.disc) return point_rect(fb.cx, fb.cy, fa.rect) - fb.r;
-  return rect_rect(fa.rect, fb.rect);
-}
+double horizontal_gap(const Obstacle& a, const Obstacle& b) { return footprint_gap(footprint(a), footprint(b)); }
 
-CourseLayout generate_course(const CourseConfig& config, const Vec3& start_W, const Vec3& goal_W,
-                             std::uint64_t seed, std::uint64_t index) {
+namespace {
+
+CourseLayout generate(const CourseConfig& config, const Vec3& start_W, const Vec3& goal_W,
+                      std::uint64_t seed, std::uint64_t index, bool exhaustive) {
   Builder b(config, start_W, goal_W, seed, index);
+  b.exhaustive = exhaustive;
   switch (config.family) {
     case CourseFamily::Forest: forest(b); break;
     case CourseFamily::WallGap: wall_gap(b); break;
@@ -309,6 +436,18 @@ CourseLayout generate_course(const CourseConfig& config, const Vec3& start_W, co
     for (const Obstacle& o : b.out.obstacles)
       AWQUAD_ASSERT(b.keeps_start_and_goal_free(o), "a course obstacle covers the start or the goal");
   return b.out;
+}
+
+}  // namespace
+
+CourseLayout generate_course(const CourseConfig& config, const Vec3& start_W, const Vec3& goal_W,
+                             std::uint64_t seed, std::uint64_t index) {
+  return generate(config, start_W, goal_W, seed, index, false);
+}
+
+CourseLayout generate_course_exhaustive(const CourseConfig& config, const Vec3& start_W,
+                                        const Vec3& goal_W, std::uint64_t seed, std::uint64_t index) {
+  return generate(config, start_W, goal_W, seed, index, true);
 }
 
 }  // namespace awquad::world

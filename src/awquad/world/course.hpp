@@ -19,6 +19,7 @@
 ///    of the layout, not of the controller: compare schemes on the same layouts).
 /// Pillars, walls and corridor walls span the altitude band of the flight (start and goal
 /// altitudes widened by `band_margin_m` on each side), so nothing is passed over or under.
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <string_view>
@@ -73,22 +74,38 @@ struct CourseSettings {
   void validate(const std::string& prefix = "course") const;
 };
 
+/// The most obstacles a forest, goal_clutter or mixed layout may ask for (course.density x its
+/// area): placement makes up to 200 draws per obstacle, so this bounds a layout's work (well
+/// under a second).
+inline constexpr std::size_t kMaxCourseObstacles = 10000;
+/// The most cells of the grid a corridor is laid out on (its area / course.wall_thickness^2).
+inline constexpr std::size_t kMaxCorridorCells = 4000000;
+
 /// Status of one generated layout.
 enum class CourseStatus {
   Ok,
-  FieldTooSmall,  ///< the family does not fit between this start and goal with these sizes
+  FieldTooSmall,     ///< the family does not fit between this start and goal with these sizes
+  TooManyObstacles,  ///< over kMaxCourseObstacles or kMaxCorridorCells; the message names the
+                     ///< key ("course.density = ...: ...") and the limit
 };
 
 struct CourseLayout {
   CourseStatus status = CourseStatus::Ok;
   std::string message;  ///< why, when status != Ok
   std::vector<Obstacle> obstacles;
+  std::uint64_t gap_tests = 0;  ///< obstacle pairs whose gap was computed (the placement's work)
 };
 
 /// Layout `index` of the course seeded with `seed`, between start_W and goal_W [m, W z down].
 /// config must be valid. Deterministic and portable (see the file comment).
 CourseLayout generate_course(const CourseConfig& config, const Vec3& start_W, const Vec3& goal_W,
                              std::uint64_t seed, std::uint64_t index);
+
+/// generate_course() with the gap test of every draw made against every obstacle placed so far
+/// (quadratic in the obstacle count): the reference the indexed gap test of generate_course()
+/// is tested against. Same layouts, bit for bit.
+CourseLayout generate_course_exhaustive(const CourseConfig& config, const Vec3& start_W,
+                                        const Vec3& goal_W, std::uint64_t seed, std::uint64_t index);
 
 /// The least horizontal distance between the surfaces of two obstacles [m], negative when their
 /// footprints overlap (footprints: discs for cylinders and spheres, rectangles for boxes).

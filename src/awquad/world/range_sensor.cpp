@@ -149,6 +149,14 @@ void RangeSensorConfig::validate() const {
   require_in_range("sensor.rows", rows, 1.0, 4096.0);
 }
 
+std::size_t RangeSensorConfig::ray_count() const {
+  if (kind == Kind::DepthCamera)
+    return static_cast<std::size_t>(std::max(columns, 0)) * static_cast<std::size_t>(std::max(rows, 0));
+  return static_cast<std::size_t>(
+      omni_azimuth_count(azimuth_step_deg) *
+      omni_elevation_count(elevation_min_deg, elevation_max_deg, elevation_step_deg));
+}
+
 RangeSensor::RangeSensor(const RangeSensorConfig& config) : config_(config) {
   config_.validate();
   if (config_.kind == RangeSensorConfig::Kind::Omni) {
@@ -185,6 +193,7 @@ RangeSensor::RangeSensor(const RangeSensorConfig& config) : config_(config) {
       }
     }
   }
+  AWQUAD_ASSERT(dirs_B_.size() == config_.ray_count(), "RangeSensor: ray count differs from ray_count()");
   AWQUAD_ASSERT(!dirs_B_.empty() && dirs_B_.size() <= RangeSensorConfig::max_ray_count,
                 "RangeSensor: ray count out of range after validation");
   const auto n = static_cast<std::uint32_t>(dirs_B_.size());

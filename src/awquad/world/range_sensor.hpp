@@ -46,6 +46,9 @@ struct RangeSensorConfig {
   /// range. All fields are checked whatever the kind. The omni grid may hold at most
   /// max_ray_count rays.
   void validate() const;
+  /// The rays of a scan: columns x rows, or the omni grid's azimuths x elevations. The config
+  /// must be valid.
+  std::size_t ray_count() const;
 
   static constexpr std::size_t max_ray_count = 4096u * 4096u;
 };
