@@ -111,8 +111,16 @@ function out(key, value) {
     out('playback_sensed_drawn', sp.frame >= 0 && sp.hits > 0 && sp.drawn === sp.hits && sp.attr === sp.hits);
     // A pointer click on Play, as a user gives it (Playwright refuses to click when another
     // element, e.g. the 3D canvas, lies over the button, and the check then fails).
+    // The button's label is read by a listener added after the page's own, so it runs right
+    // after the page's handler in the same dispatch: on a slow machine the first animation
+    // frames can otherwise play the short run to its end (label back to Play) before a later
+    // read.
+    await page.evaluate(() => {
+      const b = document.getElementById('pb-play');
+      b.addEventListener('click', () => { window.awquadLabelAfterClick = b.textContent; }, { once: true });
+    });
     await page.locator('#pb-play').click({ timeout: 10000 });
-    out('playback_button_after_click', await page.locator('#pb-play').textContent());
+    out('playback_button_after_click', await page.evaluate(() => window.awquadLabelAfterClick));
     // Software WebGL on a loaded machine can take long per frame: wait for the frame to move.
     await page.waitForFunction((f) => Number(document.getElementById('pb-scene').getAttribute('data-frame')) > f,
       Number(pb1.frame), { timeout: 20000 }).catch(() => {});
