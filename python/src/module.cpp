@@ -1,10 +1,11 @@
 // awquad._core: the compiled part of the Python module `awquad` (pybind11; docs/python.md).
 //
 // It binds the library as it is: scenarios are read by io::read_scenario (the `--set`
-// overrides, their validation and messages are the CLI's), runs are sim::run_case, metrics
-// and tables are io::summary_json / io::table_markdown, sweeps are study::run_sweep on one
-// shard. The pure-Python part (python/awquad/__init__.py) builds dicts, numpy views, pandas
-// frames and the Dask submission on top.
+// overrides, their validation and messages are the CLI's), runs of cases are the run layer's
+// run::plan_cases / run::run_cases (the CLI's selection, messages and memory check), metrics and
+// tables are run::case_tables (the CLI's summary.json, table.md, table.csv), sweeps are
+// study::run_sweep on one shard. The pure-Python part (python/awquad/__init__.py) builds dicts,
+// numpy views, pandas frames and the Dask submission on top.
 //
 // The GIL is released while C++ runs. Long calls (runs, sweeps) run on a worker thread while
 // the calling thread waits without the GIL and, between waits, runs Python's signal handlers
@@ -18,9 +19,6 @@
 #include <chrono>
 #include <future>
 #include <memory>
-#include <oneapi/tbb/info.h>
-#include <oneapi/tbb/parallel_for.h>
-#include <oneapi/tbb/task_arena.h>
 #include <optional>
 #include <string>
 #include <type_traits>
@@ -28,10 +26,10 @@
 
 #include "awquad/design/paper_lmis.hpp"
 #include "awquad/io/input_file.hpp"
-#include "awquad/io/memory_budget.hpp"
 #include "awquad/io/outputs.hpp"
 #include "awquad/io/scenario_file.hpp"
 #include "awquad/math/error.hpp"
+#include "awquad/run/cases.hpp"
 #include "awquad/sim/closed_loop.hpp"
 #include "awquad/sim/resolve_gains.hpp"
 #include "awquad/sim/trace.hpp"
@@ -149,41 +147,6 @@ py::array to_numpy(sim::Trace&& t) {
 
 // ---- Runs ---------------------------------------------------------------------------------------
 
-struct CasesOutput {
-  std::string summary_json;  // == the CLI's summary.json for the same cases
-  std::string table_md;      // == table.md
-  std::string table_csv;     // == table.csv
-  std::vector<std::string> names;
-  std::vector<sim::Trace> traces;  // empty when not recorded
-  bool interrupted = false;
-};
-
-/// Runs the given cases of sc (validated, gains resolved) in parallel on at most `jobs`
-/// threads, as `awquad run --case ...` does.
-CasesOutput run_cases(const sim::Scenario& sc, const std::vector<sim::CaseSpec>& cases, bool trace,
-                      int jobs, const std::atomic<bool>& stop) {
-  CasesOutput out;
-  std::vector<sim::RunResult> runs(cases.size());
-  const int n = jobs > 0 ? jobs : tbb::info::default_concurrency();
-  tbb::task_arena arena(n);
-  arena.execute([&] {
-    tbb::parallel_for(std::size_t{0}, cases.size(), [&](std::size_t i) {
-      sim::RunOptions opt;
-      opt.record_trace = trace;
-      opt.stop_requested = &stop;
-      runs[i] = sim::run_case(sc, cases[i], opt);
-    });
-  });
-  out.interrupted = stop.load();
-  for (const auto& r : runs) out.names.push_back(r.case_spec.name);
-  out.summary_json = io::summary_json(sc, runs);
-  out.table_md = io::table_markdown(sc, runs);
-  out.table_csv = io::table_csv(runs);
-  if (trace)
-    for (auto& r : runs) out.traces.push_back(std::move(r.trace));
-  return out;
-}
-
 /// A case as the CLI's --case takes it: a Python int (any size: its decimal text, so that
 /// Scenario::find_case checks the range and raises InputError) or a name.
 std::string case_key(const py::handle& h) {
@@ -197,43 +160,44 @@ std::string case_key(const py::handle& h) {
   return h.cast<std::string>();
 }
 
+/// The cases of sc (validated, gains resolved) run by the run layer (run/cases.hpp), as
+/// `awquad run --cases ...` runs them: the same selection and messages, the same memory check
+/// (the traces are held), at most `jobs` threads. Returns the tables of the CLI's outputs
+/// (summary.json, table.md, table.csv), the case names and the traces (none when not recorded).
 py::tuple run_cases_py(const PyScenario& s, const py::object& case_keys, bool trace, int jobs) {
   const sim::Scenario sc = s.for_run();
-  std::vector<sim::CaseSpec> cases;
-  if (case_keys.is_none()) {
-    cases = sc.cases;
-  } else {
-    for (const auto& k : case_keys) {
-      cases.push_back(sc.find_case(case_key(k)));
-      for (std::size_t j = 0; j + 1 < cases.size(); ++j)
-        if (cases[j].name == cases.back().name)
-          throw InputError("case \"" + cases.back().name + "\" is given twice");
-    }
+  run::CaseKeys keys;
+  if (!case_keys.is_none()) {
+    keys.emplace();
+    for (const auto& k : case_keys) keys->push_back(case_key(k));
   }
-  // The CLI's memory check (the traces are held): the same message for a run too long to hold.
-  io::RunMemoryPlan mem;
-  mem.cases = cases.size();
-  mem.record_trace = trace;
-  mem.csv = false;
-  mem.jobs = static_cast<std::size_t>(jobs > 0 ? jobs : tbb::info::default_concurrency());
-  io::check_run_memory(sc, mem);
   std::atomic<bool> stop{false};
-  CasesOutput out = call_interruptible([&] { return run_cases(sc, cases, trace, jobs, stop); }, stop);
+  run::RunPlan plan;
+  plan.jobs = jobs;
+  plan.hold_traces = trace;
+  plan.stop_requested = &stop;
+  const run::CaseBatch batch = run::plan_cases(sc, keys, std::move(plan));
+  run::CasesResult res = call_interruptible([&] { return run::run_cases(sc, batch); }, stop);
+  const run::CaseTables t = run::case_tables(sc, res.runs);
+  std::vector<std::string> names;
+  for (const auto& r : res.runs) names.push_back(r.case_spec.name);
   py::list arrays;
-  for (auto& t : out.traces) arrays.append(to_numpy(std::move(t)));
-  return py::make_tuple(out.summary_json, out.table_md, out.table_csv, out.names, arrays);
+  if (trace)
+    for (auto& r : res.runs) arrays.append(to_numpy(std::move(r.trace)));
+  return py::make_tuple(t.summary_json, t.table_md, t.table_csv, names, arrays);
 }
 
 /// One case flown by a Python controller, in the calling thread (the controller needs the
-/// GIL every step; a KeyboardInterrupt is raised in its step()).
+/// GIL every step; a KeyboardInterrupt is raised in its step()). The case and the memory
+/// check are the run layer's (run::plan_cases), the tables too.
 py::tuple run_with_controller_py(const PyScenario& s, const py::handle& key, const py::object& controller,
                                  bool trace) {
   const sim::Scenario sc = s.for_run();
-  const sim::CaseSpec cs = sc.find_case(case_key(key));
-  io::RunMemoryPlan mem;
-  mem.record_trace = trace;
-  mem.csv = false;
-  io::check_run_memory(sc, mem);
+  run::RunPlan plan;
+  plan.jobs = 1;
+  plan.hold_traces = trace;
+  const sim::CaseSpec cs =
+      run::plan_cases(sc, std::vector<std::string>{case_key(key)}, plan).cases.at(0);
   python::PyLoopController ctl(controller);
   sim::ClosedLoop loop(sc, cs, ctl);
   std::vector<sim::RunResult> runs(1);
@@ -241,10 +205,11 @@ py::tuple run_with_controller_py(const PyScenario& s, const py::handle& key, con
   if (trace) loop.add_observer(rec);
   runs[0].case_spec = cs;
   runs[0].metrics = loop.run();
+  const run::CaseTables t = run::case_tables(sc, runs);
   py::list arrays;
   if (trace) arrays.append(to_numpy(std::move(runs[0].trace)));
-  return py::make_tuple(io::summary_json(sc, runs), io::table_markdown(sc, runs), io::table_csv(runs),
-                        std::vector<std::string>{cs.name}, arrays);
+  return py::make_tuple(t.summary_json, t.table_md, t.table_csv, std::vector<std::string>{cs.name},
+                        arrays);
 }
 
 // ---- Stepping -----------------------------------------------------------------------------------

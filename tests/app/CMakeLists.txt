@@ -1,4 +1,4 @@
-awquad_add_test(app SOURCES test_cli.cpp test_input_cli.cpp test_trust.cpp test_report_trust.cpp test_resources.cpp DEPS awquad::io)
+awquad_add_test(app SOURCES test_cli.cpp test_input_cli.cpp test_trust.cpp test_report_trust.cpp test_resources.cpp DEPS awquad::run)
 add_dependencies(test_app awquad)
 target_compile_definitions(test_app PRIVATE AWQUAD_BIN="$<TARGET_FILE:awquad>"
                                             AWQUAD_BAD_SCENARIOS="${CMAKE_CURRENT_SOURCE_DIR}/bad_scenarios")

@@ -16,8 +16,8 @@
 #include <vector>
 
 #include "awquad/io/disk_budget.hpp"
-#include "awquad/io/memory_budget.hpp"
 #include "awquad/io/scenario_file.hpp"
+#include "awquad/run/memory_plan.hpp"
 #include "support/files.hpp"
 #include "support/sandbox.hpp"
 #include "support/session.hpp"
@@ -191,12 +191,12 @@ TEST(Resources, TheMemoryBudgetCountsTheSensor) {
   EXPECT_FALSE(fs::exists(sc.root / "out2048"));
 
   const fs::path cam = sc.file("cam1024.toml", camera_scenario(1024));
-  awquad::io::RunMemoryPlan plan;
+  awquad::run::RunMemoryPlan plan;
   plan.cases = 1;
   plan.record_trace = false;
   plan.csv = false;
   plan.jobs = 1;
-  const double estimate_kib = static_cast<double>(awquad::io::run_memory_estimate(
+  const double estimate_kib = static_cast<double>(awquad::run::run_memory_estimate(
                                   awquad::io::load_scenario(cam.string()), plan)) /
                               1024;
   m = run_measured({AWQUAD_BIN, "run", "cam1024.toml", "--no-trace", "--no-figures", "-q", "--out",

@@ -1,6 +1,6 @@
 // Input robustness: file inputs that are not regular files or are too large, one
 // key syntax for --set, the source of a --set value, geometry bounds, the obstacle a start point
-// is inside, echoed user text, the memory estimate of a run.
+// is inside, echoed user text (the memory estimate of a run: tests/run).
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -11,7 +11,6 @@
 #include <string>
 
 #include "awquad/io/input_file.hpp"
-#include "awquad/io/memory_budget.hpp"
 #include "awquad/io/scenario_file.hpp"
 #include "awquad/sim/trace.hpp"
 #include "awquad/math/error.hpp"
@@ -156,32 +155,6 @@ TEST(UserText, EchoedTextIsEscapedAndShort) {
       error_of([&] { read_scenario("[wind]\n" + longer.substr(0, 1'000'000) + " = 1\n", "s.toml"); });
   EXPECT_LT(k.size(), 2000u);
   EXPECT_NE(k.find("... (1000005 bytes)"), std::string::npos) << k.substr(0, 300);
-}
-
-TEST(MemoryBudget, TheEstimateGrowsWithTheTraceAndIsCheckedAgainstTheBudget) {
-  sim::Scenario sc = paper_scenario();
-  RunMemoryPlan p;
-  p.cases = 3;
-  p.jobs = 3;
-  const std::uint64_t rows = 30001;  // 30 s at 1 kHz
-  EXPECT_GE(run_memory_estimate(sc, p), 3 * rows * sizeof(sim::TraceRow));
-  EXPECT_LT(run_memory_estimate(sc, p), 600u << 20);  // the paper fits any sane budget
-  p.record_trace = false;  // only the buffers of the cases running at once
-  EXPECT_EQ(run_memory_estimate(sc, p), 3 * case_memory_estimate(sc));
-  EXPECT_LT(run_memory_estimate(sc, p), 64u << 20);
-  p.record_trace = true;
-  sc.simulation.duration_s = 1e5;
-  const std::string e = error_of([&] { check_run_memory(sc, p); });
-  for (const char* frag : {"simulation.duration = 100000 s", "more than the memory budget", "--no-trace",
-                           "--trace-every", "AWQUAD_MEMORY_BUDGET"})
-    EXPECT_NE(e.find(frag), std::string::npos) << frag << " in " << e;
-  ::setenv("AWQUAD_MEMORY_BUDGET", "2T", 1);
-  EXPECT_EQ(memory_budget_bytes(), std::uint64_t{2} << 40);
-  EXPECT_NO_THROW(check_run_memory(sc, p));
-  ::setenv("AWQUAD_MEMORY_BUDGET", "lots", 1);
-  EXPECT_THROW(memory_budget_bytes(), InputError);
-  ::unsetenv("AWQUAD_MEMORY_BUDGET");
-  EXPECT_LE(memory_budget_bytes(), kDefaultMemoryBudgetBytes);
 }
 
 }  // namespace

@@ -124,3 +124,24 @@ def test_memory_check_is_the_clis(awquad_bin, tmp_path):
 def source_dir_paper():
     from conftest import SOURCE_DIR
     return SOURCE_DIR / "scenarios" / "paper.toml"
+
+
+def test_a_case_given_twice_is_the_clis_message(awquad_bin, tmp_path):
+    """One message (run::case_given_twice) from Python's run_cases and sweep and the CLI."""
+    sc = awquad.Scenario.paper().set("simulation.duration", 0.01)
+    expected = '--cases: case "case1_no_saturation" is given twice'
+    with pytest.raises(awquad.InputError) as e:
+        awquad.run_cases(sc, cases=[1, "case1_no_saturation"])
+    assert str(e.value) == expected
+    with pytest.raises(awquad.InputError) as s:
+        awquad.sweep({"cases": ["1", "1"], "params": ["wind.magnitude={0}"],
+                      "sets": ["simulation.duration=0.01"]})
+    assert str(s.value) == expected
+    for cmd in ("run", "compare"):
+        proc = run_cli(awquad_bin, cmd, source_dir_paper(), "--cases", "1,case1_no_saturation",
+                       "--no-trace", "--no-figures", "-q", "--out", tmp_path / cmd)
+        assert cli_error(proc) == expected
+    proc = run_cli(awquad_bin, "sweep", "--cases", "1,1", "--param", "wind.magnitude={0}",
+                   "-q", "--no-plots", "--out", tmp_path / "sweep")
+    assert cli_error(proc) == expected
+    assert len(awquad.run_cases(sc, cases=[])) == 0  # an empty list: no case (None: all)

@@ -1,37 +1,31 @@
 #include "awquad/app/commands.hpp"
-#include "awquad/app/registry.hpp"
-#include "awquad/app/usage.hpp"
 
 #include <fmt/format.h>
+#include <unistd.h>
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <atomic>
 #include <cctype>
-#include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <iostream>
-#include <memory>
 #include <optional>
 #include <string_view>
-#include <oneapi/tbb/info.h>
-#include <oneapi/tbb/parallel_for.h>
-#include <oneapi/tbb/task_arena.h>
-#include <unistd.h>
 #include <utility>
 
-#include "awquad/io/disk_budget.hpp"
-#include "awquad/io/memory_budget.hpp"
-#include "awquad/io/output_stage.hpp"
+#include "awquad/app/registry.hpp"
+#include "awquad/app/usage.hpp"
 #include "awquad/io/outputs.hpp"
-#include "awquad/io/trace_files.hpp"
-#include "awquad/report/report.hpp"
 #include "awquad/io/scenario_file.hpp"
-#include "awquad/sim/resolve_gains.hpp"
-#include "awquad/study/progress.hpp"
+#include "awquad/io/trace_files.hpp"
 #include "awquad/math/error.hpp"
 #include "awquad/math/user_text.hpp"
+#include "awquad/report/report.hpp"
+#include "awquad/run/cases.hpp"
+#include "awquad/run/outputs.hpp"
+#include "awquad/sim/resolve_gains.hpp"
+#include "awquad/study/progress.hpp"
 #include "awquad/version.hpp"
 
 namespace awquad::app {
@@ -116,6 +110,9 @@ std::string default_out_dir(const std::string& scenario_name) {
   return plain ? "out/" + scenario_name : std::string("out/run");
 }
 
+// paper, run and compare: the options mapped onto the run layer (run/cases.hpp,
+// run/outputs.hpp), which checks everything before any work, runs the cases and commits the
+// outputs as one set.
 int run_scenario(RunArgs a) {
   InputPhase input;  // until the runs start, SIGINT ends at once (nothing written yet)
   // The figures, report.html and results.mat are made from the traces.
@@ -129,147 +126,70 @@ int run_scenario(RunArgs a) {
       throw InputError(why);
   }
   // Checked before any work: an unknown name is exit 2 with did-you-mean.
-  const std::vector<std::size_t> columns =
-      a.trace_columns.empty() ? io::all_trace_columns() : sim::select_trace_columns(a.trace_columns);
+  run::OutputRequest out;
+  if (!a.trace_columns.empty()) out.trace_columns = sim::select_trace_columns(a.trace_columns);
   if (!a.trace_columns.empty() && a.no_trace)
     throw InputError("--trace-columns selects the columns of the trace files: drop --no-trace");
   const auto ov = overrides_of(a);
   sim::Scenario sc =
       a.scenario_path.empty() ? io::paper_scenario(ov) : io::load_scenario(a.scenario_path, ov);
   if (a.out_dir.empty()) a.out_dir = default_out_dir(sc.name);
-  std::vector<sim::CaseSpec> cases;
+  out.out_dir = a.out_dir;
+  // Trace files are written while the runs go; the figures, report.html, results.mat and the
+  // video are drawn from whole traces held in memory.
+  out.trace_files = !a.no_trace && a.format != "mat";
+  out.trace_format = io::parse_trace_format(a.trace_format);
+  out.trace_every = a.trace_every;
+  out.figures = out.html = !a.no_figures && !a.no_trace;
+  out.mat = a.format != "csv" && !a.no_trace;
+  out.video = a.video;
+  out.messages = &std::cerr;
+  out.stop_requested = &g_stop;
+
+  run::CaseKeys keys;  // --cases a,b,c; --case K; all
   if (!a.case_list.empty())
-    for (const auto& key : a.case_list) {
-      cases.push_back(sc.find_case(key));
-      for (std::size_t j = 0; j + 1 < cases.size(); ++j)
-        if (cases[j].name == cases.back().name)
-          throw InputError(fmt::format("--cases: case \"{}\" is given twice", user_text(cases.back().name)));
-    }
-  else if (a.case_key == "all")
-    cases = sc.cases;
-  else
-    cases.push_back(sc.find_case(a.case_key));
-  const std::size_t jobs = static_cast<std::size_t>(a.jobs > 0 ? a.jobs : tbb::info::default_concurrency());
-  io::RunMemoryPlan mem;
-  mem.cases = cases.size();
-  // Trace files are streamed in chunks while the runs go (nothing of them is held); a whole
-  // trace is held in memory only for the figures, report.html, results.mat and the video.
-  const bool trace_in_memory =
-      !a.no_trace && (!a.no_figures || a.format != "csv" || !a.video.empty());
-  mem.record_trace = trace_in_memory;
-  mem.trace_every = a.trace_every;
-  mem.csv = false;
-  mem.mat = a.format != "csv";
-  mem.jobs = jobs;
-  io::check_run_memory(sc, mem);
-  io::RunDiskPlan disk;  // what the outputs take on disk, before any is written
-  disk.cases = cases.size();
-  disk.trace_csv = !a.no_trace && a.format != "mat" && io::writes_csv(io::parse_trace_format(a.trace_format));
-  disk.trace_hdf5 = !a.no_trace && a.format != "mat" && io::writes_hdf5(io::parse_trace_format(a.trace_format));
-  disk.trace_columns = columns.size();
-  disk.trace_every = a.trace_every;
-  disk.mat = a.format != "csv" && !a.no_trace;
-  disk.figures = !a.no_figures && !a.no_trace;
-  io::check_run_disk(sc, disk, a.out_dir);
+    keys = a.case_list;
+  else if (a.case_key != "all")
+    keys = std::vector<std::string>{a.case_key};
+  run::RunPlan plan;
+  plan.jobs = a.jobs;
+  plan.hold_traces = out.needs_traces();
+  plan.trace_every = a.trace_every;
+  plan.mat = out.mat;
+  plan.stop_requested = &g_stop;
+  run::CaseBatch batch = run::plan_cases(sc, keys, std::move(plan));
+  run::check_output_disk(sc, batch.cases.size(), out);
   if (const auto rep = sim::resolve_gains(sc); rep && !a.quiet)
     std::cout << "Gains from the LMI design: " << rep->message << "\n\n";
-  // Before any work: a second awquad writing into the same directory fails here, at once.
-  const io::OutputLock lock(a.out_dir);
   for (const std::string& w : sc.warnings()) std::cerr << "awquad: warning: " << w << "\n";
   if (a.no_trace && !a.no_figures)
     std::cerr << "awquad: warning: --no-trace: no figures and no report.html (they are drawn from "
                  "the traces); add --no-figures to say so\n";
-  // Trace files are written while the runs go (RunOptions::on_row into an io::TraceThinner),
-  // thinned as rows are recorded. The figures, report.html, results.mat and the video are drawn
-  // from a whole trace held in memory, so it is recorded only for them.
-  const bool trace_files = !a.no_trace && a.format != "mat";
-  const io::TraceFormat tf = io::parse_trace_format(a.trace_format);
 
-  try {
-    // One all-or-nothing set (io/output_stage.hpp): staged, then moved into a.out_dir with
-    // summary.json last; on any failure or a stop request nothing of it is kept. Made before
-    // the runs, so an --out that cannot be written fails now, not after the simulation.
-    io::OutputStage stage(a.out_dir, "summary.json", &g_stop);
-    input.end();
-    const auto t0 = std::chrono::steady_clock::now();
-    // Progress of the simulation on a terminal only (never into a file or pipe, never with -q),
-    // erased before the table is printed.
-    std::size_t total_steps = 0;
-    for (std::size_t i = 0; i < cases.size(); ++i) total_steps += static_cast<std::size_t>(sc.simulation.control_steps());
-    study::ProgressReporter progress(total_steps, "control steps",
-                                     !a.quiet && ::isatty(STDERR_FILENO) ? study::ProgressReporter::Mode::Transient
-                                                                         : study::ProgressReporter::Mode::Off);
-    struct CaseRun {
-      sim::RunResult result;
-      std::vector<std::unique_ptr<io::TraceSink>> sinks;  // closed once the summary is known
-    };
-    // At most `jobs` threads (--jobs), whatever the number of cases.
-    tbb::task_arena arena(static_cast<int>(jobs));
-    std::vector<CaseRun> done(cases.size());
-    arena.execute([&] {
-      tbb::parallel_for(std::size_t{0}, cases.size(), [&](std::size_t i) {
-        const sim::CaseSpec& cs = cases[i];
-        CaseRun& cr = done[i];
-        sim::RunOptions opt;
-        opt.record_trace = trace_in_memory;
-        opt.stop_requested = &g_stop;
-        opt.steps_done = &progress.counter();
-        std::optional<io::TraceThinner> thin;
-        if (trace_files) {
-          const std::string dir = stage.staging() + "/" + cs.name;
-          io::make_directories(dir);
-          if (io::writes_csv(tf))
-            cr.sinks.push_back(std::make_unique<io::CsvTraceWriter>(dir + "/" + io::kTraceCsvName, columns));
-          if (io::writes_hdf5(tf))
-            cr.sinks.push_back(io::open_hdf5_trace(dir + "/" + io::kTraceHdf5Name, columns, cs.name));
-          std::vector<io::TraceSink*> raw;
-          for (auto& p : cr.sinks) raw.push_back(p.get());
-          thin.emplace(raw, a.trace_every);
-          opt.on_row = [&thin](const sim::TraceRow& row) { thin->add(row); };
-        }
-        cr.result = sim::run_case(sc, cs, opt);
-        if (thin) thin->finish();
-      });
-    });
-    progress.finish();
-    std::vector<sim::RunResult> runs;
-    for (auto& cr : done) runs.push_back(std::move(cr.result));
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (g_stop.load()) return interrupted_exit();
-
-    const std::string table = io::table_markdown(sc, runs);
-    const std::string scenario_toml = io::write_scenario(sc);
-    const std::string summary = io::summary_json(sc, runs);
-    for (auto& cr : done)
-      for (auto& sink : cr.sinks) sink->close(scenario_toml, summary);
-    stage.write("scenario.toml", scenario_toml);
-    stage.write("table.md", table);
-    stage.write("table.csv", io::table_csv(runs));
-    // Figures, report.html and .mat (docs/report.md); a missing gnuplot is a warning.
-    if (!a.no_figures || a.format != "csv" || !a.video.empty()) {
-      report::ReportRequest req;
-      req.out_dir = stage.staging();
-      req.shown_dir = a.out_dir;
-      req.scenario = &sc;
-      req.runs = &runs;
-      req.options.figures = !a.no_figures && !a.no_trace;
-      req.options.html = !a.no_figures && !a.no_trace;
-      req.options.mat = a.format != "csv" && !a.no_trace;
-      req.options.trace_every = a.trace_every;
-      req.options.video = a.video;
-      req.messages = &std::cerr;
-      req.stop_requested = &g_stop;
-      report::write_all(req);
-    }
-    stage.write("summary.json", summary);  // the marker: moved last
-    stage.commit();
-    if (!a.quiet) {
-      std::cout << table << "\n";
-      std::cout << fmt::format("Simulated {} case(s) in {:.2f} s wall. Outputs in {}/\n", runs.size(),
-                               wall, a.out_dir);
-    }
-  } catch (const io::OutputStage::Interrupted&) {
-    return interrupted_exit();
+  // Before any work: a second awquad writing into the same directory, or an --out that cannot
+  // be written, fails here, at once.
+  run::OutputSet set(out);
+  input.end();
+  // Progress of the simulation on a terminal only (never into a file or pipe, never with -q),
+  // erased before the table is printed.
+  std::size_t total_steps = 0;
+  for (std::size_t i = 0; i < batch.cases.size(); ++i)
+    total_steps += static_cast<std::size_t>(sc.simulation.control_steps());
+  study::ProgressReporter progress(total_steps, "control steps",
+                                   !a.quiet && ::isatty(STDERR_FILENO)
+                                       ? study::ProgressReporter::Mode::Transient
+                                       : study::ProgressReporter::Mode::Off);
+  batch.plan.steps_done = &progress.counter();
+  batch.plan.open_sinks = set.sink_factory();
+  run::CasesResult res = run::run_cases(sc, batch);
+  progress.finish();
+  if (res.status == run::CasesResult::Status::Interrupted) return interrupted_exit();
+  const run::CommitResult done = run::commit_outputs(set, sc, res);
+  if (done.status == run::CommitResult::Status::Interrupted) return interrupted_exit();
+  if (!a.quiet) {
+    std::cout << done.table_md << "\n";
+    std::cout << fmt::format("Simulated {} case(s) in {:.2f} s wall. Outputs in {}/\n",
+                             res.runs.size(), res.wall_s, a.out_dir);
   }
   return 0;
 }

@@ -13,7 +13,6 @@
 #include <cstdlib>
 #include <fstream>
 #include <functional>
-#include <future>
 #include <sstream>
 #include <oneapi/tbb/info.h>
 #include <thread>
@@ -24,6 +23,7 @@
 #include "awquad/io/scenario_file.hpp"
 #include "awquad/io/trace_files.hpp"
 #include "awquad/model/rigid_body.hpp"
+#include "awquad/run/cases.hpp"
 #include "awquad/sim/closed_loop.hpp"
 #include "awquad/study/sweep.hpp"
 #include "awquad/world/range_sensor.hpp"
@@ -409,14 +409,16 @@ std::vector<Figure> run_benchmarks(const BenchOptions& opt, bool verbose) {
     Figure par = measure("paper run: 3 cases x 30 s in parallel (as `awquad paper --no-trace --no-figures`)", "s",
                          false, opt.repeats, [&] {
                            const auto t0 = Clock::now();
-                           std::vector<std::future<sim::RunResult>> fs;
-                           for (const auto& cs : sc.cases)
-                             fs.push_back(std::async(std::launch::async,
-                                                     [&, cs] { return sim::run_case(sc, cs, no_trace); }));
-                           for (auto& f : fs) g_sink = g_sink + f.get().metrics.distance_m;
+                           // The run layer's path (run::run_cases), one thread per case.
+                           run::RunPlan plan;
+                           plan.jobs = static_cast<int>(sc.cases.size());
+                           plan.hold_traces = false;
+                           const run::CasesResult res =
+                               run::run_cases(sc, run::plan_cases(sc, std::nullopt, plan));
+                           for (const auto& r : res.runs) g_sink = g_sink + r.metrics.distance_m;
                            return std::pair<double, double>(1.0, seconds_since(t0));
                          });
-    par.note = "run_case only: excludes reading the scenario and writing the tables";
+    par.note = "run::run_cases only: excludes reading the scenario and writing the tables";
     out.push_back(par);
     out.push_back(measure("paper run: 3 cases x 30 s one after another (1 core)", "s", false,
                           opt.repeats, [&] {

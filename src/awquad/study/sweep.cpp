@@ -25,6 +25,9 @@
 #include "awquad/math/error.hpp"
 #include "awquad/math/names.hpp"
 #include "awquad/math/user_text.hpp"
+#include "awquad/run/cases.hpp"
+#include "awquad/run/memory_plan.hpp"
+#include "awquad/run/parallel.hpp"
 #include "awquad/sim/resolve_gains.hpp"
 #include "awquad/study/merge.hpp"
 #include "awquad/study/progress.hpp"
@@ -353,7 +356,7 @@ Sweep::Sweep(StudyDefinition def, int jobs, const Shard& validate) : def_(std::m
       throw InputError(fmt::format("--cases: no case \"{}\" in the scenario; its cases are {}", user_text(key),
                                    case_list(base_)));
     if (std::find(case_indices_.begin(), case_indices_.end(), idx) != case_indices_.end())
-      throw InputError(fmt::format("--cases: case \"{}\" is given twice", base_.cases[idx].name));
+      throw run::case_given_twice(base_.cases[idx].name);
     case_indices_.push_back(idx);
     cases_.push_back(base_.cases[idx]);
   }
@@ -497,7 +500,7 @@ Sweep::Sweep(StudyDefinition def, int jobs, const Shard& validate) : def_(std::m
         const std::size_t i = validate.index + j * validate.count;
         try {
           const sim::Scenario s = sample_scenario(i);
-          const std::uint64_t m = io::case_memory_estimate(s);  // the buffers of one run
+          const std::uint64_t m = run::case_memory_estimate(s);  // the buffers of one run
           const std::lock_guard<std::mutex> lock(mu);
           if (!largest || m > largest->first) largest.emplace(m, std::make_pair(i, s));
         } catch (const std::exception& e) {
@@ -510,12 +513,12 @@ Sweep::Sweep(StudyDefinition def, int jobs, const Shard& validate) : def_(std::m
   if (first_error)
     throw InputError(fmt::format("{}: {}", describe_sample(first_error->first), first_error->second));
   if (largest) {  // the runs at once, each with the buffers of the largest sample
-    io::RunMemoryPlan mem;
+    run::RunMemoryPlan mem;
     mem.cases = n * cases_.size();
     mem.record_trace = false;
-    mem.jobs = static_cast<std::size_t>(jobs > 0 ? jobs : tbb::info::default_concurrency());
+    mem.jobs = static_cast<std::size_t>(run::thread_count(jobs));
     try {
-      io::check_run_memory(largest->second.second, mem);
+      run::check_run_memory(largest->second.second, mem);
     } catch (const InputError& e) {
       throw InputError(fmt::format("{}: {}", describe_sample(largest->second.first), e.what()));
     }
@@ -680,29 +683,24 @@ std::vector<std::string> run_sweep(const Sweep& sweep, const RunSettings& rs) {
   opt.record_trace = false;
   opt.stop_requested = rs.stop_requested;
   const auto stopped = [&] { return rs.stop_requested && rs.stop_requested->load(); };
-  tbb::task_arena arena(rs.jobs > 0 ? rs.jobs : tbb::info::default_concurrency());
-  arena.execute([&] {
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, todo.size(), 1), [&](const auto& r) {
-      for (std::size_t j = r.begin(); j != r.end(); ++j) {
-        const std::size_t k = todo[j];
-        const Item& it = items[k];
-        if (stopped()) throw SweepInterrupted();  // cancels the other tasks too
-        try {
-          const sim::Scenario sc = sweep.sample_scenario(it.sample);
-          const sim::RunResult res =
-              sim::run_case(sc, sc.cases[sweep.case_index(it.c)], opt);
-          if (res.metrics.outcome == sim::Outcome::Interrupted) throw SweepInterrupted();
-          rows[k] = sweep.csv_row(it.sample, it.c, sweep.sample_values(it.sample), res.metrics);
-          if (rs.journal) rs.journal->append(it.sample, it.c, rows[k]);
-        } catch (const SweepInterrupted&) {
-          throw;
-        } catch (const std::exception& e) {
-          throw std::runtime_error(fmt::format("{}, case {}: {}", sweep.describe_sample(it.sample),
-                                               sweep.cases()[it.c].name, e.what()));
-        }
-        if (rs.progress) rs.progress->tick();
-      }
-    });
+  // Each run its own sample's scenario (run::parallel_runs: at most rs.jobs threads).
+  run::parallel_runs(rs.jobs, todo.size(), [&](std::size_t j) {
+    const std::size_t k = todo[j];
+    const Item& it = items[k];
+    if (stopped()) throw SweepInterrupted();  // cancels the other tasks too
+    try {
+      const sim::Scenario sc = sweep.sample_scenario(it.sample);
+      const sim::RunResult res = sim::run_case(sc, sc.cases[sweep.case_index(it.c)], opt);
+      if (res.metrics.outcome == sim::Outcome::Interrupted) throw SweepInterrupted();
+      rows[k] = sweep.csv_row(it.sample, it.c, sweep.sample_values(it.sample), res.metrics);
+      if (rs.journal) rs.journal->append(it.sample, it.c, rows[k]);
+    } catch (const SweepInterrupted&) {
+      throw;
+    } catch (const std::exception& e) {
+      throw std::runtime_error(fmt::format("{}, case {}: {}", sweep.describe_sample(it.sample),
+                                           sweep.cases()[it.c].name, e.what()));
+    }
+    if (rs.progress) rs.progress->tick();
   });
   return rows;  // items are in (sample, case) order already
 }
