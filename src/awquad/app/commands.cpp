@@ -161,14 +161,13 @@ int run_scenario(RunArgs a) {
   run::check_output_disk(sc, batch.cases.size(), out);
   if (const auto rep = sim::resolve_gains(sc); rep && !a.quiet)
     std::cout << "Gains from the LMI design: " << rep->message << "\n\n";
+  // Before any work: a second awquad writing into the same directory, or an --out that cannot
+  // be written, fails here, at once.
+  run::OutputSet set(out);
   for (const std::string& w : sc.warnings()) std::cerr << "awquad: warning: " << w << "\n";
   if (a.no_trace && !a.no_figures)
     std::cerr << "awquad: warning: --no-trace: no figures and no report.html (they are drawn from "
                  "the traces); add --no-figures to say so\n";
-
-  // Before any work: a second awquad writing into the same directory, or an --out that cannot
-  // be written, fails here, at once.
-  run::OutputSet set(out);
   input.end();
   // Progress of the simulation on a terminal only (never into a file or pipe, never with -q),
   // erased before the table is printed.
