@@ -8,7 +8,6 @@
 #include <csignal>
 #include <filesystem>
 #include <iostream>
-#include <oneapi/tbb/info.h>
 #include <optional>
 
 #include "awquad/app/registry.hpp"
@@ -17,6 +16,7 @@
 #include "awquad/io/scenario_file.hpp"
 #include "awquad/io/outputs.hpp"
 #include "awquad/math/error.hpp"
+#include "awquad/run/parallel.hpp"
 #include "awquad/study/bench.hpp"
 #include "awquad/study/course.hpp"
 #include "awquad/study/merge.hpp"
@@ -97,7 +97,7 @@ int run_sweep_command(const SweepArgs& a) {
   if (a.random) def.random = *a.random;
   if (a.seed) def.seed = *a.seed;
   const study::Shard shard = a.shard.empty() ? study::Shard{} : study::parse_shard(a.shard);
-  const int jobs = a.jobs > 0 ? a.jobs : tbb::info::default_concurrency();
+  const int jobs = run::thread_count(a.jobs);
 
   // Everything is validated here, before any run.
   const study::Sweep sweep(def, jobs, shard);
