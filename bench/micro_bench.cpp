@@ -70,9 +70,13 @@ void BM_ControllerStep(benchmark::State& st) {
   const model::RigidBodyState x = flying_state();
   ctrl.reset(x);
   const Vec3 vc(1.5, -0.8, -0.6);
-  const Vec3 acc(0.1, 0.2, -0.1);
+  control::ControlInput in;
+  in.x = x;
+  in.vel_c_W = vc;
+  in.accel_meas_W = Vec3(0.1, 0.2, -0.1);
+  control::ControlOutput co;
   for (auto _ : st) {
-    const control::ControlOutput& co = ctrl.step(x, vc, acc);
+    ctrl.step(in, co);
     benchmark::DoNotOptimize(co.u_cmd);
   }
   st.SetLabel(awc ? "case 3 (AWC)" : "case 2 (no AWC)");
@@ -87,8 +91,12 @@ void BM_ControllerMixerPlant(benchmark::State& st) {
   ctrl.reset(x);
   const Vec3 vc(1.0, -0.5, -0.3);
   long k = 0;
+  control::ControlInput in;
+  in.vel_c_W = vc;
+  control::ControlOutput co;
   for (auto _ : st) {
-    const control::ControlOutput& co = ctrl.step(x, vc, Vec3::Zero());
+    in.x = x;
+    ctrl.step(in, co);
     const actuation::ActuatorOutput a = ctrl.mixer().apply(co.u_cmd, true);
     ctrl.commit(a);
     x = model::rk4_step(sc.vehicle, x, {a.u_app[0], a.u_app.tail<3>(), Vec3::Zero()}, 1e-3);

@@ -53,15 +53,14 @@ void CascadedPidController::reset(const awquad::model::RigidBodyState&) {
   e_rate_last_B_.setZero();
   have_last_ = false;
   saturated_last_ = false;
-  out_ = awquad::control::ControlOutput{};
 }
 
 void CascadedPidController::commit(const awquad::actuation::ActuatorOutput& act) {
   saturated_last_ = act.any_rotor_saturated;
 }
 
-const awquad::control::ControlOutput& CascadedPidController::step(
-    const awquad::control::ControlInput& in) {
+void CascadedPidController::step(const awquad::control::ControlInput& in,
+                                 awquad::control::ControlOutput& out) {
   const awquad::model::RigidBodyState& x = in.x;
   const Mat3 R = x.R_WB();
 
@@ -98,13 +97,13 @@ const awquad::control::ControlOutput& CascadedPidController::step(
   Vec3 tau = inertia_.cwiseProduct(alpha_d) + x.omega_B.cross(inertia_.cwiseProduct(x.omega_B));
   tau = tau.cwiseMax(-tau_max_Nm_).cwiseMin(tau_max_Nm_);
 
-  out_.u_cmd << T, tau;
-  out_.u_nominal = out_.u_cmd;
-  out_.omega_d_B = omega_d;
-  out_.e_omega_B = -e_rate;
-  out_.vel_d_W = in.vel_c_W;
-  out_.e_w = -e_v.z();
-  return out_;
+  out = awquad::control::ControlOutput{};  // what this controller has no counterpart of: 0
+  out.u_cmd << T, tau;
+  out.u_nominal = out.u_cmd;
+  out.omega_d_B = omega_d;
+  out.e_omega_B = -e_rate;
+  out.vel_d_W = in.vel_c_W;
+  out.e_w = -e_v.z();
 }
 
 void register_cascaded_pid() {

@@ -24,7 +24,7 @@ class CascadedPidController final : public awquad::control::Controller {
   CascadedPidController(const awquad::control::ControllerContext& ctx, const awquad::PartParams& p);
 
   void reset(const awquad::model::RigidBodyState& x0) override;
-  const awquad::control::ControlOutput& step(const awquad::control::ControlInput& in) override;
+  void step(const awquad::control::ControlInput& in, awquad::control::ControlOutput& out) override;
   void commit(const awquad::actuation::ActuatorOutput& act) override;
 
   /// The limits derived from the mixer (for tests).
@@ -49,7 +49,6 @@ class CascadedPidController final : public awquad::control::Controller {
   awquad::Vec3 e_rate_last_B_ = awquad::Vec3::Zero();
   bool have_last_ = false;
   bool saturated_last_ = false;  // the allocator clipped the last command: do not integrate
-  awquad::control::ControlOutput out_;
 };
 
 /// Registers "cascaded_pid" in awquad's controller registry (call once, before reading a

@@ -2,7 +2,7 @@
 // Allocators written in Python (awquad.Allocator) for the C++ closed loop, registered by name
 // (awquad.register_allocator) so that a scenario's case names them: `allocation = "<name>"`.
 //
-// The loop calls actuation::Allocator::apply() every control period; PyLoopAllocator, the
+// The loop calls actuation::Allocator::apply(u_cmd, out) every control period; PyLoopAllocator, the
 // actuation::Allocator the loop holds, fills a preallocated numpy array with u_cmd and calls
 // the Python object's apply(u_cmd), which returns the applied squared rotor speeds s_app
 // [rad^2/s^2]. The rest of the record (s_cmd = M^-1 u_cmd, w_app, u_app = M s_app, the deadzone
@@ -51,7 +51,7 @@ class PyLoopAllocator final : public actuation::Allocator {
     py::gil_scoped_acquire gil;  // the Python objects are released under the GIL
     py_.reset();
   }
-  actuation::ActuatorOutput apply(const Vec4& u_cmd) const override {
+  void apply(const Vec4& u_cmd, actuation::ActuatorOutput& out) const override {
     py::gil_scoped_acquire gil;
     put(py_->u, u_cmd.data(), 4);
     const py::object r = py_->alloc->apply(py_->u);
@@ -66,7 +66,7 @@ class PyLoopAllocator final : public actuation::Allocator {
                                  "] = " + std::to_string(s_app[i]) +
                                  ": expected a squared rotor speed in [0, w_max^2] = [0, " +
                                  std::to_string(mixer_.s_max()) + "] rad^2/s^2");
-    return mixer_.output(u_cmd, mixer_.M_inv() * u_cmd, s_app, mixer_.M() * s_app);
+    out = mixer_.output(u_cmd, mixer_.M_inv() * u_cmd, s_app, mixer_.M() * s_app);
   }
 
  private:

@@ -2,8 +2,8 @@
 // Controllers written in Python (awquad.Controller) for the C++ closed loop, and the paper's
 // controller (control::AwcController) as one Python can call (awquad.PaperController).
 //
-// The loop calls control::Controller::step() every control period; PyLoopController, the
-// control::Controller the loop holds, fills preallocated numpy arrays in place (no Python
+// The loop calls control::Controller::step(in, out) every control period; PyLoopController,
+// the control::Controller the loop holds, fills preallocated numpy arrays in place (no Python
 // object per step besides the call itself) and calls the Python object's step(state, vel_c),
 // which returns [T, tau1, tau2, tau3]. The GIL is held throughout (the loop runs in the
 // calling thread): a Python exception in step() (KeyboardInterrupt included) ends the run and
@@ -16,6 +16,7 @@
 
 #include "awquad/control/awc_controller.hpp"
 #include "awquad/control/controller.hpp"
+#include "awquad/sim/closed_loop.hpp"
 #include "awquad/sim/scenario.hpp"
 
 namespace awquad::python {
@@ -145,7 +146,7 @@ class PyLoopController final : public control::Controller {
     state_.fill(0.0, x0, Vec3::Zero());
     ctl_->reset(state_.d);
   }
-  const control::ControlOutput& step(const control::ControlInput& in) override {
+  void step(const control::ControlInput& in, control::ControlOutput& out) override {
     py::gil_scoped_acquire gil;
     state_.fill(in.t_s, in.x, in.accel_meas_W);
     put(vel_c_, in.vel_c_W.data(), 3);
@@ -155,10 +156,9 @@ class PyLoopController final : public control::Controller {
       throw std::runtime_error(
           "awquad.Controller.step() must return 4 numbers [T, tau1, tau2, tau3], got " +
           std::string(py::str(r)));
-    out_ = control::ControlOutput{};
-    out_.u_cmd = vec4(u);
-    out_.u_nominal = out_.u_cmd;
-    return out_;
+    out = control::ControlOutput{};
+    out.u_cmd = vec4(u);
+    out.u_nominal = out.u_cmd;
   }
   void commit(const actuation::ActuatorOutput& act) override {
     py::gil_scoped_acquire gil;
@@ -178,7 +178,6 @@ class PyLoopController final : public control::Controller {
   StateDict state_;
   ActuatorDict act_;
   py::array_t<double> vel_c_ = zeros(3);
-  control::ControlOutput out_;
 };
 
 /// awquad.PaperController(scenario, case): the paper's AWC controller (control::AwcController)
@@ -188,10 +187,7 @@ class PaperController final : public PyController {
   PaperController(const sim::Scenario& sc, const sim::CaseSpec& cs)
       : mixer_(sc.vehicle),
         ctl_(control::ControllerContext{sc.vehicle, mixer_, sc.simulation.control_dt(), cs.saturation,
-                                        cs.awc,
-                                        actuation::make_allocator({mixer_, sc.px4_yaw_headroom},
-                                                                  cs.allocation, cs.saturation)
-                                            ->admits_exact_awc_loop()},
+                                        cs.awc, sim::exact_awc_loop_applies(cs)},
              sc.controller) {}
   void reset(const py::dict& state) override { ctl_.reset(StateDict::read(state)); }
   py::object step(const py::dict& state, const py::array_t<double>& vel_c_W) override {
@@ -200,9 +196,9 @@ class PaperController final : public PyController {
     in.x = StateDict::read(state);
     in.vel_c_W = vec3(vel_c_W);
     in.accel_meas_W = vec3(state["accel_W"].cast<py::array_t<double>>());
-    const control::ControlOutput& out = ctl_.step(in);
+    ctl_.step(in, out_);
     py::array_t<double> u(4);
-    put(u, out.u_cmd.data(), 4);
+    put(u, out_.u_cmd.data(), 4);
     return u;
   }
   void commit(const py::dict& act) override { ctl_.commit(ActuatorDict::read(act)); }
@@ -210,6 +206,7 @@ class PaperController final : public PyController {
  private:
   actuation::Mixer mixer_;
   control::AwcController ctl_;
+  control::ControlOutput out_;
 };
 
 }  // namespace awquad::python

@@ -47,9 +47,10 @@ Vec4 yaw_free(const Vec4& u) { return {u[0], u[1], u[2], 0.0}; }
 
 bool within(const Vec4& s, double smax) { return s.minCoeff() >= 0.0 && s.maxCoeff() <= smax; }
 
-// Allocator::apply_into (the closed loop's call) gives apply()'s record byte for byte, for
-// every registered allocator and the unsaturated one, saturating or not.
-TEST(Allocators, ApplyIntoEqualsApplyBitForBit) {
+// Allocator::apply into a record that held anything (the closed loop's call, into its step
+// record), and with u_cmd the record's own u_cmd, gives a fresh record's bytes, for every
+// registered allocator and the unsaturated one, saturating or not.
+TEST(Allocators, ApplyInPlaceEqualsFreshRecordBitForBit) {
   const Fixture f;
   std::mt19937 rng(16);
   std::uniform_real_distribution<double> s(-0.6 * f.smax, 1.6 * f.smax);
@@ -59,17 +60,23 @@ TEST(Allocators, ApplyIntoEqualsApplyBitForBit) {
       const auto a = awquad::actuation::make_allocator({f.mx, 0.15}, name, saturation);
       for (int n = 0; n < 500; ++n) {
         const Vec4 u = f.mx.M() * Vec4(s(rng), s(rng), s(rng), s(rng));
-        const ActuatorOutput ref = a->apply(u);
+        const ActuatorOutput ref = awquad::actuation::apply(*a, u);
         ActuatorOutput out;
         out.w_app.setConstant(NAN);
+        out.deadzone.setConstant(NAN);
         out.any_rotor_saturated = !ref.any_rotor_saturated;
-        a->apply_into(u, out);
+        a->apply(u, out);
+        ActuatorOutput self = out;
+        self.u_cmd = u;
+        self.s_app.setConstant(NAN);
+        a->apply(self.u_cmd, self);
         const auto eq = [](const Vec4& x, const Vec4& y) { return std::memcmp(&x, &y, sizeof x) == 0; };
-        ASSERT_TRUE(eq(out.u_cmd, ref.u_cmd) && eq(out.s_cmd, ref.s_cmd) &&
-                    eq(out.s_app, ref.s_app) && eq(out.w_app, ref.w_app) &&
-                    eq(out.u_app, ref.u_app) && eq(out.deadzone, ref.deadzone) &&
-                    out.any_rotor_saturated == ref.any_rotor_saturated)
-            << name << " " << n;
+        for (const ActuatorOutput* o : {&out, &self})
+          ASSERT_TRUE(eq(o->u_cmd, ref.u_cmd) && eq(o->s_cmd, ref.s_cmd) &&
+                      eq(o->s_app, ref.s_app) && eq(o->w_app, ref.w_app) &&
+                      eq(o->u_app, ref.u_app) && eq(o->deadzone, ref.deadzone) &&
+                      o->any_rotor_saturated == ref.any_rotor_saturated)
+              << name << " " << n << (o == &self ? " (u_cmd aliased)" : "");
       }
     }
   }
@@ -84,8 +91,7 @@ TEST(Allocators, NamesRoundTripAndBadNameIsAnInputError) {
     ASSERT_NE(allocator_registry().get(name), nullptr) << name;
     const auto a = awquad::actuation::make_allocator({f.mx, 0.15}, name, true);
     const Vec4 u(12.0, 0.3, -0.2, 0.04);  // saturates
-    EXPECT_EQ(a->apply(u).s_app, allocate(f.mx, s, u)) << name;
-    EXPECT_EQ(a->admits_exact_awc_loop(), s == AllocationStrategy::Clip) << name;
+    EXPECT_EQ(awquad::actuation::apply(*a, u).s_app, allocate(f.mx, s, u)) << name;
   }
   try {
     (void)awquad::actuation::make_allocator({f.mx, 0.15}, "ardupilot", true, "cases[1].allocation");

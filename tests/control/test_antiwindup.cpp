@@ -50,7 +50,7 @@ Sample frozen_saturation(AntiWindup scheme) {
   for (int k = 1; k <= 30000; ++k) {
     in.t_s = k * dt;
     in.vel_c_W = k <= 1000 ? Vec3(0.2, 0.0, 0.0) : Vec3(20.0, 0.0, -20.0);  // z down: climb
-    const ControlOutput& out = c.step(in);
+    const ControlOutput out = step(c, in);
     c.commit(mixer.apply(out.u_cmd, true));
     if (k == 1000) {
       s.vel_i_pre = c.state().vel_i_W;

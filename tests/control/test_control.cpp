@@ -33,6 +33,15 @@ using awquad::control::AwcLoopSolution;
 using awquad::control::CompanionFilter;
 using awquad::model::VehicleParams;
 
+/// One step of the paper controller at x with the command vel_c (no time, no accelerometer).
+awquad::control::ControlOutput step_at(awquad::control::AwcController& c,
+                                       const awquad::model::RigidBodyState& x, const Vec3& vel_c) {
+  awquad::control::ControlInput in;
+  in.x = x;
+  in.vel_c_W = vel_c;
+  return awquad::control::step(c, in);
+}
+
 double factorial(int n) { return n <= 1 ? 1.0 : n * factorial(n - 1); }
 double binomial(int n, int k) { return factorial(n) / (factorial(k) * factorial(n - k)); }
 
@@ -480,7 +489,7 @@ TEST(Controller, HoverAtRestGivesWeightAndNoTorque) {
     x.p_W = Vec3(0.0, 1.5, 3.0);
     c.reset(x);
     for (int k = 0; k < 10; ++k) {
-      const auto& o = c.step(x, Vec3::Zero());
+      const auto& o = step_at(c, x, Vec3::Zero());
       EXPECT_NEAR(o.u_cmd[0], vp.mass_kg * vp.gravity, 1e-12);
       EXPECT_LT(o.u_cmd.tail<3>().cwiseAbs().maxCoeff(), 1e-15);
       EXPECT_LT(o.omega_d_B.norm() + o.omega_d_dot_B.norm() + o.Phi_d.norm(), 1e-15);
@@ -510,7 +519,7 @@ Trace closed_loop(awquad::control::AttitudeDerivatives deriv, double dt = 1e-3, 
   Trace tr;
   const int steps = static_cast<int>(std::lround(3.0 / dt));
   for (int k = 0; k < steps; ++k) {
-    const auto& o = c.step(x, vel_c);
+    const auto& o = step_at(c, x, vel_c);
     tr.omega_d.push_back(o.omega_d_B);
     tr.omega_d_dot.push_back(o.omega_d_dot_B);
     const auto act = mixer.apply(o.u_cmd, false);
@@ -602,8 +611,8 @@ TEST(Controller, EqualGainAwcLeavesAchievedChannelsUnchanged) {
   c2.reset(x);
   int saturated = 0;
   for (int k = 0; k < 20; ++k) {
-    const auto o3 = c3.step(x, Vec3(5.0, 0.0, -3.0));
-    const auto o2 = c2.step(x, Vec3(5.0, 0.0, -3.0));
+    const auto o3 = step_at(c3, x, Vec3(5.0, 0.0, -3.0));
+    const auto o2 = step_at(c2, x, Vec3(5.0, 0.0, -3.0));
     EXPECT_LT((o3.u_nominal - o2.u_nominal).cwiseAbs().maxCoeff(), 1e-12);
     if (o.saturated(o3.u_nominal)) {
       ++saturated;
@@ -627,12 +636,12 @@ TEST(Controller, OneSampleDelayUsesLastDeadzone) {
   awquad::model::RigidBodyState x;
   x.omega_B = Vec3(3.0, 0.0, 0.0);
   c.reset(x);
-  const auto o1 = c.step(x, Vec3(4.0, 0.0, -2.0));
+  const auto o1 = step_at(c, x, Vec3(4.0, 0.0, -2.0));
   EXPECT_EQ(o1.u_cmd, o1.u_nominal);  // no deadzone known yet
   const auto act = c.mixer().apply(o1.u_cmd, true);
   ASSERT_TRUE(act.any_rotor_saturated);
   c.commit(act);
-  const auto o2 = c.step(x, Vec3(4.0, 0.0, -2.0));
+  const auto o2 = step_at(c, x, Vec3(4.0, 0.0, -2.0));
   const Vec4 KA(1.5, 0.5, 2.0, 1.0);
   EXPECT_LT((o2.u_cmd - (o2.u_nominal - KA.cwiseProduct(act.deadzone))).cwiseAbs().maxCoeff(), 1e-15);
 }
@@ -672,12 +681,12 @@ TEST(Controller, GivenAttitudeGivesTheSameOutputBitForBit) {
       in.x = x;
       in.vel_c_W = Vec3(2.0 * U(rng), 2.0 * U(rng), U(rng));
       in.accel_meas_W = Vec3(U(rng), U(rng), 9.0 + U(rng));
-      const awquad::control::ControlOutput oa = a.step(in);
+      const awquad::control::ControlOutput oa = awquad::control::step(a, in);
       const awquad::Mat3 R = x.R_WB();
       const Vec3 Phi = awquad::euler_from_rotation(R);
       in.R_WB = &R;
       in.Phi = &Phi;
-      const awquad::control::ControlOutput ob = b.step(in);
+      const awquad::control::ControlOutput ob = awquad::control::step(b, in);
       ASSERT_EQ(oa.u_cmd, ob.u_cmd) << k;
       ASSERT_EQ(oa.u_nominal, ob.u_nominal) << k;
       ASSERT_EQ(oa.Phi_d, ob.Phi_d) << k;

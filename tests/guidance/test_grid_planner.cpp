@@ -111,7 +111,7 @@ TEST(GridPlanner, ReplansWhenANewObstacleAppearsOnThePath) {
   const Mat3 R = Mat3::Identity();
   const Vec3 p = s.start;
   const std::vector<Vec3> none;
-  (void)g.command({0.0, p, R, s.goal, none});
+  (void)command(g, {0.0, p, R, s.goal, none});
   ASSERT_EQ(g.plans(), 1);
   // The first plan, in an empty map, crosses x = 2 near the straight line.
   bool crosses_wall = false;
@@ -119,11 +119,11 @@ TEST(GridPlanner, ReplansWhenANewObstacleAppearsOnThePath) {
     crosses_wall |= std::abs(c.x() - 2.0) < 0.1 && c.y() > -1.5 && c.y() < 3.0;
   ASSERT_TRUE(crosses_wall);
   // Nothing new: no new plan.
-  (void)g.command({0.5, p, R, s.goal, none});
+  (void)command(g, {0.5, p, R, s.goal, none});
   EXPECT_EQ(g.plans(), 1);
   // The scan now shows a wall across the path: a new plan at once, round the wall.
   const std::vector<Vec3> wall = wall_points_B(p);
-  (void)g.command({0.501, p, R, s.goal, wall});
+  (void)command(g, {0.501, p, R, s.goal, wall});
   EXPECT_EQ(g.plans(), 2);
   EXPECT_TRUE(g.blocked_at(Vec3(2.0, 1.0, 2.0)));
   const std::vector<Vec3> path = g.path_W();
@@ -131,7 +131,7 @@ TEST(GridPlanner, ReplansWhenANewObstacleAppearsOnThePath) {
   for (const Vec3& c : path) EXPECT_FALSE(g.blocked_at(c)) << c.transpose();
   EXPECT_LT(path.back().x() - s.goal.x(), 0.1);
   // The same scan again changes nothing: no new plan.
-  (void)g.command({0.9, p, R, s.goal, wall});
+  (void)command(g, {0.9, p, R, s.goal, wall});
   EXPECT_EQ(g.plans(), 2);
 }
 
@@ -155,7 +155,7 @@ TEST(GridPlanner, NeverCommandsTowardASensedPointCloserThanItsInflation) {
     }
     const Vec3 v_meas(2.0 * u(rng), 2.0 * u(rng), 0.5 * u(rng));
     GuidanceInput in{0.001 * k, p, R, s.goal, pts, &v_meas};
-    const GuidanceCommand c = g.command(in);
+    const GuidanceCommand c = command(g, in);
     for (const Vec3& b : pts)
       if (b.norm() < gp.inflation_m) {
         EXPECT_LE(c.vel_c_W.dot(R * b), 1e-12) << "step " << k;
@@ -173,12 +173,12 @@ TEST(GridPlanner, ABlockedPathReplansAtOnceAnOffPathChangeWaits) {
   GridPlannerGuidance g(GridPlannerParams::from(s.params), s.settings());
   const Mat3 R = Mat3::Identity();
   const Vec3 p = s.start;
-  (void)g.command({0.0, p, R, s.goal, {}});
+  (void)command(g, {0.0, p, R, s.goal, {}});
   ASSERT_EQ(g.plans(), 1);
   const std::vector<Vec3> off = {Vec3(-5.0, -8.0, 2.0) - p};  // far from the path
-  (void)g.command({0.001, p, R, s.goal, off});
+  (void)command(g, {0.001, p, R, s.goal, off});
   EXPECT_EQ(g.plans(), 1);
-  (void)g.command({0.002, p, R, s.goal, wall_points_B(p)});
+  (void)command(g, {0.002, p, R, s.goal, wall_points_B(p)});
   EXPECT_EQ(g.plans(), 2);
 }
 
@@ -186,7 +186,7 @@ TEST(GridPlanner, ResetForgetsTheMap) {
   const Mission s = with({});
   GridPlannerGuidance g(GridPlannerParams::from(s.params), s.settings());
   const Mat3 R = Mat3::Identity();
-  (void)g.command({0.0, s.start, R, s.goal, wall_points_B(s.start)});
+  (void)command(g, {0.0, s.start, R, s.goal, wall_points_B(s.start)});
   EXPECT_TRUE(g.blocked_at(Vec3(2.0, 1.0, 2.0)));
   g.reset();
   EXPECT_FALSE(g.blocked_at(Vec3(2.0, 1.0, 2.0)));

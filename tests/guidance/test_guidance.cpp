@@ -237,8 +237,8 @@ TEST(GuidanceParams, Validation) {
   EXPECT_THROW(gp.validate(), awquad::InputError);
 }
 
-// command_into / velocity_command_eq45 into a record (ClosedLoop's call) fill a record that
-// held anything with command()'s bits, for random poses, goals and points near the vehicle.
+// Guidance::command / velocity_command_eq45 into a record that held anything (ClosedLoop's
+// call, into its step record) give a fresh record's bits, for random poses, goals and points near the vehicle.
 TEST(VelocityCommand, IntoARecordEqualsTheReturnedCommandBitForBit) {
   const GuidanceParams gp;
   awquad::guidance::PotentialFieldGuidance g(gp);
@@ -257,11 +257,11 @@ TEST(VelocityCommand, IntoARecordEqualsTheReturnedCommandBitForBit) {
     const Vec3 goal = n % 7 == 0 ? p : Vec3(20.0 * U(rng), 20.0 * U(rng), -2.0);
     pts.clear();
     for (int i = 0; i < n % 9; ++i) pts.push_back(Vec3(2.0 * U(rng), 1.5 * U(rng), U(rng)));
-    const awquad::guidance::GuidanceCommand ref = g.command({0.0, p, R, goal, pts});
+    const awquad::guidance::GuidanceCommand ref = awquad::guidance::command(g, {0.0, p, R, goal, pts});
     awquad::guidance::GuidanceCommand out;
     out.rep_W.setConstant(NAN);
     out.n_e = -5;
-    g.command_into({0.0, p, R, goal, pts}, out);
+    g.command({0.0, p, R, goal, pts}, out);
     ASSERT_TRUE(same(out, ref)) << n;
     awquad::guidance::GuidanceCommand direct;
     direct.attr_W.setConstant(3.0);

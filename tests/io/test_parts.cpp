@@ -23,24 +23,22 @@ class ThrustOnly final : public control::Controller {
   ThrustOnly(const control::ControllerContext& ctx, const PartParams& p)
       : T_(p.get("gain") * ctx.vehicle.mass_kg * ctx.vehicle.gravity) {}
   void reset(const model::RigidBodyState&) override {}
-  const control::ControlOutput& step(const control::ControlInput&) override {
-    out_.u_cmd << T_, 0.0, 0.0, 0.0;
-    return out_;
+  void step(const control::ControlInput&, control::ControlOutput& out) override {
+    out = control::ControlOutput{};
+    out.u_cmd << T_, 0.0, 0.0, 0.0;
   }
 
  private:
   double T_;
-  control::ControlOutput out_;
 };
 
 /// Commands a constant velocity (param "speed" along +x).
 class Constant final : public guidance::Guidance {
  public:
   explicit Constant(double speed) : speed_(speed) {}
-  guidance::GuidanceCommand command(const guidance::GuidanceInput&) override {
-    guidance::GuidanceCommand c;
-    c.vel_c_W = Vec3(speed_, 0.0, 0.0);
-    return c;
+  void command(const guidance::GuidanceInput&, guidance::GuidanceCommand& out) override {
+    out = guidance::GuidanceCommand{};
+    out.vel_c_W = Vec3(speed_, 0.0, 0.0);
   }
 
  private:
@@ -146,9 +144,9 @@ std::atomic<long> g_counting_calls{0};
 class CountingClip final : public actuation::Allocator {
  public:
   explicit CountingClip(const actuation::Mixer& m) : mixer_(m) {}
-  actuation::ActuatorOutput apply(const Vec4& u_cmd) const override {
+  void apply(const Vec4& u_cmd, actuation::ActuatorOutput& out) const override {
     ++g_counting_calls;
-    return mixer_.apply(u_cmd, true);
+    mixer_.apply_into(u_cmd, true, out);
   }
 
  private:
@@ -174,8 +172,8 @@ TEST(Parts, ACaseNamesARegisteredAllocator) {
   g_counting_calls = 0;
   const sim::RunResult a = sim::run_case(sc, sc.cases[0]);
   EXPECT_EQ(g_counting_calls.load(), sc.simulation.control_steps() + 1);  // t = 0 to the end, inclusive
-  // Same arithmetic as clip, but the loop cannot know it: the AWC loop is closed the general
-  // way (admits_exact_awc_loop() is false), so the trace need not equal clip's bit for bit.
+  // Same arithmetic as clip, but the case cannot know it: the AWC loop is closed the general
+  // way (sim::exact_awc_loop_applies is false), so the trace need not equal clip's bit for bit.
   EXPECT_EQ(a.metrics.outcome, sim::run_case(sc, sc.cases[1]).metrics.outcome);
   // An unknown name: located, with the registered names and the nearest one.
   const std::string e = error_of(

@@ -5,7 +5,9 @@
 
 #include <cmath>
 #include <cstring>
+#include <string>
 
+#include "awquad/actuation/allocator.hpp"
 #include "awquad/control/awc_controller.hpp"
 #include "awquad/io/scenario_file.hpp"
 #include "awquad/sim/closed_loop.hpp"
@@ -24,12 +26,12 @@ class HoverController final : public control::Controller {
     p0_W = x0.p_W;
     last_t_s = -1.0;
   }
-  const control::ControlOutput& step(const control::ControlInput& in) override {
+  void step(const control::ControlInput& in, control::ControlOutput& out) override {
     ++steps;
     EXPECT_GT(in.t_s, last_t_s);
     last_t_s = in.t_s;
-    out_.u_cmd << weight_N_, 0.0, 0.0, 0.0;
-    return out_;
+    out = control::ControlOutput{};
+    out.u_cmd << weight_N_, 0.0, 0.0, 0.0;
   }
   void commit(const actuation::ActuatorOutput& act) override {
     ++commits;
@@ -42,7 +44,6 @@ class HoverController final : public control::Controller {
 
  private:
   double weight_N_;
-  control::ControlOutput out_;
 };
 
 TEST(ControllerInterface, TheLoopStepsTheCallersController) {
@@ -84,13 +85,15 @@ TEST(ControllerInterface, BorrowedPaperControllerFliesAsTheLoopsOwn) {
   }
 }
 
-/// Forwards to a paper controller through step() only: the loop then takes the interface's
-/// default step_into (a copy of step()'s result).
-class StepOnly final : public control::Controller {
+/// Forwards to a paper controller, which writes a fresh record (control::step) that is then
+/// copied into the loop's: the loop's own controller fills the loop's record in place.
+class FreshRecord final : public control::Controller {
  public:
-  explicit StepOnly(control::AwcController& c) : c_(c) {}
+  explicit FreshRecord(control::AwcController& c) : c_(c) {}
   void reset(const model::RigidBodyState& x0) override { c_.reset(x0); }
-  const control::ControlOutput& step(const control::ControlInput& in) override { return c_.step(in); }
+  void step(const control::ControlInput& in, control::ControlOutput& out) override {
+    out = control::step(c_, in);
+  }
   void commit(const actuation::ActuatorOutput& act) override { c_.commit(act); }
 
  private:
@@ -108,10 +111,10 @@ bool same_output(const control::ControlOutput& a, const control::ControlOutput& 
          a.awc_how == b.awc_how;
 }
 
-// AwcController::step_into writes the loop's record directly: every field of every step
-// must equal what step() returns (the default path), over saturated AWC steps (T_A feeds
-// the next step's model thrust) and the one-sample-delay loop.
-TEST(ControllerInterface, PaperControllerStepIntoEqualsStepBitForBit) {
+// AwcController::step writes the loop's record in place (it holds the step before last on
+// entry): every field of every step must equal a fresh record's, over saturated AWC steps
+// (T_A feeds the next step's model thrust) and the one-sample-delay loop.
+TEST(ControllerInterface, PaperControllerInPlaceEqualsFreshRecordBitForBit) {
   const Scenario sc = io::paper_scenario({{"simulation.duration", "6.0"}});
   for (const bool delay : {false, true}) {
     Scenario s = sc;
@@ -123,10 +126,10 @@ TEST(ControllerInterface, PaperControllerStepIntoEqualsStepBitForBit) {
                                        cs.saturation, cs.awc, /*exact_awc_loop=*/true},
             s.controller);
       };
-      ClosedLoop own(s, cs);  // the loop's own controller: step_into
+      ClosedLoop own(s, cs);  // the loop's own controller, in place
       control::AwcController awc = make(own);
-      StepOnly step_only(awc);
-      ClosedLoop copied(s, cs, step_only);
+      FreshRecord fresh(awc);
+      ClosedLoop copied(s, cs, fresh);
       long saturated = 0;
       while (!own.done()) {
         const StepView& a = own.step();
@@ -152,6 +155,28 @@ TEST(ControllerInterface, NonClipAllocatorClosesTheAwcLoopWithTheDelay) {
   EXPECT_EQ(px4.config().awc_loop, control::AwcLoop::OneSampleDelay);
 }
 
+// The case decides which AWC loop closes: exact with the rotor-by-rotor clip (or without
+// saturation, whatever the allocation names), else the one-sample delay; and the controller
+// a loop builds for the case closes the loop so.
+TEST(ControllerInterface, TheCaseDecidesTheExactAwcLoop) {
+  const Scenario sc = io::paper_scenario({{"simulation.duration", "0.01"}});
+  for (const std::string& name : actuation::allocator_registry().names()) {
+    for (const bool saturation : {false, true}) {
+      CaseSpec cs = sc.cases.at(2);
+      cs.allocation = name;
+      cs.saturation = saturation;
+      const bool exact = !saturation || name == "clip";
+      EXPECT_EQ(exact_awc_loop_applies(cs), exact) << name << " saturation " << saturation;
+      ClosedLoop loop(sc, cs);
+      const auto* awc = dynamic_cast<const control::AwcController*>(&loop.controller());
+      ASSERT_NE(awc, nullptr);
+      EXPECT_EQ(awc->config().awc_loop,
+                exact ? control::AwcLoop::Exact : control::AwcLoop::OneSampleDelay)
+          << name << " saturation " << saturation;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace awquad::sim
 
@@ -163,15 +188,14 @@ class BadTorqueController final : public control::Controller {
  public:
   BadTorqueController(double weight_N, double bad) : weight_N_(weight_N), bad_(bad) {}
   void reset(const model::RigidBodyState&) override { k_ = 0; }
-  const control::ControlOutput& step(const control::ControlInput&) override {
-    out_.u_cmd << weight_N_, (k_++ >= 5 ? bad_ : 0.0), 0.0, 0.0;
-    return out_;
+  void step(const control::ControlInput&, control::ControlOutput& out) override {
+    out = control::ControlOutput{};
+    out.u_cmd << weight_N_, (k_++ >= 5 ? bad_ : 0.0), 0.0, 0.0;
   }
 
  private:
   double weight_N_, bad_;
   int k_ = 0;
-  control::ControlOutput out_;
 };
 
 TEST(ControllerInterface, ANonFiniteStateEndsTheRunAsDiverged) {

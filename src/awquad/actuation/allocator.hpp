@@ -80,30 +80,32 @@ ActuatorOutput apply_allocation(const Mixer& mixer, const AllocationConfig& conf
                                 const Vec4& u_cmd);
 
 /// The allocator interface: what the closed loop applies a controller's command through.
-/// apply() returns Mixer::output's record (u_cmd, s_cmd = M^-1 u_cmd, s_app, w_app, u_app,
-/// deadzone Dz = u_cmd - u_app, any_rotor_saturated) and must not allocate.
+/// apply() writes Mixer::output's record (u_cmd, s_cmd = M^-1 u_cmd, s_app, w_app, u_app,
+/// deadzone Dz = u_cmd - u_app, any_rotor_saturated), every field, and must not allocate.
+/// (Which AWC loop a controller closes is the case's concern, not the allocator's:
+/// ControllerContext::exact_awc_loop.)
 class Allocator {
  public:
   virtual ~Allocator() = default;
-  virtual ActuatorOutput apply(const Vec4& u_cmd) const = 0;
-  /// apply(u_cmd) written into out (ClosedLoop fills its step record in place). The default
-  /// copies apply()'s result; an allocator may write out directly, with the same values.
-  virtual void apply_into(const Vec4& u_cmd, ActuatorOutput& out) const { out = apply(u_cmd); }
-  /// True when the achieved channels are M clip(M^-1 u), rotor by rotor (or nothing saturates):
-  /// the deadzone the exact AWC loop solve (control::solve_awc_loop) assumes. A controller
-  /// paired with an allocator that does not admit it closes its AWC loop otherwise.
-  virtual bool admits_exact_awc_loop() const { return false; }
+  /// The record for u_cmd, written into out (ClosedLoop passes its step record, filled in
+  /// place). u_cmd may be out.u_cmd.
+  virtual void apply(const Vec4& u_cmd, ActuatorOutput& out) const = 0;
 };
+
+/// a.apply(u_cmd, out) into a fresh record, returned (a convenience for tests and scripts).
+inline ActuatorOutput apply(const Allocator& a, const Vec4& u_cmd) {
+  ActuatorOutput out;
+  a.apply(u_cmd, out);
+  return out;
+}
 
 /// Case 1: rotors that do not saturate; the command is applied as M M^-1 u (Mixer::apply(u, false)).
 class UnsaturatedAllocator final : public Allocator {
  public:
   explicit UnsaturatedAllocator(const Mixer& mixer) : mixer_(mixer) {}
-  ActuatorOutput apply(const Vec4& u_cmd) const override { return mixer_.apply(u_cmd, false); }
-  void apply_into(const Vec4& u_cmd, ActuatorOutput& out) const override {
+  void apply(const Vec4& u_cmd, ActuatorOutput& out) const override {
     mixer_.apply_into(u_cmd, false, out);
   }
-  bool admits_exact_awc_loop() const override { return true; }
 
  private:
   Mixer mixer_;
@@ -113,11 +115,9 @@ class UnsaturatedAllocator final : public Allocator {
 class ClipAllocator final : public Allocator {
  public:
   explicit ClipAllocator(const Mixer& mixer) : mixer_(mixer) {}
-  ActuatorOutput apply(const Vec4& u_cmd) const override { return mixer_.apply(u_cmd, true); }
-  void apply_into(const Vec4& u_cmd, ActuatorOutput& out) const override {
+  void apply(const Vec4& u_cmd, ActuatorOutput& out) const override {
     mixer_.apply_into(u_cmd, true, out);
   }
-  bool admits_exact_awc_loop() const override { return true; }
 
  private:
   Mixer mixer_;
@@ -129,8 +129,8 @@ class Px4Allocator final : public Allocator {
   Px4Allocator(const Mixer& mixer, bool airmode, double yaw_headroom)
       : mixer_(mixer),
         config_{airmode ? AllocationStrategy::Px4Airmode : AllocationStrategy::Px4, yaw_headroom} {}
-  ActuatorOutput apply(const Vec4& u_cmd) const override {
-    return apply_allocation(mixer_, config_, u_cmd);
+  void apply(const Vec4& u_cmd, ActuatorOutput& out) const override {
+    out = apply_allocation(mixer_, config_, u_cmd);
   }
 
  private:
@@ -144,8 +144,8 @@ class UniformAllocator final : public Allocator {
   explicit UniformAllocator(const Mixer& mixer) : mixer_(mixer) {
     config_.strategy = AllocationStrategy::Uniform;
   }
-  ActuatorOutput apply(const Vec4& u_cmd) const override {
-    return apply_allocation(mixer_, config_, u_cmd);
+  void apply(const Vec4& u_cmd, ActuatorOutput& out) const override {
+    out = apply_allocation(mixer_, config_, u_cmd);
   }
 
  private:

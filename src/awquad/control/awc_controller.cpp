@@ -73,7 +73,6 @@ void AwcController::reset(const model::RigidBodyState& x0) {
   tau_app_last_.setZero();
   dz_last_.setZero();
   T_A_step_ = 0.0;
-  out_ = ControlOutput{};
 }
 
 void AwcController::commit(const actuation::ActuatorOutput& act) {
@@ -84,31 +83,13 @@ void AwcController::commit(const actuation::ActuatorOutput& act) {
   dz_last_ = act.deadzone;
 }
 
-const ControlOutput& AwcController::step(const ControlInput& in) {
-  if (in.R_WB && in.Phi) return step_at(in.x, *in.R_WB, *in.Phi, in.vel_c_W, in.accel_meas_W);
-  return step(in.x, in.vel_c_W, in.accel_meas_W);
-}
-
-void AwcController::step_into(const ControlInput& in, ControlOutput& out) {
+void AwcController::step(const ControlInput& in, ControlOutput& out) {
   if (in.R_WB && in.Phi) {
     step_at_into(in.x, *in.R_WB, *in.Phi, in.vel_c_W, in.accel_meas_W, out);
   } else {
     const Mat3 R = in.x.R_WB();
     step_at_into(in.x, R, euler_from_rotation(R), in.vel_c_W, in.accel_meas_W, out);
   }
-}
-
-const ControlOutput& AwcController::step(const model::RigidBodyState& x, const Vec3& vel_c_W,
-                                         const Vec3& accel_meas_W) {
-  const Mat3 R = x.R_WB();
-  return step_at(x, R, euler_from_rotation(R), vel_c_W, accel_meas_W);
-}
-
-const ControlOutput& AwcController::step_at(const model::RigidBodyState& x, const Mat3& R,
-                                            const Vec3& Phi, const Vec3& vel_c_W,
-                                            const Vec3& accel_meas_W) {
-  step_at_into(x, R, Phi, vel_c_W, accel_meas_W, out_);
-  return out_;
 }
 
 void AwcController::step_at_into(const model::RigidBodyState& x, const Mat3& R, const Vec3& Phi,

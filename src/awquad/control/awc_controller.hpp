@@ -3,7 +3,7 @@
 /// controller, one implementation of control::Controller (registered as "awc", the default).
 ///
 /// One call to step() takes the measured state and the guidance velocity command (eq. 45) and
-/// returns the commanded thrust and torques (eqs. 9 and 27) with every intermediate signal
+/// writes the commanded thrust and torques (eqs. 9 and 27) with every intermediate signal
 /// (for the trace). The controller runs at a fixed rate; its outputs are held (zero-order
 /// hold) by the simulation until the next call.
 #include <string>
@@ -83,18 +83,10 @@ class AwcController final : public Controller {
   void reset(const model::RigidBodyState& x0) override;
 
   /// One control step at the measured state in.x with the guidance command in.vel_c_W
-  /// (eq. 45). Advances the internal filters by one control period. in.accel_meas_W is used
-  /// only with measured_acceleration.
-  const ControlOutput& step(const ControlInput& in) override;
-  /// step(in) into out, without the copy (every field of out written).
-  void step_into(const ControlInput& in, ControlOutput& out) override;
-  /// step() without a time (the law does not use it).
-  const ControlOutput& step(const model::RigidBodyState& x, const Vec3& vel_c_W,
-                            const Vec3& accel_meas_W = Vec3::Zero());
-  /// The same with the attitude of x given: R = x.R_WB(), Phi = euler_from_rotation(R)
-  /// (ControlInput::R_WB, ::Phi; the same result as step(x, ...)).
-  const ControlOutput& step_at(const model::RigidBodyState& x, const Mat3& R, const Vec3& Phi,
-                               const Vec3& vel_c_W, const Vec3& accel_meas_W);
+  /// (eq. 45), into out (every field written). Advances the internal filters by one control
+  /// period. Uses in.R_WB and in.Phi when given (else converts in.x.q_WB); in.accel_meas_W
+  /// only with measured_acceleration; in.t_s not at all (the law is time-invariant).
+  void step(const ControlInput& in, ControlOutput& out) override;
 
   /// Tells the controller what the rotors achieved for its last command (for the achieved
   /// model thrust and the one-sample-delay AWC).
@@ -122,7 +114,6 @@ class AwcController final : public Controller {
   Vec3 tau_app_last_ = Vec3::Zero();
   Vec4 dz_last_ = Vec4::Zero();
   double T_A_step_ = 0.0;  ///< T_A of the last step's output (commit() keeps it)
-  ControlOutput out_;      ///< what step() returns
 
   /// The control law: one step at (x, R, Phi) into o.
   void step_at_into(const model::RigidBodyState& x, const Mat3& R, const Vec3& Phi,

@@ -127,10 +127,9 @@ void CascadedController::reset(const model::RigidBodyState&) {
   e_rate_last_B_.setZero();
   have_last_ = false;
   dz_last_.setZero();
-  out_ = ControlOutput{};
 }
 
-const ControlOutput& CascadedController::step(const ControlInput& in) {
+void CascadedController::step(const ControlInput& in, ControlOutput& out) {
   const model::RigidBodyState& x = in.x;
   const Mat3 R = x.R_WB();
   const bool mraw = scheme_ == AntiWindup::Mraw;
@@ -167,26 +166,25 @@ const ControlOutput& CascadedController::step(const ControlInput& in) {
   Vec4 u0;
   u0 << T, tau;
   Vec4 u = u0;
-  out_.awc_how = AwcLoopSolution::Unsaturated;
+  out = ControlOutput{};  // the signals this controller has no counterpart of stay zero
   if (scheme_ == AntiWindup::StaticAwc && saturation_) {
     // Eqs. (9) and (27) with u0 this controller's output: u = u0 - K_A Dz(u).
     if (exact_awc_loop_) {
       const AwcLoopResult r = solve_awc_loop(mixer_, K_A_, u0);
       u = r.u;
-      out_.awc_how = r.how;
+      out.awc_how = r.how;
     } else {
       u = u0 - K_A_.cwiseProduct(dz_last_);
     }
   }
 
-  out_.u_cmd = u;
-  out_.u_nominal = y_c_;
-  out_.u_awc = u - y_c_;
-  out_.omega_d_B = omega_d;
-  out_.e_omega_B = -e_rate_B_;
-  out_.vel_d_W = in.vel_c_W;
-  out_.e_w = -e_vel_W_.z();
-  return out_;
+  out.u_cmd = u;
+  out.u_nominal = y_c_;
+  out.u_awc = u - y_c_;
+  out.omega_d_B = omega_d;
+  out.e_omega_B = -e_rate_B_;
+  out.vel_d_W = in.vel_c_W;
+  out.e_w = -e_vel_W_.z();
 }
 
 void CascadedController::commit(const actuation::ActuatorOutput& act) {

@@ -72,7 +72,7 @@ class CascadedController final : public Controller {
   CascadedController(const ControllerContext& ctx, const ControllerConfig& awc, const PartParams& p);
 
   void reset(const model::RigidBodyState& x0) override;
-  const ControlOutput& step(const ControlInput& in) override;
+  void step(const ControlInput& in, ControlOutput& out) override;
   void commit(const actuation::ActuatorOutput& act) override;
 
   AntiWindup scheme() const { return scheme_; }
@@ -107,7 +107,6 @@ class CascadedController final : public Controller {
   Vec3 f_req_ = Vec3::Zero(), f_lim_ = Vec3::Zero(), b3_d_ = Vec3::UnitZ();
   double T_unlimited_ = 0.0;
   Vec4 y_c_ = Vec4::Zero();  ///< the controller's output without the AW output terms
-  ControlOutput out_;
 };
 
 }  // namespace awquad::control

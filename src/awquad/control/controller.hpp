@@ -4,7 +4,7 @@
 /// "Extending awquad", shows how to write and register another).
 ///
 /// Once per control period the loop calls step() with the measured state and the guidance
-/// velocity command, applies the returned u_cmd = [T, tau1, tau2, tau3] through the allocator
+/// velocity command, applies the u_cmd = [T, tau1, tau2, tau3] it wrote through the allocator
 /// and the rotors (held over the period: zero-order hold), then tells the controller what the
 /// rotors achieved with commit(). reset() starts a new run. step() and commit() must not
 /// allocate (the loop is allocation-free per step; Stepping.StepAllocatesNothing).
@@ -60,9 +60,11 @@ struct ControllerContext {
   double control_dt_s;                  ///< control period [s]
   bool saturation;  ///< the rotors saturate (cases 2, 3): a deadzone Dz = u_cmd - u_app exists
   bool awc;         ///< the case asks for anti-windup compensation (case 3)
-  /// The allocator is the rotor-by-rotor clip that the exact AWC loop solve assumes
-  /// (solve_awc_loop); with any other allocator an AWC controller closes its loop otherwise
-  /// (the paper's: with the one-sample delay).
+  /// The case's deadzone is the one the exact AWC loop solve assumes (solve_awc_loop):
+  /// M clip(M^-1 u), rotor by rotor, i.e. the case's allocator is "clip" (or nothing
+  /// saturates). The case decides it when its loop is built (sim::exact_awc_loop_applies);
+  /// when false an AWC controller closes its loop otherwise (the paper's: with the one-sample
+  /// delay).
   bool exact_awc_loop;
   /// The case's anti-windup scheme (`[[cases]] antiwindup`; unset: static_awc when awc is on,
   /// else none). A controller with integrators applies it (docs/antiwindup.md); the paper's
@@ -76,13 +78,10 @@ class Controller {
   virtual ~Controller() = default;
   /// A new run starts at x0 (at rest at the start pose in a scenario run): forget all state.
   virtual void reset(const model::RigidBodyState& x0) = 0;
-  /// One control step: the command for [t_k, t_k+1). The result stays valid until the next
-  /// call. Must not allocate.
-  virtual const ControlOutput& step(const ControlInput& in) = 0;
-  /// step(in) written into out (ClosedLoop fills its step record in place). The default
-  /// copies step()'s result; a controller may write out directly, with the same values (and
-  /// every field: out holds an older step's output on entry).
-  virtual void step_into(const ControlInput& in, ControlOutput& out) { out = step(in); }
+  /// One control step: the command for [t_k, t_k+1), written into out (ClosedLoop passes its
+  /// step record, filled in place). out holds an older step's output on entry: write every
+  /// field you use (ControlOutput{} for the rest). Must not allocate.
+  virtual void step(const ControlInput& in, ControlOutput& out) = 0;
   /// What the allocator and rotors made of the last step's u_cmd (u_app, deadzone...), before
   /// the plant is integrated. Default: ignored.
   virtual void commit(const actuation::ActuatorOutput& /*act*/) {}
@@ -90,5 +89,13 @@ class Controller {
   /// summary.json's "awc" report). Default: none (a controller that ignores ctx.antiwindup).
   virtual AntiWindup antiwindup_applied() const { return AntiWindup::None; }
 };
+
+/// c.step(in, out) into a fresh record, returned (a convenience for tests and scripts; the
+/// loop fills its own record).
+inline ControlOutput step(Controller& c, const ControlInput& in) {
+  ControlOutput out;
+  c.step(in, out);
+  return out;
+}
 
 }  // namespace awquad::control

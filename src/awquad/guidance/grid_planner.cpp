@@ -389,13 +389,7 @@ Vec3 GridPlannerGuidance::carrot(const Vec3& p_W) {
   return Vec3(c.x(), c.y(), best);  // z carries the distance to the path [m]
 }
 
-GuidanceCommand GridPlannerGuidance::command(const GuidanceInput& in) {
-  GuidanceCommand c;
-  command_into(in, c);
-  return c;
-}
-
-void GridPlannerGuidance::command_into(const GuidanceInput& in, GuidanceCommand& out) {
+void GridPlannerGuidance::command(const GuidanceInput& in, GuidanceCommand& out) {
   if (integrate(in)) map_changed_ = true;
   const Vec3 to_goal = goal_W_ - in.p_W;
   const double goal_dist = to_goal.norm();

@@ -65,8 +65,7 @@ class GridPlannerGuidance final : public Guidance {
   /// allocating; the grid is centred on the midpoint of start_W and goal_W and must hold both.
   GridPlannerGuidance(const GridPlannerParams& p, const GuidanceSettings& s);
   void reset() override;
-  GuidanceCommand command(const GuidanceInput& in) override;
-  void command_into(const GuidanceInput& in, GuidanceCommand& out) override;
+  void command(const GuidanceInput& in, GuidanceCommand& out) override;
 
   // Introspection (tests, docs).
   int cells_per_side() const { return n_; }

@@ -91,28 +91,29 @@ class Guidance {
   virtual ~Guidance() = default;
   /// A new run starts.
   virtual void reset() {}
-  /// The command for [t_k, t_k+1); vel_c_W drives the controller, the other fields are for
-  /// the trace (zero if the law has no such terms).
-  virtual GuidanceCommand command(const GuidanceInput& in) = 0;
-  /// command(in) written into out (ClosedLoop fills its step record in place). The default
-  /// copies command()'s result; a guidance may write out directly, with the same values.
-  virtual void command_into(const GuidanceInput& in, GuidanceCommand& out) { out = command(in); }
+  /// The command for [t_k, t_k+1), written into out (ClosedLoop passes its step record,
+  /// filled in place; it holds an older step's command on entry: write every field).
+  /// vel_c_W drives the controller, the other fields are for the trace (zero if the law has
+  /// no such terms).
+  virtual void command(const GuidanceInput& in, GuidanceCommand& out) = 0;
   /// Obstacle points farther than this from the vehicle cannot change the command, so the
   /// loop does not pass them (it keeps a relative margin of 1e-9 on the square for rounding)
   /// [m]. Default: all points are passed.
   virtual double sensing_radius_m() const { return std::numeric_limits<double>::infinity(); }
 };
 
+/// g.command(in, out) into a fresh record, returned (a convenience for tests and scripts).
+inline GuidanceCommand command(Guidance& g, const GuidanceInput& in) {
+  GuidanceCommand out;
+  g.command(in, out);
+  return out;
+}
+
 /// The paper's guidance: eq. (45) with (47)-(50).
 class PotentialFieldGuidance final : public Guidance {
  public:
   explicit PotentialFieldGuidance(const GuidanceParams& gp) : gp_(gp) {}
-  GuidanceCommand command(const GuidanceInput& in) override {
-    GuidanceCommand c;
-    command_into(in, c);
-    return c;
-  }
-  void command_into(const GuidanceInput& in, GuidanceCommand& out) override {
+  void command(const GuidanceInput& in, GuidanceCommand& out) override {
     if (gp_.terminal_radius_m && (in.goal_W - in.p_W).norm() <= *gp_.terminal_radius_m)
       terminal_command(gp_, in.p_W, in.R_WB, in.goal_W, in.points_B, out);
     else

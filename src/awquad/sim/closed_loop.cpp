@@ -74,6 +74,12 @@ bool state_finite(const model::RigidBodyState& x) {
 
 }  // namespace
 
+bool exact_awc_loop_applies(const CaseSpec& cs) {
+  // "clip" is the built-in ClipAllocator (a registered name cannot be replaced); without
+  // saturation the case's allocator is the UnsaturatedAllocator, whose deadzone is zero.
+  return !cs.saturation || cs.allocation == actuation::kPaperAllocation;
+}
+
 // ---- the immutable part: chosen once at construction ----
 struct ClosedLoop::Model {
   Model(const Scenario& s, const CaseSpec& c)
@@ -102,8 +108,8 @@ struct ClosedLoop::Model {
 
   /// What the case's controller is built from.
   control::ControllerContext controller_context() const {
-    return {sc.vehicle, mixer, control_dt, cs.saturation, cs.awc,
-            allocator->admits_exact_awc_loop(), cs.antiwindup_scheme()};
+    return {sc.vehicle, mixer, control_dt, cs.saturation, cs.awc, exact_awc_loop_applies(cs),
+            cs.antiwindup_scheme()};
   }
   /// The scenario's controller ([controller] kind) for this case.
   std::unique_ptr<control::Controller> make_controller() const {
@@ -321,8 +327,7 @@ const StepView& ClosedLoop::step() {
   // 3.-5. Guidance (45) -> controller (9), (27) -> rotors (54), (55).
   const actuation::Mixer& mixer = md.mixer;
   if (!fault) {
-    guidance_->command_into({t, x_meas.p_W, R_meas, sc.goal_W, s.points_B, &x_meas.v_W},
-                            v.guidance);
+    guidance_->command({t, x_meas.p_W, R_meas, sc.goal_W, s.points_B, &x_meas.v_W}, v.guidance);
     // Ideal accelerometer: the plant's own acceleration at t_k (its eq. (3) with the wind, the
     // drag and the thrust it sees now: the rotors' state with rotor dynamics, else the thrust
     // applied over the last period).
@@ -342,10 +347,10 @@ const StepView& ClosedLoop::step() {
     const Vec3& Phi_meas = noisy_state ? s.Phi_meas : Phi;
     in.R_WB = &R_meas;
     in.Phi = &Phi_meas;
-    ctrl_->step_into(in, v.control);
+    ctrl_->step(in, v.control);
     in.R_WB = nullptr;
     in.Phi = nullptr;
-    md.allocator->apply_into(v.control.u_cmd, v.actuators);
+    md.allocator->apply(v.control.u_cmd, v.actuators);
     ctrl_->commit(v.actuators);
     s.last_thrust_N = v.actuators.u_app[0];
   } else {

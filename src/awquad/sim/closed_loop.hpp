@@ -122,6 +122,12 @@ class ClosedLoop {
   bool done_ = false;
 };
 
+/// The case closes an AWC loop exactly (ControllerContext::exact_awc_loop): its deadzone is
+/// the rotor-by-rotor clip's, M clip(M^-1 u), that control::solve_awc_loop assumes, i.e. its
+/// allocation is "clip" or its rotors do not saturate. Decided from the case, not asked of the
+/// allocator.
+bool exact_awc_loop_applies(const CaseSpec& cs);
+
 struct RunResult {
   CaseSpec case_spec;
   RunMetrics metrics;

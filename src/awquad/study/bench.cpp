@@ -308,12 +308,17 @@ std::vector<Figure> run_benchmarks(const BenchOptions& opt, bool verbose) {
                             x.p_W = sc.start_W;
                             ctrl.reset(x);
                             double last_T = sc.vehicle.mass_kg * sc.vehicle.gravity;
+                            control::ControlInput in;
+                            control::ControlOutput co;
                             const auto t0 = Clock::now();
                             for (long k = 0; k < steps; ++k) {
                               const Vec3& vc = cmds[(k / 1000) % 4];
                               const Vec3 acc = model::translational_acceleration_eq3(
                                   sc.vehicle, x.R_WB(), last_T, Vec3::Zero());
-                              const control::ControlOutput& co = ctrl.step(x, vc, acc);
+                              in.x = x;
+                              in.vel_c_W = vc;
+                              in.accel_meas_W = acc;
+                              ctrl.step(in, co);
                               const actuation::ActuatorOutput act =
                                   ctrl.mixer().apply(co.u_cmd, case3.saturation);
                               ctrl.commit(act);
