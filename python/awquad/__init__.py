@@ -21,11 +21,13 @@ import tomllib
 from . import _core
 from ._core import (Allocator, Controller, InputError, OutputError, PaperController, Study, allocators,
                     register_allocator, trace_columns)
+from ._core import Guidance, PaperGuidance, guidances, register_guidance  # guidance laws in Python
 
 __all__ = [
     "Scenario", "Study", "Controller", "PaperController", "Allocator", "register_allocator", "allocators", "InputError", "OutputError", "Result", "Results", "ClosedLoop",
     "SweepResult", "run", "run_cases", "paper", "design", "sweep", "trace_columns", "units",
 ]
+__all__ += ["Guidance", "PaperGuidance", "register_guidance", "guidances"]
 __version__ = _core.__version__
 
 Scenario = _core.Scenario

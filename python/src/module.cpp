@@ -39,6 +39,7 @@
 #include "awquad/version.hpp"
 #include "allocators.hpp"
 #include "controllers.hpp"
+#include "guidance.hpp"
 
 namespace py = pybind11;
 using namespace awquad;
@@ -501,6 +502,32 @@ PYBIND11_MODULE(_core, m) {
         "it with allocation = \"<name>\".");
   m.def("allocators", [] { return actuation::allocator_registry().names(); },
         "The registered allocators' names (those a case's allocation may name).");
+  py::class_<python::PyGuidance, python::GuidanceTrampoline>(m, "Guidance")
+      .def(py::init<>())
+      .def("reset", &python::PyGuidance::reset)
+      .def("command", &python::PyGuidance::command, py::arg("inp"))
+      .def("sensing_radius_m", &python::PyGuidance::sensing_radius_m);
+  py::class_<python::PaperGuidance, python::PyGuidance>(m, "PaperGuidance")
+      .def(py::init([](const PyScenario& s) {
+             return std::make_unique<python::PaperGuidance>(s.for_run().guidance);
+           }),
+           py::arg("scenario"));
+  m.def(
+      "register_guidance",
+      [](const std::string& name, const py::object& factory, const std::string& doc,
+         const std::vector<std::tuple<std::string, double, double, double, std::string, std::string>>&
+             params) {
+        PartSchema schema;
+        for (const auto& [n, def, lo, hi, unit, pdoc] : params) schema.push_back({n, def, lo, hi, unit, pdoc});
+        python::register_python_guidance(name, factory, doc, schema);
+      },
+      py::arg("name"), py::arg("factory"), py::arg("doc") = "",
+      py::arg("params") = std::vector<std::tuple<std::string, double, double, double, std::string, std::string>>{},
+      "Registers a Python guidance law: factory(context) returns an awquad.Guidance; a scenario "
+      "names it with [guidance] kind = \"<name>\"; params: (name, default, min, max, unit, doc) "
+      "tuples, its [guidance.params] keys.");
+  m.def("guidances", [] { return guidance::guidance_registry().names(); },
+        "The registered guidance laws' names (those [guidance] kind may name).");
   m.def("_run_with_controller", &run_with_controller_py, py::arg("scenario"), py::arg("case"),
         py::arg("controller"), py::arg("trace") = true);
 
