@@ -77,24 +77,46 @@ TEST(Ground, StartAndGoalMustBeAboveIt) {
 }
 
 TEST(Stall, TheDetectorFollowsItsRule) {
+  StallSettings s;
+  s.window_s = 1.0;
+  s.min_progress_m = 0.5;
+  s.roam_radius_m = 2.0;
+  const double r_arr = 0.1;
+  const Vec3 here = Vec3::Zero(), near = Vec3(1.5, 0.0, 0.0), far = Vec3(2.5, 0.0, 0.0);
   StallDetector d;
-  EXPECT_FALSE(d.update(0.0, 10.0, 1.0, 0.5));  // reference 10 m at 0 s
-  EXPECT_FALSE(d.update(0.5, 9.6, 1.0, 0.5));   // 0.4 m: not progress
-  EXPECT_FALSE(d.update(0.9, 9.5, 1.0, 0.5));   // 0.5 m: progress, reference 9.5 m at 0.9 s
+  EXPECT_FALSE(d.update(0.0, 10.0, here, s, r_arr));  // reference 10 m at 0 s, anchor here
+  EXPECT_FALSE(d.update(0.5, 9.6, here, s, r_arr));   // 0.4 m: not progress
+  EXPECT_FALSE(d.update(0.9, 9.5, here, s, r_arr));   // 0.5 m: progress, window from 0.9 s
   EXPECT_EQ(d.reference_time_s(), 0.9);
-  EXPECT_FALSE(d.update(1.8, 12.0, 1.0, 0.5));  // moving away is no progress either
-  EXPECT_TRUE(d.update(1.9, 9.2, 1.0, 0.5));    // a window after 0.9 s, 0.3 m nearer: stalled
+  EXPECT_FALSE(d.update(1.8, 12.0, near, s, r_arr));  // moving away, 1.5 m from the anchor: no
+  EXPECT_TRUE(d.update(1.9, 9.2, near, s, r_arr));    // a window after 0.9 s, 0.3 m nearer: stalled
+  // Leaving the roam radius restarts the window but keeps the reference distance.
+  StallDetector e;
+  EXPECT_FALSE(e.update(0.0, 10.0, here, s, r_arr));
+  EXPECT_FALSE(e.update(0.8, 10.4, far, s, r_arr));   // 2.5 m from the anchor: window from 0.8 s
+  EXPECT_EQ(e.reference_time_s(), 0.8);
+  EXPECT_FALSE(e.update(1.7, 9.7, far, s, r_arr));    // 0.3 m nearer than 10 m: not progress
+  EXPECT_TRUE(e.update(1.8, 9.7, far, s, r_arr));     // a window after 0.8 s
+  // Near the goal the progress asked for is half the way left to the arrival radius.
+  StallDetector f;
+  EXPECT_FALSE(f.update(0.0, 0.3, here, s, r_arr));   // asks for min(0.5, (0.3 - 0.1)/2) = 0.1 m
+  EXPECT_FALSE(f.update(0.9, 0.21, here, s, r_arr));  // 0.09 m: not yet
+  EXPECT_FALSE(f.update(0.95, 0.2, here, s, r_arr));  // 0.1 m: progress, window from 0.95 s
+  EXPECT_EQ(f.reference_time_s(), 0.95);
+  EXPECT_TRUE(f.update(1.95, 0.16, here, s, r_arr));  // asks 0.05 m, got 0.04 m in a window
 }
 
 TEST(Stall, NoProgressPossibleStallsExactlyOneWindowAfterTheStart) {
-  // The goal is 4.6 m away: a minimum progress of 1000 m can never be made.
+  // The goal is 4.6 m away: the progress asked for is min(1000, (4.6 - 0.1)/2) = 2.25 m, and
+  // the roam radius 1000 m; from rest no vehicle covers 2.25 m in 0.5 s.
   const Scenario sc = io::paper_scenario({parse_override("stall.enabled=true"),
-                                          parse_override("stall.window=1.5"),
-                                          parse_override("stall.min_progress=1000.0")});
+                                          parse_override("stall.window=0.5"),
+                                          parse_override("stall.min_progress=1000.0"),
+                                          parse_override("stall.roam_radius=1000.0")});
   const RunResult r = run_case(sc, sc.cases[0], RunOptions{false, {}, nullptr, nullptr});
   EXPECT_EQ(r.metrics.outcome, Outcome::Stalled);
-  EXPECT_NEAR(r.metrics.end_time_s, 1.5, 1e-12);
-  EXPECT_EQ(r.metrics.control_steps, 1501);
+  EXPECT_NEAR(r.metrics.end_time_s, 0.5, 1e-12);
+  EXPECT_EQ(r.metrics.control_steps, 501);
 }
 
 TEST(Stall, APotentialFieldEquilibriumInFrontOfAWallStalls) {
@@ -121,6 +143,52 @@ TEST(Stall, APotentialFieldEquilibriumInFrontOfAWallStalls) {
   EXPECT_FALSE(t.metrics.arrival_time_s.has_value());
 }
 
+// Two layouts of an obstacle course (scenarios/antiwindup.toml, forest seed 11, the course's
+// settings: ground at the band's floor, stop at arrival, stall detection at its defaults).
+Scenario course_layout(int layout, bool stall) {
+  return io::load_scenario(
+      std::string(AWQUAD_SOURCE_DIR) + "/scenarios/antiwindup.toml",
+      {parse_override("obstacles=[]"), parse_override("course.enabled=true"),
+       parse_override("course.family=\"forest\""), parse_override("course.seed=11"),
+       parse_override("course.layout=" + std::to_string(layout)),
+       parse_override("simulation.stop_at_arrival=true"), parse_override("ground.enabled=true"),
+       parse_override("ground.z=5.0"),
+       parse_override(std::string("stall.enabled=") + (stall ? "true" : "false"))});
+}
+
+TEST(Stall, AWindUpDetourLongerThanTheWindowIsNotAStall) {
+  // Layout 21, no anti-windup: within 0.33 m of the goal at 3.8 s, then the wound-up
+  // integrators carry the vehicle up to 3 m away and back for more than the 10 s window; it
+  // arrives at 19.7 s. Judged on the distance alone (a roam radius that never restarts the
+  // window) it was declared stalled at 14.3 s.
+  const Scenario sc = course_layout(21, true);
+  const CaseSpec& cs = sc.find_case("none");
+  const RunResult r = run_case(sc, cs, RunOptions{false, {}, nullptr, nullptr});
+  EXPECT_EQ(r.metrics.outcome, Outcome::Arrived);
+  ASSERT_TRUE(r.metrics.arrival_time_s.has_value());
+  EXPECT_GT(*r.metrics.arrival_time_s, 19.0);
+  const Scenario off = course_layout(21, false);
+  const RunResult t = run_case(off, off.find_case("none"), RunOptions{false, {}, nullptr, nullptr});
+  EXPECT_EQ(t.metrics.arrival_time_s, r.metrics.arrival_time_s);  // stall detection changed nothing
+  Scenario distance_only = sc;
+  distance_only.stall.roam_radius_m = 1e5;
+  const RunResult d = run_case(distance_only, cs, RunOptions{false, {}, nullptr, nullptr});
+  EXPECT_EQ(d.metrics.outcome, Outcome::Stalled);
+  EXPECT_LT(d.metrics.end_time_s, 15.0);
+}
+
+TEST(Stall, ARealTrapOnACourseStillStalls) {
+  // Layout 23, no anti-windup: held near an obstacle 0.5 m from the goal; without stall
+  // detection it never arrives (timeout at 30 s).
+  const Scenario sc = course_layout(23, true);
+  const RunResult r = run_case(sc, sc.find_case("none"), RunOptions{false, {}, nullptr, nullptr});
+  EXPECT_EQ(r.metrics.outcome, Outcome::Stalled);
+  EXPECT_LT(r.metrics.end_time_s, 15.0);
+  const Scenario off = course_layout(23, false);
+  const RunResult t = run_case(off, off.find_case("none"), RunOptions{false, {}, nullptr, nullptr});
+  EXPECT_EQ(t.metrics.outcome, Outcome::Timeout);
+}
+
 TEST(Stall, ARunThatArrivesIsNotStalled) {
   // The paper's case 1 arrives (Table I); stall detection on does not change its figures.
   const Scenario on = io::paper_scenario({parse_override("stall.enabled=true")});
@@ -133,7 +201,8 @@ TEST(Stall, ARunThatArrivesIsNotStalled) {
 }
 
 TEST(Stall, ItsKeysAreValidated) {
-  for (const char* bad : {"stall.window=0.0", "stall.window=-1.0", "stall.min_progress=-0.1"}) {
+  for (const char* bad : {"stall.window=0.0", "stall.window=-1.0", "stall.min_progress=-0.1",
+                          "stall.roam_radius=0.0", "stall.roam_radius=1e9"}) {
     try {
       io::paper_scenario({parse_override("stall.enabled=true"), parse_override(bad)});
       ADD_FAILURE() << bad << " was accepted";

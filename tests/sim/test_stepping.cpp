@@ -140,6 +140,8 @@ TEST(Stepping, StepAllocatesNothing) {
     Trace t;
     TraceRecorder rec(t);
     loop.add_observer(rec);
+    WindupObserver windup(&loop.controller());  // the sweeps' figures that see windup
+    loop.add_observer(windup);
     loop.step();  // on_start reserves the trace
     const long before = g_allocs.load();
     while (!loop.done()) loop.step();

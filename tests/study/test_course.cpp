@@ -146,10 +146,11 @@ TEST(CourseSummary, MatchesAHandCountOfASmallResultsCsv) {
   // The tables carry the same numbers, and the hostile name only escaped.
   const StudyDefinition def;
   const std::string md = course_table_md(s, def);
-  EXPECT_NE(md.find("| A | 4 | 75.0 | [30.1, 95.4] | 0.0 | 25.0 | 0.0 | 0.0 | 0.0 | 9.00 | 8.00 | 15.0 |"),
+  EXPECT_NE(md.find("| A | 4 | 75.0 | [30.1, 95.4] | 0.0 | 25.0 | 0.0 | 0.0 | 0.0 | – | 9.00 | 8.00 | – | – | – | – | 15.0 |"),
             std::string::npos) << md;
   EXPECT_NE(md.find("| b\\|<x>\" | 4 | 50.0 |"), std::string::npos) << md;
-  EXPECT_NE(md.find("| A | b\\|<x>\" | 4 | 1 | 2 | 1 | 0 | 25.0 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| A | – | b\\|<x>\" | 4 | 1 | 2 | 1 | 0 | +25.0 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("**Primary metric (declared before the run): success"), std::string::npos) << md;
   const std::string json = course_summary_json(s, def);
   EXPECT_NE(json.find("\"name\": \"b|\\u003cx>\\\"\""), std::string::npos) << json;
   const std::vector<std::string> rows = csv_records(course_table_csv(s));

@@ -238,6 +238,14 @@ void register_study_commands(CLI::App& app, CommandRegistry& reg) {
       ->check(CLI::Range(std::uint64_t{1}, study::kMaxValuesPerParam));
   course->add_option("--seed", co.seed, "Seed of the course (course.seed; default 1)")
       ->check(CLI::Range(std::uint64_t{0}, io::kMaxSeed));
+  static std::string seeds, primary = "success";
+  static CLI::App* course_app = course;
+  course->add_option("--seeds", seeds,
+                     "Several courses in one run, seeds A to B (e.g. 1:3): each seed and the "
+                     "pooled result side by side (not with --seed)");
+  course->add_option("--primary", primary,
+                     "The primary metric, declared before the run and named in the table: "
+                     "success (default), arrival, convergence, tracking, energy");
   course->add_option("--family", co.family,
                      "Layout family: forest, wall_gap, corridor, goal_clutter, mixed (default forest)");
   course->add_option("--density", co.density_per_m2, "Obstacles per m^2 (course.density)");
@@ -250,6 +258,9 @@ void register_study_commands(CLI::App& app, CommandRegistry& reg) {
   course->add_option("--stall-window", co.stall_window_s, "Stalled after this long without progress [s] (stall.window)");
   course->add_option("--stall-min-progress", co.stall_min_progress_m,
                      "Progress toward the goal that resets the stall window [m] (stall.min_progress)");
+  course->add_option("--stall-roam-radius", co.stall_roam_radius_m,
+                     "Moving farther than this from where the stall window began restarts it [m] "
+                     "(stall.roam_radius)");
   course->add_flag("--no-stall", no_stall, "No stall detection (runs without progress time out)");
   course->add_option("--set", course_sets, "Override a scenario key for every run, KEY=VALUE")
       ->allow_extra_args(false);
@@ -262,6 +273,11 @@ void register_study_commands(CLI::App& app, CommandRegistry& reg) {
   reg.add(course, [] {
     InputPhase input;  // reading the scenario for the ground height
     world::parse_course_family("--family", co.family);  // the option typed, did-you-mean
+    if (!seeds.empty()) {
+      if (course_app->count("--seed") > 0) throw InputError("--seeds and --seed: give one of them");
+      co.seeds = study::parse_seed_range(seeds);
+    }
+    co.primary = study::parse_primary("--primary", primary);
     co.ground = !no_ground;
     co.stall = !no_stall;
     co.sets = course_sets;

@@ -503,7 +503,9 @@ void visit_common(V& v, sim::Scenario& sc) {
     s("enabled", sc.stall.enabled);
     s("window", sc.stall.window_s);
     s("min_progress", sc.stall.min_progress_m);
+    s("roam_radius", sc.stall.roam_radius_m);
   });
+  v.section("metrics", [&](auto& s) { s("convergence_radius", sc.metrics.convergence_radius_m); });
   v.section("actuation", [&](auto& s) { s("px4_yaw_headroom", sc.px4_yaw_headroom); });
   v.section("rotor", [&](auto& s) {
     s("time_constant", sc.rotor.time_constant_s);
@@ -913,6 +915,9 @@ std::string write_scenario(const sim::Scenario& sc_in) {
   if (!sc.course.enabled) root.erase("course");  // only a scenario with a course says so
   if (!sc.ground.enabled) root.erase("ground");  // nor with a ground or stall detection
   if (!sc.stall.enabled) root.erase("stall");
+  // [metrics] only when it differs from the defaults (the written scenario of a run without it
+  // stays as it was).
+  if (sc.metrics.convergence_radius_m == sim::MetricSettings{}.convergence_radius_m) root.erase("metrics");
   // A course's obstacles are not written: reading the [course] table generates them again.
   AWQUAD_ASSERT(sc.course_obstacle_count <= sc.obstacles.size(), "more course obstacles than obstacles");
   sc.obstacles.resize(sc.obstacles.size() - sc.course_obstacle_count);

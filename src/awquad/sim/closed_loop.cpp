@@ -269,7 +269,7 @@ const StepView& ClosedLoop::step() {
            std::abs(Phi.y()) >= M_PI / 2)
     fault = Outcome::Flipped;
   else if (sc.stall.enabled && !metrics_obs_.arrival_time_s() && goal_distance > S.arrival_radius_m &&
-           s.stall.update(t, goal_distance, sc.stall.window_s, sc.stall.min_progress_m))
+           s.stall.update(t, goal_distance, x.p_W, sc.stall, S.arrival_radius_m))
     fault = Outcome::Stalled;
   v.clearance_m = clearance;
   v.goal_distance_m = goal_distance;
@@ -425,7 +425,11 @@ RunResult run_case(const Scenario& sc, const CaseSpec& cs, const RunOptions& opt
     }
   } streamer(opt.on_row);
   if (opt.on_row) loop.add_observer(streamer);
+  // The figures that see windup, when asked for (sweeps and courses: not on every run).
+  WindupObserver windup(&loop.controller());
+  if (opt.windup_metrics) loop.add_observer(windup);
   res.metrics = loop.run();
+  if (opt.windup_metrics) res.metrics.windup = windup.metrics(res.metrics.arrival_time_s);
   return res;
 }
 

@@ -137,10 +137,12 @@ struct RunOptions {
   const std::atomic<bool>* stop_requested = nullptr;
   /// When set, counts control steps done (in blocks of 256; LoopOptions::steps_done).
   std::atomic<std::size_t>* steps_done = nullptr;
+  /// Attach a WindupObserver and fill RunMetrics::windup (the sweeps and courses do).
+  bool windup_metrics = false;
 };
 
 /// Runs one case of a validated scenario: a ClosedLoop stepped to the end, with a
-/// TraceRecorder attached when opt.record_trace.
+/// TraceRecorder attached when opt.record_trace and a WindupObserver when opt.windup_metrics.
 RunResult run_case(const Scenario& sc, const CaseSpec& cs, const RunOptions& opt = {});
 
 }  // namespace awquad::sim

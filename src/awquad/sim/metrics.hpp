@@ -3,6 +3,7 @@
 /// the regimes of Section III-A (filled by the metrics and regime observers, sim/observers.hpp).
 #include <array>
 #include <optional>
+#include <string>
 
 #include "awquad/control/antiwindup.hpp"
 
@@ -35,6 +36,34 @@ struct RegimeStats {
   bool online_ever_failed() const { return first_online_failure_s.has_value(); }
 };
 
+/// [metrics] (docs/scenario.md): the settings of the figures WindupObserver records.
+struct MetricSettings {
+  /// The last approach starts at the first time within this distance of the goal; the
+  /// convergence time runs from there to arrival [m] (a radius below simulation.arrival_radius
+  /// counts as that radius).
+  double convergence_radius_m = 0.5;
+  /// Throws InputError "<prefix>.convergence_radius = ...: expected ..." out of [1e-3, 1e3].
+  void validate(const std::string& prefix = "metrics") const;
+};
+
+/// The figures that see windup (docs/course.md, "Metrics that see windup"; WindupObserver).
+/// Integrals are sums over the control intervals [t_k, t_k+1) times the control period.
+struct WindupMetrics {
+  /// First t_k with |p - goal| <= MetricSettings::convergence_radius_m [s].
+  std::optional<double> convergence_start_s;
+  /// arrival_time_s - convergence_start_s: the time the last approach took [s] (arrived runs).
+  std::optional<double> convergence_time_s;
+  double tracking_error_m = 0.0;  ///< integral of |vel_c_W - v_W| (command vs true velocity) [m]
+  double saturated_time_s = 0.0;  ///< time with some rotor clipped [s]
+  /// Integral of the rotors' shaft power of the drag model, b sum_i |w_app,i|^3 (yaw torque
+  /// b w^2 times w; vehicle.drag_coeff) [J]: a proxy of the energy the rotors spend.
+  double rotor_energy_J = 0.0;
+  /// Peak and RMS over the intervals of |vel_i_W| [m/s^2] and |rate_i_B| [rad/s^2], the
+  /// integrator states of control::CascadedController; unset for a controller without them.
+  std::optional<double> vel_integrator_peak, vel_integrator_rms;
+  std::optional<double> rate_integrator_peak, rate_integrator_rms;
+};
+
 /// Per-case figures of merit (Table I and beyond).
 struct RunMetrics {
   Outcome outcome = Outcome::Timeout;
@@ -55,6 +84,8 @@ struct RunMetrics {
   /// The paper's controller flew (control::AwcController): Table I's comparison and the
   /// Remark 1/2 regime figures describe it; another controller's regimes are not reported.
   bool paper_controller = true;
+  /// Set when the run had a WindupObserver (RunOptions::windup_metrics: sweeps and courses).
+  std::optional<WindupMetrics> windup;
 };
 
 }  // namespace awquad::sim

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "awquad/control/cascaded.hpp"
 #include "awquad/math/small_products.hpp"
 
 namespace awquad::sim {
@@ -122,6 +123,56 @@ RegimeStats RegimeObserver::stats() const {
   s.first_remark_s = first_remark_s_;
   s.first_online_failure_s = first_online_failure_s_;
   return s;
+}
+
+WindupObserver::WindupObserver(const control::Controller* controller)
+    : cascaded_(dynamic_cast<const control::CascadedController*>(controller)) {}
+
+void WindupObserver::on_start(const RunInfo& info) {
+  const control::CascadedController* c = cascaded_;
+  *this = WindupObserver{};
+  cascaded_ = c;
+  radius_m_ = std::max(info.scenario->metrics.convergence_radius_m,
+                       info.scenario->simulation.arrival_radius_m);
+  dt_c_ = info.control_dt_s;
+  drag_coeff_ = info.scenario->vehicle.drag_coeff;
+}
+
+void WindupObserver::on_step(const StepView& v) {
+  if (!convergence_start_s_ && v.goal_distance_m <= radius_m_) convergence_start_s_ = v.t;
+  if (!v.opens_interval) return;
+  ++intervals_;
+  tracking_sum_m_s_ += (v.guidance.vel_c_W - v.x.v_W).norm();
+  const Vec4 w = v.actuators.w_app.cwiseAbs();
+  power_sum_ += w.cwiseProduct(w).cwiseProduct(w).sum();
+  if (v.actuators.any_rotor_saturated) ++saturated_;
+  if (cascaded_) {
+    const control::CascadedState& st = cascaded_->state();
+    const double a = st.vel_i_W.squaredNorm(), b = st.rate_i_B.squaredNorm();
+    vel_peak2_ = std::max(vel_peak2_, a);
+    rate_peak2_ = std::max(rate_peak2_, b);
+    vel_sum2_ += a;
+    rate_sum2_ += b;
+  }
+}
+
+WindupMetrics WindupObserver::metrics(const std::optional<double>& arrival_time_s) const {
+  WindupMetrics m;
+  m.convergence_start_s = convergence_start_s_;
+  if (arrival_time_s && convergence_start_s_) m.convergence_time_s = *arrival_time_s - *convergence_start_s_;
+  const double dt = dt_c_;
+  m.tracking_error_m = tracking_sum_m_s_ * dt;
+  m.saturated_time_s = static_cast<double>(saturated_) * dt;
+  // Shaft power of a rotor of the drag model: yaw torque b w^2 times w (docs/course.md).
+  m.rotor_energy_J = drag_coeff_ * power_sum_ * dt;
+  if (cascaded_) {
+    const double n = static_cast<double>(std::max<long>(intervals_, 1));
+    m.vel_integrator_peak = std::sqrt(vel_peak2_);
+    m.vel_integrator_rms = std::sqrt(vel_sum2_ / n);
+    m.rate_integrator_peak = std::sqrt(rate_peak2_);
+    m.rate_integrator_rms = std::sqrt(rate_sum2_ / n);
+  }
+  return m;
 }
 
 void TraceRecorder::on_start(const RunInfo& info) {

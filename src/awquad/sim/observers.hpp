@@ -1,11 +1,16 @@
 #pragma once
 /// @file The observers a run records with (sim/step_view.hpp): the figures of merit, the
-/// Remark 1/2 regime occupancy and the in-memory trace. ClosedLoop always runs a
+/// Remark 1/2 regime occupancy, the figures that see windup (WindupObserver) and the in-memory
+/// trace. ClosedLoop always runs a
 /// MetricsObserver and a RegimeObserver (ClosedLoop::metrics() reads them); a TraceRecorder is
 /// attached when a trace is wanted. None allocates in on_step() (TraceRecorder reserves its
 /// rows in on_start()).
 #include "awquad/sim/step_view.hpp"
 #include "awquad/sim/trace.hpp"
+
+namespace awquad::control {
+class CascadedController;
+}
 
 namespace awquad::sim {
 
@@ -53,28 +58,72 @@ class RegimeObserver final : public StepObserver {
   std::optional<double> first_remark_s_, first_online_failure_s_;
 };
 
-/// The stall rule of StallSettings: a reference distance to the goal, lowered whenever the
-/// vehicle comes at least min_progress nearer than it; stalled once the reference is window old.
-/// update(t, d) at each control step t with |p - goal| = d returns true when stalled at t.
+/// The stall rule of StallSettings (docs/scenario.md, [stall]): a reference distance to the goal
+/// (the nearest so far) and an anchor position, both set when the window starts. The window
+/// restarts when the vehicle comes nearer the goal than the reference by the progress asked
+/// for, min(min_progress, (reference - arrival radius) / 2) (near the goal a slow last approach
+/// is progress), or when it is more than roam_radius from the anchor (it is going somewhere: a
+/// detour round an obstacle, or the excursions of a wound-up integrator, is not a trap). Stalled
+/// once the window is window_s old: the vehicle stayed within roam_radius of one place without
+/// getting nearer the goal. update(t, d, p) at each control step t with |p - goal| = d returns
+/// true when stalled at t.
 class StallDetector {
  public:
   void reset() { *this = StallDetector{}; }
-  bool update(double t_s, double goal_distance_m, double window_s, double min_progress_m) {
-    if (!started_ || goal_distance_m <= ref_m_ - min_progress_m) {
+  bool update(double t_s, double goal_distance_m, const Vec3& p_W, const StallSettings& s,
+              double arrival_radius_m) {
+    const double progress = std::min(s.min_progress_m, 0.5 * (ref_m_ - arrival_radius_m));
+    if (!started_ || goal_distance_m <= ref_m_ - progress) {
       started_ = true;
       ref_m_ = goal_distance_m;
-      ref_t_s_ = t_s;
+      restart(t_s, p_W);
+      return false;
+    }
+    if ((p_W - anchor_W_).squaredNorm() > s.roam_radius_m * s.roam_radius_m) {
+      restart(t_s, p_W);  // the reference distance stays: only nearer than it is progress
       return false;
     }
     // The tolerance keeps k * dt_c == window (e.g. 2000 * 0.001 s vs 2 s) a stall at step k.
-    return t_s - ref_t_s_ >= window_s - 1e-9;
+    return t_s - ref_t_s_ >= s.window_s - 1e-9;
   }
-  /// When the reference was last set [s].
+  /// When the window last started [s].
   double reference_time_s() const { return ref_t_s_; }
 
  private:
+  void restart(double t_s, const Vec3& p_W) {
+    ref_t_s_ = t_s;
+    anchor_W_ = p_W;
+  }
   bool started_ = false;
   double ref_m_ = 0.0, ref_t_s_ = 0.0;
+  Vec3 anchor_W_ = Vec3::Zero();
+};
+
+/// The figures that see windup (docs/course.md, "Metrics that see windup"): the last approach
+/// (first time within MetricSettings::convergence_radius_m of the goal), the integral of the
+/// velocity-tracking error, the time saturated, the rotor energy, and, for a controller with
+/// integrators (control::CascadedController), the peak and RMS of its integrator states. Not
+/// part of every run: run_case() attaches one when RunOptions::windup_metrics (the sweeps and
+/// courses do). Each control interval [t_k, t_k+1) counts once (StepView::opens_interval).
+class WindupObserver final : public StepObserver {
+ public:
+  /// controller: the loop's (ClosedLoop::controller()), or null; its integrators are read
+  /// after each step when it is a control::CascadedController (CascadedController::state()).
+  explicit WindupObserver(const control::Controller* controller = nullptr);
+  void on_start(const RunInfo& info) override;
+  void on_step(const StepView& v) override;
+  /// The figures so far; convergence_time_s = arrival_time_s - convergence_start_s when both
+  /// are set.
+  WindupMetrics metrics(const std::optional<double>& arrival_time_s) const;
+
+ private:
+  const control::CascadedController* cascaded_ = nullptr;
+  double radius_m_ = 0.0, dt_c_ = 0.0, drag_coeff_ = 0.0;
+  std::optional<double> convergence_start_s_;
+  double tracking_sum_m_s_ = 0.0;  ///< sum of |vel_c_W - v_W| over the intervals [m/s]
+  double power_sum_ = 0.0;         ///< sum of sum_i |w_i|^3 over the intervals [rad^3/s^3]
+  long saturated_ = 0, intervals_ = 0;
+  double vel_peak2_ = 0.0, vel_sum2_ = 0.0, rate_peak2_ = 0.0, rate_sum2_ = 0.0;
 };
 
 /// Keeps every row in memory (one TraceRow per step, fill_trace_row()).

@@ -33,6 +33,11 @@ void SimulationSettings::validate(const std::string& p) const {
 void StallSettings::validate(const std::string& p) const {
   require_in_range(p + ".window", window_s, 1e-3, 1e5);
   require_in_range(p + ".min_progress", min_progress_m, 0.0, 1e3);
+  require_in_range(p + ".roam_radius", roam_radius_m, 1e-3, 1e5);
+}
+
+void MetricSettings::validate(const std::string& p) const {
+  require_in_range(p + ".convergence_radius", convergence_radius_m, 1e-3, 1e3);
 }
 
 int SimulationSettings::substeps() const {
@@ -69,6 +74,7 @@ void Scenario::validate() const {
   }
   ground.validate("ground");
   stall.validate("stall");
+  metrics.validate("metrics");
   actuation::AllocationConfig{actuation::AllocationStrategy::Clip, px4_yaw_headroom}.validate("actuation");
   rotor.validate("rotor");
   drag.validate("drag");

@@ -14,6 +14,7 @@
 #include "awquad/model/aerodynamics.hpp"
 #include "awquad/model/rotor_dynamics.hpp"
 #include "awquad/model/vehicle_params.hpp"
+#include "awquad/sim/metrics.hpp"
 #include "awquad/world/course.hpp"
 #include "awquad/world/gusts.hpp"
 #include "awquad/world/noise.hpp"
@@ -43,14 +44,18 @@ struct SimulationSettings {
   long control_steps() const;
 };
 
-/// The stalled outcome ([stall], docs/scenario.md): a run that has not come at least
-/// `min_progress_m` nearer the goal than its nearest-so-far reference for `window_s` ends as
-/// Outcome::Stalled (StallDetector, sim/observers.hpp), instead of flying on to a timeout.
-/// Checked only before arrival.
+/// The stalled outcome ([stall], docs/scenario.md): a run that for `window_s` neither came
+/// nearer the goal than its nearest-so-far reference (by min(min_progress_m, half the rest of
+/// the way to the arrival radius)) nor left the ball of `roam_radius_m` round where the window
+/// began ends as Outcome::Stalled (StallDetector, sim/observers.hpp), instead of flying on to a
+/// timeout. Checked only before arrival.
 struct StallSettings {
   bool enabled = false;
   double window_s = 10.0;        ///< time allowed without progress [s] (docs/course.md: why 10)
   double min_progress_m = 0.25;  ///< what counts as progress toward the goal [m]
+  /// Moving farther than this from where the window began restarts it: a detour is not a
+  /// stall [m] (docs/course.md, "Choosing the stall rule").
+  double roam_radius_m = 1.0;
 
   /// Throws InputError "<prefix>.window = ...: expected ..." for a value out of range.
   void validate(const std::string& prefix = "stall") const;
@@ -117,6 +122,7 @@ struct Scenario {
   SimulationSettings simulation;
   world::GroundPlane ground;  ///< [ground]: off by default
   StallSettings stall;        ///< [stall]: off by default
+  MetricSettings metrics;     ///< [metrics]: settings of the figures that see windup
   GainDesignSettings gain_design;
   // Non-ideal parts and disturbances beyond the paper (docs/models.md), all off by default.
   double px4_yaw_headroom = 0.15;          ///< allocation px4/px4_airmode (docs/models.md)

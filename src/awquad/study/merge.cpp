@@ -93,8 +93,18 @@ std::string check_metric_field(const std::string& column, const std::string& v) 
     const auto r = std::from_chars(v.data(), v.data() + v.size(), d);
     return r.ec == std::errc() && r.ptr == v.data() + v.size() && std::isfinite(d);
   };
-  if (column == "saturation" || column == "awc" || column == "online_ever_failed")
+  if (column == "saturation" || column == "awc")
     return v == "0" || v == "1" ? "" : "expected 0 or 1";
+  // Empty for a controller other than the paper's (no Remark 1/2 regimes).
+  if (column == "online_ever_failed")
+    return v.empty() || v == "0" || v == "1" ? "" : "expected 0, 1 or nothing";
+  if (column == "antiwindup") {
+    for (const auto a : {control::AntiWindup::None, control::AntiWindup::Clamping,
+                         control::AntiWindup::BackCalculation, control::AntiWindup::StaticAwc,
+                         control::AntiWindup::Mraw})
+      if (v == control::antiwindup_name(a)) return "";
+    return "expected none, clamping, back_calculation, static_awc or mraw";
+  }
   if (column == "allocation") {
     if (actuation::allocator_registry().get(v) != nullptr) return "";
     std::string names;
@@ -108,7 +118,9 @@ std::string check_metric_field(const std::string& column, const std::string& v) 
     return "expected arrived, timeout, collision, diverged, flipped or stalled";
   }
   if (column == "arrival_time_s" || column == "distance_at_arrival_m" ||
-      column == "first_remark_s" || column == "first_online_failure_s")
+      column == "first_remark_s" || column == "first_online_failure_s" ||
+      column == "remark_time_s" || column == "convergence_time_s" ||
+      column.find("_integrator_") != std::string::npos)
     return v.empty() || finite() ? "" : "expected a finite number or nothing";
   if (column == "control_steps")
     return !v.empty() && std::all_of(v.begin(), v.end(), [](char c) { return c >= '0' && c <= '9'; })

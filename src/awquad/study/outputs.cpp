@@ -77,7 +77,9 @@ SweepLayout layout_of(const StudyDefinition& def) {
 }
 
 bool is_course_layout(const SweepLayout& layout) {
-  return layout.params.size() == 1 && !layout.random && layout.params[0].key == "course.layout";
+  if (layout.random || layout.params.empty() || layout.params.size() > 2) return false;
+  return layout.params.back().key == "course.layout" &&
+         (layout.params.size() == 1 || layout.params[0].key == "course.seed");
 }
 
 std::vector<std::string> plot_files(const SweepLayout& layout) {

@@ -20,7 +20,8 @@ SweepLayout layout_of(const Sweep& sweep);
 /// From a definition (e.g. read back from sweep.toml); cases must be resolved names.
 SweepLayout layout_of(const StudyDefinition& def);
 
-/// True for the layout of a course (`awquad course`): one parameter, course.layout, on a grid.
+/// True for the layout of a course (`awquad course`): course.layout on a grid (after course.seed
+/// with --seeds).
 /// Its plots are per case (course_plot_script), not over the layout index.
 bool is_course_layout(const SweepLayout& layout);
 

@@ -565,7 +565,13 @@ const std::vector<std::string>& metric_columns() {
       "saturated_percent",    "final_goal_distance_m",
       "control_steps",        "remark_time_s",
       "first_remark_s",       "online_ever_failed",
-      "first_online_failure_s"};
+      "first_online_failure_s",
+      // The figures that see windup (sim::WindupMetrics; docs/course.md).
+      "antiwindup",           "convergence_time_s",
+      "tracking_error_m",     "saturated_time_s",
+      "rotor_energy_J",       "vel_integrator_peak_m_s2",
+      "vel_integrator_rms_m_s2", "rate_integrator_peak_rad_s2",
+      "rate_integrator_rms_rad_s2"};
   return cols;
 }
 
@@ -602,10 +608,22 @@ std::string Sweep::csv_row(std::size_t sample, std::size_t case_index,
   f.push_back(fmt::format("{}", m.saturated_percent));
   f.push_back(fmt::format("{}", m.final_goal_distance_m));
   f.push_back(fmt::format("{}", m.control_steps));
-  f.push_back(fmt::format("{}", m.regimes.any_remark_s));
-  f.push_back(opt(m.regimes.first_remark_s));
-  f.push_back(m.regimes.online_ever_failed() ? "1" : "0");
-  f.push_back(opt(m.regimes.first_online_failure_s));
+  // The Remark 1/2 regimes and online conditions are the paper controller's (empty otherwise).
+  const bool paper = m.paper_controller;
+  f.push_back(paper ? fmt::format("{}", m.regimes.any_remark_s) : std::string());
+  f.push_back(paper ? opt(m.regimes.first_remark_s) : std::string());
+  f.push_back(!paper ? "" : m.regimes.online_ever_failed() ? "1" : "0");
+  f.push_back(paper ? opt(m.regimes.first_online_failure_s) : std::string());
+  f.push_back(control::antiwindup_name(m.antiwindup.value_or(cs.antiwindup_scheme())));
+  const sim::WindupMetrics w = m.windup.value_or(sim::WindupMetrics{});
+  f.push_back(opt(w.convergence_time_s));
+  f.push_back(fmt::format("{}", w.tracking_error_m));
+  f.push_back(fmt::format("{}", w.saturated_time_s));
+  f.push_back(fmt::format("{}", w.rotor_energy_J));
+  f.push_back(opt(w.vel_integrator_peak));
+  f.push_back(opt(w.vel_integrator_rms));
+  f.push_back(opt(w.rate_integrator_peak));
+  f.push_back(opt(w.rate_integrator_rms));
   return csv_line(f);
 }
 
@@ -678,6 +696,7 @@ std::vector<std::string> run_sweep(const Sweep& sweep, const RunSettings& rs) {
   }
   sim::RunOptions opt;
   opt.record_trace = false;
+  opt.windup_metrics = true;  // the columns of sim::WindupMetrics
   opt.stop_requested = rs.stop_requested;
   const auto stopped = [&] { return rs.stop_requested && rs.stop_requested->load(); };
   tbb::task_arena arena(rs.jobs > 0 ? rs.jobs : tbb::info::default_concurrency());
