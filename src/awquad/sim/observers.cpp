@@ -125,6 +125,23 @@ RegimeStats RegimeObserver::stats() const {
   return s;
 }
 
+bool StallDetector::update(double t_s, double goal_distance_m, const Vec3& p_W,
+                           const StallSettings& s, double arrival_radius_m) {
+  const double progress = std::min(s.min_progress_m, 0.5 * (ref_m_ - arrival_radius_m));
+  if (!started_ || goal_distance_m <= ref_m_ - progress) {
+    started_ = true;
+    ref_m_ = goal_distance_m;
+    restart(t_s, p_W);
+    return false;
+  }
+  if ((p_W - anchor_W_).squaredNorm() > s.roam_radius_m * s.roam_radius_m) {
+    restart(t_s, p_W);  // the reference distance stays: only nearer than it is progress
+    return false;
+  }
+  // The tolerance keeps k * dt_c == window (e.g. 2000 * 0.001 s vs 2 s) a stall at step k.
+  return t_s - ref_t_s_ >= s.window_s - 1e-9;
+}
+
 WindupObserver::WindupObserver(const control::Controller* controller)
     : cascaded_(dynamic_cast<const control::CascadedController*>(controller)) {}
 
