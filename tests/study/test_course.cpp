@@ -160,6 +160,78 @@ TEST(CourseSummary, MatchesAHandCountOfASmallResultsCsv) {
   EXPECT_EQ(row_b[2], "2");
 }
 
+// Two seeds x two layouts x three cases (the reference, none, mraw), counted by hand: the
+// comparisons against the reference and none, retention, the arrival-time pairs, Holm over the
+// table, and each seed alone beside the pooled result.
+TEST(CourseSummary, ComparesWithTheReferenceAndNonePerSeedAndPooled) {
+  const std::string csv =
+      "sample,course.seed,course.layout,case,saturation,awc,antiwindup,outcome,arrival_time_s,"
+      "distance_at_arrival_m,saturated_percent,convergence_time_s\n"
+      "0,1,0,ref,0,0,none,arrived,5,6,0,1\n"
+      "0,1,0,plain,1,0,none,arrived,8,7,10,4\n"
+      "0,1,0,mraw,1,0,mraw,arrived,5.5,6,10,1.5\n"
+      "1,1,1,ref,0,0,none,arrived,6,6,0,1\n"
+      "1,1,1,plain,1,0,none,collision,,,10,\n"
+      "1,1,1,mraw,1,0,mraw,arrived,6.5,6,10,1\n"
+      "2,2,0,ref,0,0,none,collision,,,0,\n"
+      "2,2,0,plain,1,0,none,arrived,9,7,10,5\n"
+      "2,2,0,mraw,1,0,mraw,stalled,,,10,\n"
+      "3,2,1,ref,0,0,none,arrived,4,6,0,1\n"
+      "3,2,1,plain,1,0,none,arrived,7,7,10,3\n"
+      "3,2,1,mraw,1,0,mraw,arrived,4,6,10,1\n";
+  const CourseSummary s = summarize_course(csv, PrimaryMetric::Arrival);
+  EXPECT_EQ(s.layouts, 4u);  // (seed, layout): layout 0 of seed 1 is not layout 0 of seed 2
+  ASSERT_TRUE(s.reference && s.none);
+  EXPECT_EQ(*s.reference, "ref");
+  EXPECT_EQ(*s.none, "plain");
+  // Retention: ref solves 3 layouts; plain keeps 2 of them, mraw 3.
+  EXPECT_EQ(*s.cases[1].retained, 2u);
+  EXPECT_EQ(*s.cases[1].reference_successes, 3u);
+  EXPECT_EQ(*s.cases[2].retained, 3u);
+  EXPECT_EQ(s.cases[2].retention_ci->lo, stats::clopper_pearson(3, 3).lo);
+  // plain vs ref, mraw vs ref, mraw vs plain.
+  ASSERT_EQ(s.pairs.size(), 3u);
+  EXPECT_EQ(s.pairs[0].a, "plain");
+  EXPECT_EQ(s.pairs[0].against, "reference");
+  EXPECT_EQ(s.pairs[1].a, "mraw");
+  EXPECT_EQ(s.pairs[2].a, "mraw");
+  EXPECT_EQ(s.pairs[2].b, "plain");
+  EXPECT_EQ(s.pairs[2].against, "none");
+  const PairedComparison& mp = s.pairs[2];
+  EXPECT_EQ(mp.both, 2u);    // seed 1 layout 0, seed 2 layout 1
+  EXPECT_EQ(mp.a_only, 1u);  // seed 1 layout 1
+  EXPECT_EQ(mp.b_only, 1u);  // seed 2 layout 0
+  const Interval ci = stats::paired_difference_exact(1, 1, 4);
+  EXPECT_EQ(mp.ci.lo, ci.lo);
+  EXPECT_EQ(mp.ci.hi, ci.hi);
+  // Arrival (and convergence) on the layouts both arrive: d = -2.5, -3 -> median -2.75.
+  ASSERT_EQ(mp.metrics.size(), 2u);
+  EXPECT_EQ(course_metrics()[mp.metrics[0].metric].key, std::string("arrival"));
+  EXPECT_EQ(mp.metrics[0].pairs, 2u);
+  EXPECT_EQ(*mp.metrics[0].median_difference, -2.75);
+  EXPECT_EQ(*mp.metrics[1].median_difference, -2.25);  // convergence: -2.5, -2
+  // Holm over the three McNemar p-values of the table.
+  const std::vector<double> holm =
+      stats::holm_adjust({s.pairs[0].mcnemar_p, s.pairs[1].mcnemar_p, s.pairs[2].mcnemar_p});
+  for (std::size_t q = 0; q < 3; ++q) EXPECT_EQ(s.pairs[q].mcnemar_p_holm, holm[q]);
+  // Each seed alone.
+  ASSERT_EQ(s.per_seed.size(), 2u);
+  EXPECT_EQ(s.per_seed[0].first, "1");
+  EXPECT_EQ(s.per_seed[0].second.layouts, 2u);
+  EXPECT_EQ(s.per_seed[0].second.pairs[2].a_only, 1u);
+  EXPECT_EQ(s.per_seed[1].second.pairs[2].b_only, 1u);
+  StudyDefinition def;
+  def.description = "x; primary metric: arrival";
+  EXPECT_EQ(course_primary(def), PrimaryMetric::Arrival);
+  const std::string md = course_table_md(s, def);
+  EXPECT_NE(md.find("**Primary metric (declared before the run): arrival"), std::string::npos) << md;
+  EXPECT_NE(md.find("| A | against | B | seed 1 | seed 2 | pooled |"), std::string::npos) << md;
+  EXPECT_NE(md.find("Holm-adjusted over the 3 comparisons"), std::string::npos) << md;
+  const std::string json = course_summary_json(s, def);
+  EXPECT_NE(json.find("\"per_seed\": ["), std::string::npos);
+  EXPECT_NE(json.find("\"seed\": \"2\""), std::string::npos);
+}
+
 TEST(CourseSummary, RejectsResultsItCannotCount) {
   EXPECT_THROW(summarize_course("sample,case,outcome\n0,A,arrived\n"), InputError);  // columns
   const std::string head = "sample,case,outcome,arrival_time_s,distance_at_arrival_m,saturated_percent\n";
@@ -257,6 +329,43 @@ TEST(CourseCommand, DeterministicOverJobsAndShards) {
   fs::remove_all(dir);
 }
 
+// --seeds: one sweep over course.seed and course.layout; the tables pool them and add the
+// replication table; the declared primary metric survives shards and merge.
+TEST(CourseCommand, SeveralSeedsSideBySideAndTheirPrimaryMetric) {
+  ASSERT_STRNE(AWQUAD_BIN, "") << "built without the awquad binary";
+  const fs::path dir = temp_dir("seeds");
+  const std::vector<std::string> base = {"course", "--count", "2", "--seeds", "3:4", "--primary",
+                                         "arrival", "--set", "simulation.duration=4", "--no-plots",
+                                         "-q", "-j", "1"};
+  const auto run = [&](const std::string& out, std::vector<std::string> extra) {
+    std::vector<std::string> a = base;
+    a.insert(a.end(), extra.begin(), extra.end());
+    a.push_back("--out");
+    a.push_back((dir / out).string());
+    const auto r = awquad_run(a);
+    EXPECT_EQ(r.status, 0) << out << ": " << r.err;
+  };
+  run("all", {});
+  run("s0", {"--shard", "0/2"});
+  run("s1", {"--shard", "1/2"});
+  const auto m = awquad_run({"merge", (dir / "s0").string(), (dir / "s1").string(), "--out",
+                             (dir / "merged").string(), "--no-plots", "-q"});
+  ASSERT_EQ(m.status, 0) << m.err;
+  const std::string md = read(dir / "all" / "table.md");
+  EXPECT_NE(md.find("**Primary metric (declared before the run): arrival"), std::string::npos) << md;
+  EXPECT_NE(md.find("| A | against | B | seed 3 | seed 4 | pooled |"), std::string::npos) << md;
+  EXPECT_EQ(read(dir / "merged" / "table.md"), md);
+  EXPECT_EQ(read(dir / "merged" / "summary.json"), read(dir / "all" / "summary.json"));
+  const auto records = csv_records(read(dir / "all" / "results.csv"));
+  ASSERT_EQ(records.size(), 1u + 2u * 2u * 3u);
+  const auto header = split_csv_line(records[0]);
+  EXPECT_EQ(header[1], "course.seed");
+  EXPECT_EQ(header[2], "course.layout");
+  for (const char* c : {"convergence_time_s", "tracking_error_m", "saturated_time_s", "rotor_energy_J"})
+    EXPECT_NE(std::find(header.begin(), header.end(), c), header.end()) << c;
+  fs::remove_all(dir);
+}
+
 TEST(CourseCommand, BadOptionsExitWithStatus2) {
   ASSERT_STRNE(AWQUAD_BIN, "") << "built without the awquad binary";
   const fs::path dir = temp_dir("errors");
@@ -274,6 +383,12 @@ TEST(CourseCommand, BadOptionsExitWithStatus2) {
       {"--progress", "sometimes"},
       {"--set", "course.layout_count=3"},
       {"--no-such-option"},
+      {"--seeds", "5:3"},
+      {"--seeds", "7"},
+      {"--seeds", "1:2000"},
+      {"--seeds", "1:2", "--seed", "4"},
+      {"--primary", "speed"},
+      {"--stall-roam-radius", "0"},
   };
   for (const auto& extra : bad) {
     std::vector<std::string> a = {"course", "--count", "2", "--out", (dir / "out").string(), "-q"};
