@@ -93,10 +93,10 @@ TEST(Stall, TheDetectorFollowsItsRule) {
   // Leaving the roam radius restarts the window but keeps the reference distance.
   StallDetector e;
   EXPECT_FALSE(e.update(0.0, 10.0, here, s, r_arr));
-  EXPECT_FALSE(e.update(0.8, 10.4, far, s, r_arr));   // 2.5 m from the anchor: window from 0.8 s
+  EXPECT_FALSE(e.update(0.8, 10.4, far, s, r_arr));  // 2.5 m from the anchor: window from 0.8 s
   EXPECT_EQ(e.reference_time_s(), 0.8);
-  EXPECT_FALSE(e.update(1.7, 9.7, far, s, r_arr));    // 0.3 m nearer than 10 m: not progress
-  EXPECT_TRUE(e.update(1.8, 9.7, far, s, r_arr));     // a window after 0.8 s
+  EXPECT_FALSE(e.update(1.7, 9.7, far, s, r_arr));  // 0.3 m nearer than 10 m: not progress
+  EXPECT_TRUE(e.update(1.8, 9.7, far, s, r_arr));   // a window after 0.8 s
   // Near the goal the progress asked for is half the way left to the arrival radius.
   StallDetector f;
   EXPECT_FALSE(f.update(0.0, 0.3, here, s, r_arr));   // asks for min(0.5, (0.3 - 0.1)/2) = 0.1 m
@@ -109,10 +109,9 @@ TEST(Stall, TheDetectorFollowsItsRule) {
 TEST(Stall, NoProgressPossibleStallsExactlyOneWindowAfterTheStart) {
   // The goal is 4.6 m away: the progress asked for is min(1000, (4.6 - 0.1)/2) = 2.25 m, and
   // the roam radius 1000 m; from rest no vehicle covers 2.25 m in 0.5 s.
-  const Scenario sc = io::paper_scenario({parse_override("stall.enabled=true"),
-                                          parse_override("stall.window=0.5"),
-                                          parse_override("stall.min_progress=1000.0"),
-                                          parse_override("stall.roam_radius=1000.0")});
+  const Scenario sc = io::paper_scenario(
+      {parse_override("stall.enabled=true"), parse_override("stall.window=0.5"),
+       parse_override("stall.min_progress=1000.0"), parse_override("stall.roam_radius=1000.0")});
   const RunResult r = run_case(sc, sc.cases[0], RunOptions{false, {}, nullptr, nullptr});
   EXPECT_EQ(r.metrics.outcome, Outcome::Stalled);
   EXPECT_NEAR(r.metrics.end_time_s, 0.5, 1e-12);

@@ -145,9 +145,9 @@ TEST(Observers, WindupFiguresOnSyntheticRowsAreTheirClosedForms) {
 // read after every step (recomputed here from CascadedController::state()), and run_case with
 // windup_metrics gives the same figures as the observer attached by hand.
 TEST(Observers, WindupIntegratorFiguresAreThoseOfTheCascadedController) {
-  const Scenario sc = io::load_scenario(std::string(AWQUAD_SOURCE_DIR) + "/scenarios/paper_pillar.toml",
-                                        {{"controller.kind", "\"cascaded\""},
-                                         {"simulation.duration", "4.0"}});
+  const Scenario sc =
+      io::load_scenario(std::string(AWQUAD_SOURCE_DIR) + "/scenarios/paper_pillar.toml",
+                        {{"controller.kind", "\"cascaded\""}, {"simulation.duration", "4.0"}});
   const CaseSpec& cs = sc.cases.at(1);  // saturation, no anti-windup: the integrators wind up
   ClosedLoop loop(sc, cs);
   WindupObserver obs(&loop.controller());

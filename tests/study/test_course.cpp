@@ -146,11 +146,14 @@ TEST(CourseSummary, MatchesAHandCountOfASmallResultsCsv) {
   // The tables carry the same numbers, and the hostile name only escaped.
   const StudyDefinition def;
   const std::string md = course_table_md(s, def);
-  EXPECT_NE(md.find("| A | 4 | 75.0 | [30.1, 95.4] | 0.0 | 25.0 | 0.0 | 0.0 | 0.0 | – | 9.00 | 8.00 | – | – | – | – | 15.0 |"),
-            std::string::npos) << md;
+  EXPECT_NE(md.find("| A | 4 | 75.0 | [30.1, 95.4] | 0.0 | 25.0 | 0.0 | 0.0 | 0.0 | – | 9.00 | "
+                    "8.00 | – | – | – | – | 15.0 |"),
+            std::string::npos)
+      << md;
   EXPECT_NE(md.find("| b\\|<x>\" | 4 | 50.0 |"), std::string::npos) << md;
   EXPECT_NE(md.find("| A | – | b\\|<x>\" | 4 | 1 | 2 | 1 | 0 | +25.0 |"), std::string::npos) << md;
-  EXPECT_NE(md.find("**Primary metric (declared before the run): success"), std::string::npos) << md;
+  EXPECT_NE(md.find("**Primary metric (declared before the run): success"), std::string::npos)
+      << md;
   const std::string json = course_summary_json(s, def);
   EXPECT_NE(json.find("\"name\": \"b|\\u003cx>\\\"\""), std::string::npos) << json;
   const std::vector<std::string> rows = csv_records(course_table_csv(s));
@@ -224,7 +227,8 @@ TEST(CourseSummary, ComparesWithTheReferenceAndNonePerSeedAndPooled) {
   def.description = "x; primary metric: arrival";
   EXPECT_EQ(course_primary(def), PrimaryMetric::Arrival);
   const std::string md = course_table_md(s, def);
-  EXPECT_NE(md.find("**Primary metric (declared before the run): arrival"), std::string::npos) << md;
+  EXPECT_NE(md.find("**Primary metric (declared before the run): arrival"), std::string::npos)
+      << md;
   EXPECT_NE(md.find("| A | against | B | seed 1 | seed 2 | pooled |"), std::string::npos) << md;
   EXPECT_NE(md.find("Holm-adjusted over the 3 comparisons"), std::string::npos) << md;
   const std::string json = course_summary_json(s, def);
@@ -334,9 +338,11 @@ TEST(CourseCommand, DeterministicOverJobsAndShards) {
 TEST(CourseCommand, SeveralSeedsSideBySideAndTheirPrimaryMetric) {
   ASSERT_STRNE(AWQUAD_BIN, "") << "built without the awquad binary";
   const fs::path dir = temp_dir("seeds");
-  const std::vector<std::string> base = {"course", "--count", "2", "--seeds", "3:4", "--primary",
-                                         "arrival", "--set", "simulation.duration=4", "--no-plots",
-                                         "-q", "-j", "1"};
+  const std::vector<std::string> base = {"course",     "--count", "2",
+                                         "--seeds",    "3:4",     "--primary",
+                                         "arrival",    "--set",   "simulation.duration=4",
+                                         "--no-plots", "-q",      "-j",
+                                         "1"};
   const auto run = [&](const std::string& out, std::vector<std::string> extra) {
     std::vector<std::string> a = base;
     a.insert(a.end(), extra.begin(), extra.end());
@@ -352,7 +358,8 @@ TEST(CourseCommand, SeveralSeedsSideBySideAndTheirPrimaryMetric) {
                              (dir / "merged").string(), "--no-plots", "-q"});
   ASSERT_EQ(m.status, 0) << m.err;
   const std::string md = read(dir / "all" / "table.md");
-  EXPECT_NE(md.find("**Primary metric (declared before the run): arrival"), std::string::npos) << md;
+  EXPECT_NE(md.find("**Primary metric (declared before the run): arrival"), std::string::npos)
+      << md;
   EXPECT_NE(md.find("| A | against | B | seed 3 | seed 4 | pooled |"), std::string::npos) << md;
   EXPECT_EQ(read(dir / "merged" / "table.md"), md);
   EXPECT_EQ(read(dir / "merged" / "summary.json"), read(dir / "all" / "summary.json"));
@@ -361,7 +368,8 @@ TEST(CourseCommand, SeveralSeedsSideBySideAndTheirPrimaryMetric) {
   const auto header = split_csv_line(records[0]);
   EXPECT_EQ(header[1], "course.seed");
   EXPECT_EQ(header[2], "course.layout");
-  for (const char* c : {"convergence_time_s", "tracking_error_m", "saturated_time_s", "rotor_energy_J"})
+  for (const char* c :
+       {"convergence_time_s", "tracking_error_m", "saturated_time_s", "rotor_energy_J"})
     EXPECT_NE(std::find(header.begin(), header.end(), c), header.end()) << c;
   fs::remove_all(dir);
 }

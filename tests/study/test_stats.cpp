@@ -12,10 +12,11 @@ using namespace awquad::study::stats;
 TEST(Stats, RegularizedBetaClosedForms) {
   for (const double x : {0.0, 0.1, 0.37, 0.5, 0.9, 1.0}) {
     EXPECT_NEAR(regularized_beta(1.0, 1.0, x), x, 1e-14);
-    EXPECT_NEAR(regularized_beta(3.0, 1.0, x), x * x * x, 1e-14);            // x^a
+    EXPECT_NEAR(regularized_beta(3.0, 1.0, x), x * x * x, 1e-14);  // x^a
     EXPECT_NEAR(regularized_beta(1.0, 4.0, x), 1.0 - std::pow(1.0 - x, 4.0), 1e-14);
   }
-  for (const double a : {0.5, 2.0, 17.0, 250.0}) EXPECT_NEAR(regularized_beta(a, a, 0.5), 0.5, 1e-13);
+  for (const double a : {0.5, 2.0, 17.0, 250.0})
+    EXPECT_NEAR(regularized_beta(a, a, 0.5), 0.5, 1e-13);
 }
 
 TEST(Stats, BinomialCdfEqualsTheDirectSum) {
@@ -26,10 +27,12 @@ TEST(Stats, BinomialCdfEqualsTheDirectSum) {
         double sum = 0.0;
         for (std::size_t i = 0; i <= k; ++i) {
           const double id = static_cast<double>(i);
-          sum += std::exp(std::lgamma(nd + 1.0) - std::lgamma(id + 1.0) - std::lgamma(nd - id + 1.0) +
-                          id * std::log(p) + (nd - id) * std::log1p(-p));
+          sum +=
+              std::exp(std::lgamma(nd + 1.0) - std::lgamma(id + 1.0) - std::lgamma(nd - id + 1.0) +
+                       id * std::log(p) + (nd - id) * std::log1p(-p));
         }
-        EXPECT_NEAR(binomial_cdf(k, n, p), std::min(1.0, sum), 1e-12) << k << "/" << n << " p " << p;
+        EXPECT_NEAR(binomial_cdf(k, n, p), std::min(1.0, sum), 1e-12)
+            << k << "/" << n << " p " << p;
       }
 }
 

@@ -917,7 +917,8 @@ std::string write_scenario(const sim::Scenario& sc_in) {
   if (!sc.stall.enabled) root.erase("stall");
   // [metrics] only when it differs from the defaults (the written scenario of a run without it
   // stays as it was).
-  if (sc.metrics.convergence_radius_m == sim::MetricSettings{}.convergence_radius_m) root.erase("metrics");
+  if (sc.metrics.convergence_radius_m == sim::MetricSettings{}.convergence_radius_m)
+    root.erase("metrics");
   // A course's obstacles are not written: reading the [course] table generates them again.
   AWQUAD_ASSERT(sc.course_obstacle_count <= sc.obstacles.size(), "more course obstacles than obstacles");
   sc.obstacles.resize(sc.obstacles.size() - sc.course_obstacle_count);

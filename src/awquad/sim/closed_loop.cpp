@@ -268,7 +268,8 @@ const StepView& ClosedLoop::step() {
   else if (std::abs(R_WB(2, 2)) < 1e-12 || R_WB(2, 2) < 0.0 || std::abs(Phi.x()) >= M_PI / 2 ||
            std::abs(Phi.y()) >= M_PI / 2)
     fault = Outcome::Flipped;
-  else if (sc.stall.enabled && !metrics_obs_.arrival_time_s() && goal_distance > S.arrival_radius_m &&
+  else if (sc.stall.enabled && !metrics_obs_.arrival_time_s() &&
+           goal_distance > S.arrival_radius_m &&
            s.stall.update(t, goal_distance, x.p_W, sc.stall, S.arrival_radius_m))
     fault = Outcome::Stalled;
   v.clearance_m = clearance;

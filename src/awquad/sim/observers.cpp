@@ -176,7 +176,8 @@ void WindupObserver::on_step(const StepView& v) {
 WindupMetrics WindupObserver::metrics(const std::optional<double>& arrival_time_s) const {
   WindupMetrics m;
   m.convergence_start_s = convergence_start_s_;
-  if (arrival_time_s && convergence_start_s_) m.convergence_time_s = *arrival_time_s - *convergence_start_s_;
+  if (arrival_time_s && convergence_start_s_)
+    m.convergence_time_s = *arrival_time_s - *convergence_start_s_;
   const double dt = dt_c_;
   m.tracking_error_m = tracking_sum_m_s_ * dt;
   m.saturated_time_s = static_cast<double>(saturated_) * dt;

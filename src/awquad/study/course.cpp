@@ -32,11 +32,16 @@ constexpr const char* kPrimaryTag = "; primary metric: ";
 /// The course_metrics() index of a continuous primary metric.
 std::optional<std::size_t> primary_metric_index(PrimaryMetric p) {
   switch (p) {
-    case PrimaryMetric::Success: return std::nullopt;
-    case PrimaryMetric::Arrival: return 0;
-    case PrimaryMetric::Convergence: return 1;
-    case PrimaryMetric::Tracking: return 2;
-    case PrimaryMetric::Energy: return 3;
+    case PrimaryMetric::Success:
+      return std::nullopt;
+    case PrimaryMetric::Arrival:
+      return 0;
+    case PrimaryMetric::Convergence:
+      return 1;
+    case PrimaryMetric::Tracking:
+      return 2;
+    case PrimaryMetric::Energy:
+      return 3;
   }
   return std::nullopt;
 }
@@ -48,20 +53,23 @@ const char* primary_name(PrimaryMetric p) { return kPrimaryNames[static_cast<int
 PrimaryMetric parse_primary(const std::string& what, const std::string& name) {
   for (int i = 0; i < 5; ++i)
     if (name == kPrimaryNames[i]) return static_cast<PrimaryMetric>(i);
-  throw InputError(fmt::format("{} = \"{}\": expected success, arrival, convergence, tracking or energy",
-                               what, user_text(name)));
+  throw InputError(
+      fmt::format("{} = \"{}\": expected success, arrival, convergence, tracking or energy", what,
+                  user_text(name)));
 }
 
 std::pair<std::uint64_t, std::uint64_t> parse_seed_range(const std::string& text) {
   const auto colon = text.find(':');
   const auto bad = [&] {
-    return InputError(fmt::format("--seeds = \"{}\": expected A:B, two seeds 0 <= A <= B <= {} "
-                                  "with at most 1000 seeds (e.g. 1:3)",
-                                  user_text(text), io::kMaxSeed));
+    return InputError(
+        fmt::format("--seeds = \"{}\": expected A:B, two seeds 0 <= A <= B <= {} "
+                    "with at most 1000 seeds (e.g. 1:3)",
+                    user_text(text), io::kMaxSeed));
   };
   if (colon == std::string::npos) throw bad();
   const auto parse = [&](const std::string& s) {
-    if (s.empty() || s.size() > 20 || s.find_first_not_of("0123456789") != std::string::npos) throw bad();
+    if (s.empty() || s.size() > 20 || s.find_first_not_of("0123456789") != std::string::npos)
+      throw bad();
     const unsigned long long v = std::strtoull(s.c_str(), nullptr, 10);
     if (v > io::kMaxSeed) throw bad();
     return static_cast<std::uint64_t>(v);
@@ -116,15 +124,16 @@ StudyDefinition course_definition(const CourseOptions& o) {
   d.sets = std::move(sets);
   d.params = {fmt::format("course.layout=0:1:{}", o.count - 1)};
   if (o.seeds)
-    d.params.insert(d.params.begin(), fmt::format("course.seed={}:1:{}", o.seeds->first, o.seeds->second));
+    d.params.insert(d.params.begin(),
+                    fmt::format("course.seed={}:1:{}", o.seeds->first, o.seeds->second));
   d.cases = o.cases;
   if (const std::string bad = name_problem(o.family); bad.empty()) {
     d.name = "course_" + o.family;
   } else {
     d.name = "course";  // the reader names the bad family when the sweep is validated
   }
-  const std::string seeds =
-      o.seeds ? fmt::format("seeds {}-{}", o.seeds->first, o.seeds->second) : fmt::format("seed {}", o.seed);
+  const std::string seeds = o.seeds ? fmt::format("seeds {}-{}", o.seeds->first, o.seeds->second)
+                                    : fmt::format("seed {}", o.seed);
   d.description = fmt::format("awquad course: {} layout(s) of family {}, {}{}{}", o.count,
                               user_text(o.family), seeds, kPrimaryTag, primary_name(o.primary));
   return d;
@@ -216,8 +225,8 @@ struct Row {
   std::string seed, layout, case_name;
   std::size_t outcome = 0;
   double distance = 0.0, time = 0.0, saturated = 0.0;  // distance and time: arrivals only
-  std::vector<std::optional<double>> metric;            // per course_metrics()
-  std::string saturation, awc, antiwindup;              // "" when the column is absent
+  std::vector<std::optional<double>> metric;           // per course_metrics()
+  std::string saturation, awc, antiwindup;             // "" when the column is absent
 };
 
 /// The continuous metrics compared per pair: arrival, convergence, and a continuous primary.
@@ -240,7 +249,8 @@ CourseSummary summarize_rows(const std::vector<Row>& rows, PrimaryMetric primary
   std::vector<Acc> acc;
   std::set<std::string> layouts;
   for (const Row& r : rows) {
-    auto it = std::find_if(acc.begin(), acc.end(), [&](const Acc& a) { return a.s.name == r.case_name; });
+    auto it =
+        std::find_if(acc.begin(), acc.end(), [&](const Acc& a) { return a.s.name == r.case_name; });
     if (it == acc.end()) {
       acc.emplace_back();
       acc.back().s.name = r.case_name;
@@ -335,10 +345,14 @@ CourseSummary summarize_rows(const std::vector<Row>& rows, PrimaryMetric primary
       const Row* rb = jt->second;
       const bool sa = ra->outcome == 0, sb = rb->outcome == 0;
       ++p.layouts;
-      if (sa && sb) ++p.both;
-      else if (sa) ++p.a_only;
-      else if (sb) ++p.b_only;
-      else ++p.neither;
+      if (sa && sb)
+        ++p.both;
+      else if (sa)
+        ++p.a_only;
+      else if (sb)
+        ++p.b_only;
+      else
+        ++p.neither;
       if (sa && sb)
         for (std::size_t m = 0; m < metrics.size(); ++m)
           if (ra->metric[metrics[m]] && rb->metric[metrics[m]])
@@ -431,17 +445,20 @@ CourseSummary summarize_course(std::string_view csv, PrimaryMetric primary) {
     if (o == outs.end()) throw bad(c_outcome, "arrived, collision, stalled, flipped, diverged or timeout");
     row.outcome = static_cast<std::size_t>(o - outs.begin());
     if (!seen.insert({row.seed + "/" + row.layout, row.case_name}).second)
-      throw InputError(fmt::format("results.csv: line {}: layout {} of case {} is given twice",
-                                   r + 1, user_text(row.seed.empty() ? row.layout : row.seed + "/" + row.layout),
-                                   user_text(row.case_name)));
+      throw InputError(
+          fmt::format("results.csv: line {}: layout {} of case {} is given twice", r + 1,
+                      user_text(row.seed.empty() ? row.layout : row.seed + "/" + row.layout),
+                      user_text(row.case_name)));
     if (row.outcome == 0) {
       row.distance = number(c_dist);
       row.time = number(c_time);
     }
     row.saturated = number(c_sat);
     for (const auto& c : c_metric) {
-      if (c && !f[*c].empty()) row.metric.push_back(number(*c));
-      else row.metric.push_back(std::nullopt);
+      if (c && !f[*c].empty())
+        row.metric.push_back(number(*c));
+      else
+        row.metric.push_back(std::nullopt);
     }
     if (c_saturation) row.saturation = f[*c_saturation];
     if (c_awc) row.awc = f[*c_awc];
@@ -480,13 +497,16 @@ std::string raw_opt(const std::optional<double>& v) { return v ? raw(*v) : std::
 std::string json_opt(const std::optional<double>& v) { return v ? raw(*v) : std::string("null"); }
 std::string pvalue(double p) { return p < 1e-4 ? fmt::format("{:.1e}", p) : fmt::format("{:.4f}", p); }
 
-std::string metric_heading(const CourseMetric& m) { return fmt::format("{} [{}]", m.label, m.unit); }
+std::string metric_heading(const CourseMetric& m) {
+  return fmt::format("{} [{}]", m.label, m.unit);
+}
 
 /// The cell of a comparison's primary metric: the effect, its interval and the Holm p.
 std::string primary_cell(const PairedComparison& p, PrimaryMetric primary) {
   const auto mi = primary_metric_index(primary);
-  if (!mi) return fmt::format("{} [{}, {}]; p {}", spct(p.difference), spct(p.ci.lo),
-                              spct(p.ci.hi), pvalue(p.mcnemar_p_holm));
+  if (!mi)
+    return fmt::format("{} [{}, {}]; p {}", spct(p.difference), spct(p.ci.lo), spct(p.ci.hi),
+                       pvalue(p.mcnemar_p_holm));
   for (const MetricComparison& c : p.metrics)
     if (c.metric == *mi) {
       if (!c.median_difference) return "– (no layout where both arrive)";
@@ -496,7 +516,8 @@ std::string primary_cell(const PairedComparison& p, PrimaryMetric primary) {
   return "–";
 }
 
-std::string comparison_json(const PairedComparison& p, const std::function<std::string(std::string_view)>& q) {
+std::string comparison_json(const PairedComparison& p,
+                            const std::function<std::string(std::string_view)>& q) {
   std::string j = fmt::format(
       "{{\"a\": {}, \"b\": {}, \"against\": {}, \"layouts\": {}, \"both\": {}, \"a_only\": {}, "
       "\"b_only\": {}, \"neither\": {}, \"difference\": {}, \"ci\": [{}, {}], "
@@ -506,14 +527,14 @@ std::string comparison_json(const PairedComparison& p, const std::function<std::
       raw(p.discordance_ci.hi), raw(p.mcnemar_p), raw(p.mcnemar_p_holm));
   for (std::size_t m = 0; m < p.metrics.size(); ++m) {
     const MetricComparison& c = p.metrics[m];
-    j += fmt::format("{}{{\"metric\": {}, \"pairs\": {}, \"median_difference\": {}, \"ci\": {}, "
-                     "\"wilcoxon_w_plus\": {}, \"wilcoxon_n\": {}, \"wilcoxon_exact\": {}, "
-                     "\"wilcoxon_p\": {}, \"p_holm\": {}}}",
-                     m ? ", " : "", q(course_metrics()[c.metric].key), c.pairs,
-                     json_opt(c.median_difference),
-                     c.ci ? fmt::format("[{}, {}]", raw(c.ci->lo), raw(c.ci->hi)) : "null",
-                     raw(c.wilcoxon.w_plus), c.wilcoxon.n, c.wilcoxon.exact ? "true" : "false",
-                     raw(c.wilcoxon.p), raw(c.p_holm));
+    j += fmt::format(
+        "{}{{\"metric\": {}, \"pairs\": {}, \"median_difference\": {}, \"ci\": {}, "
+        "\"wilcoxon_w_plus\": {}, \"wilcoxon_n\": {}, \"wilcoxon_exact\": {}, "
+        "\"wilcoxon_p\": {}, \"p_holm\": {}}}",
+        m ? ", " : "", q(course_metrics()[c.metric].key), c.pairs, json_opt(c.median_difference),
+        c.ci ? fmt::format("[{}, {}]", raw(c.ci->lo), raw(c.ci->hi)) : "null",
+        raw(c.wilcoxon.w_plus), c.wilcoxon.n, c.wilcoxon.exact ? "true" : "false",
+        raw(c.wilcoxon.p), raw(c.p_holm));
   }
   return j + "]}";
 }
@@ -527,25 +548,28 @@ std::string cases_and_pairs_json(const CourseSummary& s, const std::string& inde
   for (std::size_t i = 0; i < s.cases.size(); ++i) {
     const CaseSummary& c = s.cases[i];
     j += i ? ",\n" : "\n";
-    j += fmt::format("{}  {{\"name\": {}, \"runs\": {}, \"successes\": {}, \"success_rate\": {}, "
-                     "\"success_ci\": [{}, {}], \"outcomes\": {{",
-                     indent, q(c.name), c.runs, c.successes, raw(c.rate(0)), raw(c.success_ci.lo),
-                     raw(c.success_ci.hi));
+    j += fmt::format(
+        "{}  {{\"name\": {}, \"runs\": {}, \"successes\": {}, \"success_rate\": {}, "
+        "\"success_ci\": [{}, {}], \"outcomes\": {{",
+        indent, q(c.name), c.runs, c.successes, raw(c.rate(0)), raw(c.success_ci.lo),
+        raw(c.success_ci.hi));
     for (std::size_t o = 0; o < course_outcomes().size(); ++o)
       j += fmt::format("{}{}: {}", o ? ", " : "", q(course_outcomes()[o]), c.outcome_counts[o]);
     j += "}, \"rates\": {";
     for (std::size_t o = 0; o < course_outcomes().size(); ++o)
       j += fmt::format("{}{}: {}", o ? ", " : "", q(course_outcomes()[o]), raw(c.rate(o)));
-    j += fmt::format("}}, \"median_distance_m\": {}, \"median_time_s\": {}, "
-                     "\"mean_saturated_percent\": {}, \"medians\": {{",
-                     json_opt(c.median_distance_m), json_opt(c.median_time_s),
-                     raw(c.mean_saturated_percent));
+    j += fmt::format(
+        "}}, \"median_distance_m\": {}, \"median_time_s\": {}, "
+        "\"mean_saturated_percent\": {}, \"medians\": {{",
+        json_opt(c.median_distance_m), json_opt(c.median_time_s), raw(c.mean_saturated_percent));
     for (std::size_t m = 0; m < course_metrics().size(); ++m)
-      j += fmt::format("{}{}: {}", m ? ", " : "", q(course_metrics()[m].column), json_opt(c.median_metric[m]));
+      j += fmt::format("{}{}: {}", m ? ", " : "", q(course_metrics()[m].column),
+                       json_opt(c.median_metric[m]));
     j += "}, \"retention\": ";
-    j += c.retained ? fmt::format("{{\"retained\": {}, \"of\": {}, \"ci\": [{}, {}]}}", *c.retained,
-                                  *c.reference_successes, raw(c.retention_ci->lo), raw(c.retention_ci->hi))
-                    : "null";
+    j += c.retained
+             ? fmt::format("{{\"retained\": {}, \"of\": {}, \"ci\": [{}, {}]}}", *c.retained,
+                           *c.reference_successes, raw(c.retention_ci->lo), raw(c.retention_ci->hi))
+             : "null";
     j += "}";
   }
   j += "\n" + indent + "],\n" + indent + "\"pairs\": [";
@@ -564,21 +588,24 @@ std::string course_table_md(const CourseSummary& s, const StudyDefinition& def) 
   std::string m = "# Course benchmark: " + cell(def.name) + "\n\n";
   if (!def.description.empty()) m += cell(def.description) + "\n\n";
   const auto mi = primary_metric_index(s.primary);
-  m += fmt::format("**Primary metric (declared before the run): {}{}.** The other figures are "
-                   "secondary.\n\n",
-                   primary_name(s.primary),
-                   mi ? fmt::format(" ({}, the median paired difference on the layouts both cases "
-                                    "arrive)",
-                                    course_metrics()[*mi].label)
-                      : std::string(" (the paired difference of success rates)"));
+  m += fmt::format(
+      "**Primary metric (declared before the run): {}{}.** The other figures are "
+      "secondary.\n\n",
+      primary_name(s.primary),
+      mi ? fmt::format(" ({}, the median paired difference on the layouts both cases "
+                       "arrive)",
+                       course_metrics()[*mi].label)
+         : std::string(" (the paired difference of success rates)"));
   m += fmt::format(
       "{} layout(s) x {} case(s){}. Success: the run arrived (within the arrival radius, no "
       "fault). Rates are shares of the runs of the case; the 95 % interval of the success rate "
       "is Wilson's; retention is the share of the layouts the reference solves that the case "
       "solves too; distance, time and the other metrics are medians over the arrivals; "
       "saturated is the mean share of control steps with a rotor clipped (docs/course.md).\n\n",
-      s.layouts, s.cases.size(), s.per_seed.empty() ? "" : fmt::format(", {} seeds pooled", s.per_seed.size()));
-  if (s.reference) m += "Reference: " + cell(*s.reference) + " (the first case without saturation). ";
+      s.layouts, s.cases.size(),
+      s.per_seed.empty() ? "" : fmt::format(", {} seeds pooled", s.per_seed.size()));
+  if (s.reference)
+    m += "Reference: " + cell(*s.reference) + " (the first case without saturation). ";
   if (s.none) m += "None: " + cell(*s.none) + " (the first saturated case without anti-windup). ";
   if (s.reference || s.none) m += "\n\n";
   m += "| case | runs | success [%] | 95 % CI [%] | collision [%] | stalled [%] | flipped [%] | "
@@ -591,8 +618,9 @@ std::string course_table_md(const CourseSummary& s, const StudyDefinition& def) 
   for (const CaseSummary& c : s.cases) {
     const std::string retention =
         c.retained && *c.reference_successes > 0
-            ? fmt::format("{} ({}/{})", pct(static_cast<double>(*c.retained) /
-                                            static_cast<double>(*c.reference_successes)),
+            ? fmt::format("{} ({}/{})",
+                          pct(static_cast<double>(*c.retained) /
+                              static_cast<double>(*c.reference_successes)),
                           *c.retained, *c.reference_successes)
             : "–";
     m += fmt::format("| {} | {} | {} | [{}, {}] | {} | {} | {} | {} | {} | {} | {} | {} |",
@@ -600,7 +628,8 @@ std::string course_table_md(const CourseSummary& s, const StudyDefinition& def) 
                      pct(c.success_ci.hi), pct(c.rate(1)), pct(c.rate(2)), pct(c.rate(3)),
                      pct(c.rate(4)), pct(c.rate(5)), retention, opt2(c.median_distance_m),
                      opt2(c.median_time_s));
-    for (std::size_t k = 1; k < course_metrics().size(); ++k) m += " " + opt2(c.median_metric[k]) + " |";
+    for (std::size_t k = 1; k < course_metrics().size(); ++k)
+      m += " " + opt2(c.median_metric[k]) + " |";
     m += fmt::format(" {:.1f} |\n", c.mean_saturated_percent);
   }
   if (!s.pairs.empty()) {
@@ -613,17 +642,19 @@ std::string course_table_md(const CourseSummary& s, const StudyDefinition& def) 
         "its Clopper-Pearson 95 % interval; McNemar's exact two-sided p-value on the discordant "
         "layouts, and the same Holm-adjusted over the {} comparisons of this table.\n\n",
         s.pairs.size());
-    m += "| A | against | B | layouts | both | A only | B only | neither | A − B [%] | exact 95 % CI "
+    m += "| A | against | B | layouts | both | A only | B only | neither | A − B [%] | exact 95 % "
+         "CI "
          "[%] | discordant [%] (95 % CI) | McNemar p | Holm p |\n";
     m += "|---|---|---|---:|---:|---:|---:|---:|---:|---|---|---:|---:|\n";
     for (const PairedComparison& p : s.pairs)
-      m += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} | [{}, {}] | {} [{}, {}] | {} | {} |\n",
-                       cell(p.a), p.against.empty() ? "–" : p.against, cell(p.b), p.layouts, p.both,
-                       p.a_only, p.b_only, p.neither, spct(p.difference), spct(p.ci.lo),
-                       spct(p.ci.hi),
-                       pct(p.layouts ? static_cast<double>(p.a_only + p.b_only) / static_cast<double>(p.layouts) : 0.0),
-                       pct(p.discordance_ci.lo), pct(p.discordance_ci.hi), pvalue(p.mcnemar_p),
-                       pvalue(p.mcnemar_p_holm));
+      m += fmt::format(
+          "| {} | {} | {} | {} | {} | {} | {} | {} | {} | [{}, {}] | {} [{}, {}] | {} | {} |\n",
+          cell(p.a), p.against.empty() ? "–" : p.against, cell(p.b), p.layouts, p.both, p.a_only,
+          p.b_only, p.neither, spct(p.difference), spct(p.ci.lo), spct(p.ci.hi),
+          pct(p.layouts ? static_cast<double>(p.a_only + p.b_only) / static_cast<double>(p.layouts)
+                        : 0.0),
+          pct(p.discordance_ci.lo), pct(p.discordance_ci.hi), pvalue(p.mcnemar_p),
+          pvalue(p.mcnemar_p_holm));
     for (std::size_t k = 0; k < s.pairs[0].metrics.size(); ++k) {
       const CourseMetric& cm = course_metrics()[s.pairs[0].metrics[k].metric];
       m += fmt::format(
@@ -633,9 +664,10 @@ std::string course_table_md(const CourseSummary& s, const StudyDefinition& def) 
           "(exact up to {} non-zero differences, else normal), and the same Holm-adjusted over the "
           "{} comparisons of this table.\n\n",
           cm.label, cm.unit, kBootstrapResamples, stats::kWilcoxonExactMax, s.pairs.size());
-      m += fmt::format("| A | against | B | layouts | median A − B [{}] | bootstrap 95 % CI [{}] | "
-                       "Wilcoxon p | Holm p |\n",
-                       cm.unit, cm.unit);
+      m += fmt::format(
+          "| A | against | B | layouts | median A − B [{}] | bootstrap 95 % CI [{}] | "
+          "Wilcoxon p | Holm p |\n",
+          cm.unit, cm.unit);
       m += "|---|---|---|---:|---:|---|---:|---:|\n";
       for (const PairedComparison& p : s.pairs) {
         const MetricComparison& c = p.metrics[k];
@@ -664,11 +696,12 @@ std::string course_table_md(const CourseSummary& s, const StudyDefinition& def) 
     m += " pooled |\n" + rule + "---|\n";
     for (std::size_t q = 0; q < s.pairs.size(); ++q) {
       const PairedComparison& p = s.pairs[q];
-      m += fmt::format("| {} | {} | {} |", cell(p.a), p.against.empty() ? "–" : p.against, cell(p.b));
+      m += fmt::format("| {} | {} | {} |", cell(p.a), p.against.empty() ? "–" : p.against,
+                       cell(p.b));
       for (const auto& [seed, sub] : s.per_seed) {
-        const auto it = std::find_if(sub.pairs.begin(), sub.pairs.end(), [&](const PairedComparison& x) {
-          return x.a == p.a && x.b == p.b;
-        });
+        const auto it =
+            std::find_if(sub.pairs.begin(), sub.pairs.end(),
+                         [&](const PairedComparison& x) { return x.a == p.a && x.b == p.b; });
         m += " " + (it == sub.pairs.end() ? std::string("–") : primary_cell(*it, s.primary)) + " |";
       }
       m += " " + primary_cell(p, s.primary) + " |\n";
@@ -684,7 +717,8 @@ std::string course_table_csv(const CourseSummary& s) {
   for (const auto& o : course_outcomes()) h.push_back(o + "_rate");
   for (const char* c : {"median_distance_m", "median_time_s", "mean_saturated_percent"}) h.push_back(c);
   for (const CourseMetric& m : course_metrics()) h.push_back(std::string("median_") + m.column);
-  for (const char* c : {"retained", "reference_successes", "retention_ci_lo", "retention_ci_hi"}) h.push_back(c);
+  for (const char* c : {"retained", "reference_successes", "retention_ci_lo", "retention_ci_hi"})
+    h.push_back(c);
   std::string t = io::csv_line(h);
   for (const CaseSummary& c : s.cases) {
     std::vector<std::string> f = {c.name, fmt::format("{}", c.runs), fmt::format("{}", c.successes),
@@ -708,9 +742,10 @@ std::string course_summary_json(const CourseSummary& s, const StudyDefinition& d
   const auto q = [](std::string_view t) { return io::json_string(t); };
   std::string j = "{\n";
   j += fmt::format("  \"study\": {},\n  \"description\": {},\n", q(def.name), q(def.description));
-  j += fmt::format("  \"primary\": {},\n  \"confidence\": 0.95,\n  \"multiplicity\": \"holm\",\n"
-                   "  \"bootstrap\": {{\"resamples\": {}, \"seed\": {}}},\n",
-                   q(primary_name(s.primary)), kBootstrapResamples, kBootstrapSeed);
+  j += fmt::format(
+      "  \"primary\": {},\n  \"confidence\": 0.95,\n  \"multiplicity\": \"holm\",\n"
+      "  \"bootstrap\": {{\"resamples\": {}, \"seed\": {}}},\n",
+      q(primary_name(s.primary)), kBootstrapResamples, kBootstrapSeed);
   j += cases_and_pairs_json(s, "  ");
   j += ",\n  \"per_seed\": [";
   for (std::size_t i = 0; i < s.per_seed.size(); ++i) {

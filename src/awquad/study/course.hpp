@@ -91,8 +91,8 @@ Interval wilson_interval(std::size_t k, std::size_t n, double z = kZ95);
 /// Newcombe's interval (1998, method 10) for the difference p_a - p_b of two proportions
 /// measured on the same n items: both, a_only, b_only, neither are the counts of the 2x2
 /// table (n = their sum > 0); Wilson intervals [l, u] of p_a and p_b and the phi coefficient
-/// phi = (both neither - a_only b_only) / sqrt((both+a_only)(b_only+neither)(both+b_only)(a_only+neither))
-/// (0 when a margin is empty) give
+/// phi = (both neither - a_only b_only) /
+/// sqrt((both+a_only)(b_only+neither)(both+b_only)(a_only+neither)) (0 when a margin is empty) give
 ///   lo = d - sqrt((p_a-l_a)^2 - 2 phi (p_a-l_a)(u_b-p_b) + (u_b-p_b)^2),
 ///   hi = d + sqrt((u_a-p_a)^2 - 2 phi (u_a-p_a)(p_b-l_b) + (p_b-l_b)^2).
 /// (Asymptotic: with no discordant pair it can be far narrower than the data allow; the course
@@ -140,29 +140,29 @@ struct CaseSummary {
 
 /// A continuous metric compared on the layouts where both cases arrived: d = A - B per layout.
 struct MetricComparison {
-  std::size_t metric = 0;            ///< index into course_metrics()
-  std::size_t pairs = 0;             ///< layouts where both arrived (and both values are given)
+  std::size_t metric = 0;  ///< index into course_metrics()
+  std::size_t pairs = 0;   ///< layouts where both arrived (and both values are given)
   std::optional<double> median_difference;  ///< median of d
-  std::optional<Interval> ci;        ///< percentile bootstrap 95 % of the median of d
-  stats::WilcoxonResult wilcoxon;    ///< signed-rank test of d
-  double p_holm = 1.0;               ///< Wilcoxon p, Holm-adjusted over the comparisons of the table
+  std::optional<Interval> ci;               ///< percentile bootstrap 95 % of the median of d
+  stats::WilcoxonResult wilcoxon;           ///< signed-rank test of d
+  double p_holm = 1.0;  ///< Wilcoxon p, Holm-adjusted over the comparisons of the table
 };
 
 struct PairedComparison {
-  std::string a, b;  ///< case names: A the scheme, B the reference or none (or a before b)
+  std::string a, b;     ///< case names: A the scheme, B the reference or none (or a before b)
   std::string against;  ///< "reference", "none", or "" (every pair: no reference or none case)
   std::size_t layouts = 0, both = 0, a_only = 0, b_only = 0, neither = 0;
   double difference = 0.0;  ///< success rate of a minus that of b on these layouts
   Interval ci;              ///< stats::paired_difference_exact (95 %)
   Interval discordance_ci;  ///< Clopper-Pearson 95 % of (a_only + b_only) / layouts
   double mcnemar_p = 1.0;   ///< mcnemar_exact_p(a_only, b_only)
-  double mcnemar_p_holm = 1.0;  ///< Holm-adjusted over the comparisons of the table
+  double mcnemar_p_holm = 1.0;            ///< Holm-adjusted over the comparisons of the table
   std::vector<MetricComparison> metrics;  ///< arrival, convergence, and the primary if continuous
 };
 
 struct CourseSummary {
   PrimaryMetric primary = PrimaryMetric::Success;
-  std::size_t layouts = 0;  ///< distinct (seed, layout) in the results
+  std::size_t layouts = 0;               ///< distinct (seed, layout) in the results
   std::optional<std::string> reference;  ///< the first case without saturation (saturation = 0)
   std::optional<std::string> none;       ///< the first saturated case with antiwindup none
   std::vector<CaseSummary> cases;        ///< in the order the cases first appear

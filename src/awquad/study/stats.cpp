@@ -51,8 +51,10 @@ double bisect(F f, double target, bool increasing) {
   double lo = 0.0, hi = 1.0;
   for (int i = 0; i < 200 && hi - lo > 1e-17; ++i) {
     const double mid = 0.5 * (lo + hi);
-    if ((f(mid) < target) == increasing) lo = mid;
-    else hi = mid;
+    if ((f(mid) < target) == increasing)
+      lo = mid;
+    else
+      hi = mid;
   }
   return 0.5 * (lo + hi);
 }
@@ -60,7 +62,8 @@ double bisect(F f, double target, bool increasing) {
 }  // namespace
 
 double regularized_beta(double a, double b, double x) {
-  AWQUAD_ASSERT(a > 0.0 && b > 0.0 && x >= 0.0 && x <= 1.0, "regularized_beta: a, b > 0, x in [0, 1]");
+  AWQUAD_ASSERT(a > 0.0 && b > 0.0 && x >= 0.0 && x <= 1.0,
+                "regularized_beta: a, b > 0, x in [0, 1]");
   if (x == 0.0) return 0.0;
   if (x == 1.0) return 1.0;
   const double ln_front =
@@ -127,7 +130,8 @@ std::vector<double> holm_adjust(const std::vector<double>& p) {
   const std::size_t m = p.size();
   std::vector<std::size_t> order(m);
   std::iota(order.begin(), order.end(), std::size_t{0});
-  std::stable_sort(order.begin(), order.end(), [&](std::size_t i, std::size_t j) { return p[i] < p[j]; });
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t i, std::size_t j) { return p[i] < p[j]; });
   std::vector<double> out(m);
   double running = 0.0;
   for (std::size_t r = 0; r < m; ++r) {
@@ -193,7 +197,8 @@ WilcoxonResult wilcoxon_signed_rank(const std::vector<double>& d) {
   } else {
     const double mean = nn * (nn + 1.0) / 4.0;
     const double var = nn * (nn + 1.0) * (2.0 * nn + 1.0) / 24.0 - tie_term / 48.0;
-    const double z = var > 0.0 ? std::max(0.0, std::abs(r.w_plus - mean) - 0.5) / std::sqrt(var) : 0.0;
+    const double z =
+        var > 0.0 ? std::max(0.0, std::abs(r.w_plus - mean) - 0.5) / std::sqrt(var) : 0.0;
     r.p = std::min(1.0, 2.0 * normal_upper(z));
     r.exact = false;
   }
@@ -215,13 +220,15 @@ std::optional<Interval> bootstrap_median_ci(const std::vector<double>& d, std::u
   const std::size_t n = d.size();
   std::vector<double> sample(n), medians(resamples);
   for (std::size_t r = 0; r < resamples; ++r) {
-    for (std::size_t i = 0; i < n; ++i) sample[i] = d[static_cast<std::size_t>(uniform_index(rng, n))];
+    for (std::size_t i = 0; i < n; ++i)
+      sample[i] = d[static_cast<std::size_t>(uniform_index(rng, n))];
     medians[r] = *median(sample);
   }
   std::sort(medians.begin(), medians.end());
   const auto quantile = [&](double q) {
     const double pos = std::ceil(q * static_cast<double>(resamples) - 1e-9);
-    const std::size_t i = static_cast<std::size_t>(std::clamp(pos, 1.0, static_cast<double>(resamples)));
+    const std::size_t i =
+        static_cast<std::size_t>(std::clamp(pos, 1.0, static_cast<double>(resamples)));
     return medians[i - 1];
   };
   return Interval{quantile(0.5 * (1.0 - level)), quantile(0.5 * (1.0 + level))};

@@ -24,8 +24,9 @@ double binomial_cdf(std::size_t k, std::size_t n, double p);
 
 /// Clopper-Pearson's exact interval for a binomial proportion k/n at confidence `level`
 /// (0 < level < 1): lo solves P[X >= k | lo] = (1-level)/2 (0 at k = 0), hi solves
-/// P[X <= k | hi] = (1-level)/2 (1 at k = n). Closed forms: k = 0 gives hi = 1 - ((1-level)/2)^(1/n),
-/// k = n gives lo = ((1-level)/2)^(1/n). n = 0 gives [0, 1] (nothing is known).
+/// P[X <= k | hi] = (1-level)/2 (1 at k = n). Closed forms: k = 0 gives hi = 1 -
+/// ((1-level)/2)^(1/n), k = n gives lo = ((1-level)/2)^(1/n). n = 0 gives [0, 1] (nothing is
+/// known).
 Interval clopper_pearson(std::size_t k, std::size_t n, double level = 0.95);
 
 /// An interval for the paired difference of success rates Delta = (b - c)/n on n paired items,
@@ -48,10 +49,10 @@ double mcnemar_exact_p(std::size_t b, std::size_t c);
 std::vector<double> holm_adjust(const std::vector<double>& p);
 
 struct WilcoxonResult {
-  std::size_t n = 0;       ///< pairs with a non-zero difference (zeros are dropped)
-  double w_plus = 0.0;     ///< sum of the (mid)ranks of the positive differences
-  double p = 1.0;          ///< two-sided p-value (1 when n = 0)
-  bool exact = true;       ///< exact distribution (n <= kWilcoxonExactMax), else normal
+  std::size_t n = 0;    ///< pairs with a non-zero difference (zeros are dropped)
+  double w_plus = 0.0;  ///< sum of the (mid)ranks of the positive differences
+  double p = 1.0;       ///< two-sided p-value (1 when n = 0)
+  bool exact = true;    ///< exact distribution (n <= kWilcoxonExactMax), else normal
 };
 
 /// Up to this many non-zero differences the signed-rank distribution is enumerated exactly.

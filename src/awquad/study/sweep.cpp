@@ -556,21 +556,13 @@ std::size_t Sweep::run_count(const Shard& shard) const {
 
 const std::vector<std::string>& metric_columns() {
   static const std::vector<std::string> cols = {
-      "saturation",           "awc",
-      "allocation",           "outcome",
-      "distance_m",
-      "end_time_s",           "arrival_time_s",
-      "distance_at_arrival_m", "min_clearance_m",
-      "peak_rotor_speed_cmd", "peak_rotor_speed_applied",
-      "saturated_percent",    "final_goal_distance_m",
-      "control_steps",        "remark_time_s",
-      "first_remark_s",       "online_ever_failed",
-      "first_online_failure_s",
+      "saturation", "awc", "allocation", "outcome", "distance_m", "end_time_s", "arrival_time_s",
+      "distance_at_arrival_m", "min_clearance_m", "peak_rotor_speed_cmd",
+      "peak_rotor_speed_applied", "saturated_percent", "final_goal_distance_m", "control_steps",
+      "remark_time_s", "first_remark_s", "online_ever_failed", "first_online_failure_s",
       // The figures that see windup (sim::WindupMetrics; docs/course.md).
-      "antiwindup",           "convergence_time_s",
-      "tracking_error_m",     "saturated_time_s",
-      "rotor_energy_J",       "vel_integrator_peak_m_s2",
-      "vel_integrator_rms_m_s2", "rate_integrator_peak_rad_s2",
+      "antiwindup", "convergence_time_s", "tracking_error_m", "saturated_time_s", "rotor_energy_J",
+      "vel_integrator_peak_m_s2", "vel_integrator_rms_m_s2", "rate_integrator_peak_rad_s2",
       "rate_integrator_rms_rad_s2"};
   return cols;
 }
