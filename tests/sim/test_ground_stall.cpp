@@ -201,7 +201,8 @@ TEST(Stall, ARunThatArrivesIsNotStalled) {
 
 TEST(Stall, ItsKeysAreValidated) {
   for (const char* bad : {"stall.window=0.0", "stall.window=-1.0", "stall.min_progress=-0.1",
-                          "stall.roam_radius=0.0", "stall.roam_radius=1e9"}) {
+                          "stall.roam_radius=0.0", "stall.roam_radius=1e9",
+                          "metrics.convergence_radius=0.0", "metrics.convergence_radius=1e9"}) {
     try {
       io::paper_scenario({parse_override("stall.enabled=true"), parse_override(bad)});
       ADD_FAILURE() << bad << " was accepted";
@@ -216,17 +217,22 @@ TEST(GroundAndStall, OffTheyAreNotWrittenOnTheyRoundTrip) {
   const std::string plain = io::write_scenario(io::paper_scenario({}));
   EXPECT_EQ(plain.find("[ground]"), std::string::npos);
   EXPECT_EQ(plain.find("[stall]"), std::string::npos);
+  EXPECT_EQ(plain.find("[metrics]"), std::string::npos);  // at its default
   const Scenario on = io::paper_scenario({parse_override("ground.enabled=true"),
                                           parse_override("ground.z=7.5"),
                                           parse_override("stall.enabled=true"),
                                           parse_override("stall.window=2.5"),
-                                          parse_override("stall.min_progress=0.125")});
+                                          parse_override("stall.min_progress=0.125"),
+                                          parse_override("stall.roam_radius=0.75"),
+                                          parse_override("metrics.convergence_radius=0.8")});
   const Scenario back = io::read_scenario(io::write_scenario(on), "<written>");
   EXPECT_TRUE(back.ground.enabled);
   EXPECT_EQ(back.ground.z_m, 7.5);
   EXPECT_TRUE(back.stall.enabled);
   EXPECT_EQ(back.stall.window_s, 2.5);
   EXPECT_EQ(back.stall.min_progress_m, 0.125);
+  EXPECT_EQ(back.stall.roam_radius_m, 0.75);
+  EXPECT_EQ(back.metrics.convergence_radius_m, 0.8);
 }
 
 }  // namespace
