@@ -218,13 +218,11 @@ TEST(GroundAndStall, OffTheyAreNotWrittenOnTheyRoundTrip) {
   EXPECT_EQ(plain.find("[ground]"), std::string::npos);
   EXPECT_EQ(plain.find("[stall]"), std::string::npos);
   EXPECT_EQ(plain.find("[metrics]"), std::string::npos);  // at its default
-  const Scenario on = io::paper_scenario({parse_override("ground.enabled=true"),
-                                          parse_override("ground.z=7.5"),
-                                          parse_override("stall.enabled=true"),
-                                          parse_override("stall.window=2.5"),
-                                          parse_override("stall.min_progress=0.125"),
-                                          parse_override("stall.roam_radius=0.75"),
-                                          parse_override("metrics.convergence_radius=0.8")});
+  const Scenario on = io::paper_scenario(
+      {parse_override("ground.enabled=true"), parse_override("ground.z=7.5"),
+       parse_override("stall.enabled=true"), parse_override("stall.window=2.5"),
+       parse_override("stall.min_progress=0.125"), parse_override("stall.roam_radius=0.75"),
+       parse_override("metrics.convergence_radius=0.8")});
   const Scenario back = io::read_scenario(io::write_scenario(on), "<written>");
   EXPECT_TRUE(back.ground.enabled);
   EXPECT_EQ(back.ground.z_m, 7.5);
