@@ -47,6 +47,20 @@ CascadedPidController::CascadedPidController(const awquad::control::ControllerCo
   tau_max_Nm_ = lim.torque_max_Nm;
 }
 
+namespace {
+// Indices of the signals (signals()) in ControlOutput::signal.
+enum : std::size_t {
+  kTNom = 0,      // T_nom, tau1_nom, tau2_nom, tau3_nom
+  kOmega1D = 4,   // omega1_d..3
+  kUD = 7,        // u_d, v_d, w_d
+  kEW = 10,       // e_w
+  kEOmega1 = 11,  // e_omega1..3
+  kVelI = 14,     // vel_i_x..z
+  kRateI = 17,    // rate_i_1..3
+  kSignalCount = 20
+};
+}  // namespace
+
 void CascadedPidController::reset(const awquad::model::RigidBodyState&) {
   vel_i_W_.setZero();
   rate_i_B_.setZero();
@@ -97,13 +111,28 @@ void CascadedPidController::step(const awquad::control::ControlInput& in,
   Vec3 tau = inertia_.cwiseProduct(alpha_d) + x.omega_B.cross(inertia_.cwiseProduct(x.omega_B));
   tau = tau.cwiseMax(-tau_max_Nm_).cwiseMin(tau_max_Nm_);
 
-  out = awquad::control::ControlOutput{};  // what this controller has no counterpart of: 0
   out.u_cmd << T, tau;
-  out.u_nominal = out.u_cmd;
-  out.omega_d_B = omega_d;
-  out.e_omega_B = -e_rate;
-  out.vel_d_W = in.vel_c_W;
-  out.e_w = -e_v.z();
+  using awquad::control::set_signal_vec3;
+  awquad::control::set_signal_vec4(out, kTNom, out.u_cmd);
+  set_signal_vec3(out, kOmega1D, omega_d);
+  set_signal_vec3(out, kUD, in.vel_c_W);
+  out.signal[kEW] = -e_v.z();
+  set_signal_vec3(out, kEOmega1, -e_rate);
+  set_signal_vec3(out, kVelI, vel_i_W_);
+  set_signal_vec3(out, kRateI, rate_i_B_);
+}
+
+std::span<const awquad::control::SignalSpec> CascadedPidController::signals() const {
+  static constexpr awquad::control::SignalSpec kSignals[] = {
+      {"T_nom", "N"},          {"tau1_nom", "N*m"},    {"tau2_nom", "N*m"},
+      {"tau3_nom", "N*m"},     {"omega1_d", "rad/s"},  {"omega2_d", "rad/s"},
+      {"omega3_d", "rad/s"},   {"u_d", "m/s"},         {"v_d", "m/s"},
+      {"w_d", "m/s"},          {"e_w", "m/s"},         {"e_omega1", "rad/s"},
+      {"e_omega2", "rad/s"},   {"e_omega3", "rad/s"},  {"vel_i_x", "m/s^2"},
+      {"vel_i_y", "m/s^2"},    {"vel_i_z", "m/s^2"},   {"rate_i_1", "rad/s^2"},
+      {"rate_i_2", "rad/s^2"}, {"rate_i_3", "rad/s^2"}};
+  static_assert(std::size(kSignals) == kSignalCount);
+  return kSignals;
 }
 
 void register_cascaded_pid() {

@@ -26,6 +26,10 @@ class CascadedPidController final : public awquad::control::Controller {
   void reset(const awquad::model::RigidBodyState& x0) override;
   void step(const awquad::control::ControlInput& in, awquad::control::ControlOutput& out) override;
   void commit(const awquad::actuation::ActuatorOutput& act) override;
+  /// Its signals, traced and seen by observers: T_nom..tau3_nom, omega1_d..3, u_d, v_d, w_d,
+  /// e_w, e_omega1..3 (named as the paper controller's, so the same trace columns and regime
+  /// checks read them) and its integrators vel_i_x..z [m/s^2], rate_i_1..3 [rad/s^2].
+  std::span<const awquad::control::SignalSpec> signals() const override;
 
   /// The limits derived from the mixer (for tests).
   double thrust_max_N() const { return T_max_N_; }

@@ -288,7 +288,8 @@ class ClosedLoop:
             x = sim.state            # dict: p_W, v_W, q_WB (w, x, y, z), omega_B
         sim.outcome, sim.metrics
 
-    `last_row()` is the last step's trace row (as run() records it), `step_n(n)` takes n steps
+    `last_row()` is the last step's trace row (as run() records it), `last_signals()` the
+    signals the controller declares (name -> value; the paper's: docs/architecture.md), `step_n(n)` takes n steps
     (all the rest for n < 0) without returning to Python. `controller`: an awquad.Controller
     that replaces the paper's (None): the loop calls its step() every period.
     """
@@ -301,6 +302,7 @@ class ClosedLoop:
         self.step = self._loop.step
         self.step_n = self._loop.step_n
         self.last_row = self._loop.last_row
+        self.last_signals = self._loop.last_signals  # the controller's declared signals: name -> value
 
     time = property(lambda self: self._loop.time, doc="time of the state [s]")
     done = property(lambda self: self._loop.done)

@@ -136,8 +136,9 @@ struct ActuatorDict {
 };
 
 /// The control::Controller the C++ loop steps, forwarding to a Python awquad.Controller.
-/// Only u_cmd comes from Python; the paper controller's intermediate signals (trace groups
-/// "reference" and "awc") stay zero, and so do beta and the errors the Remark 1/2 checks use.
+/// Only u_cmd comes from Python: it declares no signals, so the trace columns of the paper
+/// controller's signals (groups "reference" and "awc") are zero, and so are beta and the
+/// errors the Remark 1/2 checks read.
 class PyLoopController final : public control::Controller {
  public:
   explicit PyLoopController(py::object obj) : obj_(std::move(obj)), ctl_(checked(obj_)) {}
@@ -156,9 +157,7 @@ class PyLoopController final : public control::Controller {
       throw std::runtime_error(
           "awquad.Controller.step() must return 4 numbers [T, tau1, tau2, tau3], got " +
           std::string(py::str(r)));
-    out = control::ControlOutput{};
-    out.u_cmd = vec4(u);
-    out.u_nominal = out.u_cmd;
+    out.u_cmd = vec4(u);  // a Python controller declares no signals
   }
   void commit(const actuation::ActuatorOutput& act) override {
     py::gil_scoped_acquire gil;
@@ -186,8 +185,8 @@ class PaperController final : public PyController {
  public:
   PaperController(const sim::Scenario& sc, const sim::CaseSpec& cs)
       : mixer_(sc.vehicle),
-        ctl_(control::ControllerContext{sc.vehicle, mixer_, sc.simulation.control_dt(), cs.saturation,
-                                        cs.awc, sim::exact_awc_loop_applies(cs)},
+        ctl_(control::ControllerContext{sc.vehicle, mixer_, sc.simulation.control_dt(),
+                                        cs.saturation, cs.awc, sim::exact_awc_loop_applies(cs)},
              sc.controller) {}
   void reset(const py::dict& state) override { ctl_.reset(StateDict::read(state)); }
   py::object step(const py::dict& state, const py::array_t<double>& vel_c_W) override {

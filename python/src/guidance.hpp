@@ -103,16 +103,19 @@ struct GuidanceInputDict {
     x.p_W = vec3(d["p_W"].cast<py::array_t<double>>());
     x.v_W = vec3(d["v_W"].cast<py::array_t<double>>());
     x.goal_W = vec3(d["goal_W"].cast<py::array_t<double>>());
-    const auto R = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(d["R_WB"]);
+    const auto R =
+        py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(d["R_WB"]);
     if (!R || R.ndim() != 2 || R.shape(0) != 3 || R.shape(1) != 3)
       throw py::value_error("guidance input: R_WB must be a 3x3 array");
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j) x.R_WB(i, j) = R.at(i, j);
-    const auto P = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(d["points_B"]);
+    const auto P =
+        py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(d["points_B"]);
     if (!P || P.ndim() != 2 || P.shape(1) != 3)
       throw py::value_error("guidance input: points_B must be an (n, 3) array");
     x.points_B.reserve(static_cast<std::size_t>(P.shape(0)));
-    for (py::ssize_t i = 0; i < P.shape(0); ++i) x.points_B.emplace_back(P.at(i, 0), P.at(i, 1), P.at(i, 2));
+    for (py::ssize_t i = 0; i < P.shape(0); ++i)
+      x.points_B.emplace_back(P.at(i, 0), P.at(i, 1), P.at(i, 2));
     return x;
   }
 };
@@ -149,8 +152,9 @@ inline void read_command(const py::object& r, guidance::GuidanceCommand& out) {
       else if (k == "n_e")
         out.n_e = kv.second.cast<int>();
       else
-        throw std::runtime_error("awquad.Guidance.command() returned a dict with the unknown key \"" +
-                                 k + "\"; expected vel_c_W, rep_W, attr_W, n_e");
+        throw std::runtime_error(
+            "awquad.Guidance.command() returned a dict with the unknown key \"" + k +
+            "\"; expected vel_c_W, rep_W, attr_W, n_e");
     }
   } else {
     out.vel_c_W = returned_vec3(r, "the command vel_c_W");
@@ -164,8 +168,9 @@ class PyLoopGuidance final : public guidance::Guidance {
   explicit PyLoopGuidance(py::object obj)
       : py_(std::make_unique<PyObjects>(std::move(obj))), radius_m_(py_->g->sensing_radius_m()) {
     if (!(radius_m_ > 0.0))  // NaN too
-      throw py::value_error("awquad.Guidance.sensing_radius_m() must be > 0 (inf: all points), got " +
-                            std::to_string(radius_m_));
+      throw py::value_error(
+          "awquad.Guidance.sensing_radius_m() must be > 0 (inf: all points), got " +
+          std::to_string(radius_m_));
   }
   ~PyLoopGuidance() override {
     py::gil_scoped_acquire gil;  // the Python objects are released under the GIL
@@ -191,9 +196,10 @@ class PyLoopGuidance final : public guidance::Guidance {
   };
   static PyGuidance* checked(const py::object& o) {
     if (!py::isinstance<PyGuidance>(o))
-      throw py::type_error("register_guidance: the factory must return an awquad.Guidance "
-                           "(subclass it and override command(inp)), got " +
-                           std::string(py::str(py::type::of(o))));
+      throw py::type_error(
+          "register_guidance: the factory must return an awquad.Guidance "
+          "(subclass it and override command(inp)), got " +
+          std::string(py::str(py::type::of(o))));
     return o.cast<PyGuidance*>();
   }
   std::unique_ptr<PyObjects> py_;
@@ -265,7 +271,8 @@ inline py::dict guidance_context(const guidance::GuidanceSettings& s) {
 /// for the process (a name cannot be registered twice).
 inline void register_python_guidance(const std::string& name, const py::object& factory,
                                      const std::string& doc, const std::vector<PartParam>& params) {
-  if (!PyCallable_Check(factory.ptr())) throw py::type_error("register_guidance: factory must be callable");
+  if (!PyCallable_Check(factory.ptr()))
+    throw py::type_error("register_guidance: factory must be callable");
   // The registry lives as long as the process; so does this reference (never released, so
   // never touched without the GIL at exit).
   PyObject* f = factory.inc_ref().ptr();

@@ -311,6 +311,13 @@ class PyClosedLoop {
     for (std::size_t c = 0; c < cols.size(); ++c) m(static_cast<py::ssize_t>(c)) = r.*(cols[c].member);
     return a;
   }
+  /// The last step's declared controller signals (Controller::signals()): name -> value.
+  py::dict last_signals() const {
+    const sim::StepView& v = loop_->last_step();
+    py::dict d;
+    for (std::size_t i = 0; i < v.signals.size(); ++i) d[v.signals[i].name] = v.control.signal[i];
+    return d;
+  }
   std::string metrics_json() const {
     std::vector<sim::RunResult> runs(1);
     runs[0].case_spec = cs_;
@@ -543,6 +550,7 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly("state", &PyClosedLoop::state)
       .def_property_readonly("case", &PyClosedLoop::case_name)
       .def("last_row", &PyClosedLoop::last_row)
+      .def("last_signals", &PyClosedLoop::last_signals)
       .def("_metrics_json", &PyClosedLoop::metrics_json);
 
   m.def("_design", &design_py, py::arg("scenario"), py::arg("fix_K_omega_attitude"),

@@ -31,6 +31,9 @@ using awquad::Vec4;
 using awquad::actuation::Mixer;
 using awquad::control::AwcLoopSolution;
 using awquad::control::CompanionFilter;
+using awquad::control::signal_vec3;
+using awquad::control::signal_vec4;
+namespace ps = awquad::control::paper_signal;
 using awquad::model::VehicleParams;
 
 /// One step of the paper controller at x with the command vel_c (no time, no accelerometer).
@@ -492,8 +495,10 @@ TEST(Controller, HoverAtRestGivesWeightAndNoTorque) {
       const auto& o = step_at(c, x, Vec3::Zero());
       EXPECT_NEAR(o.u_cmd[0], vp.mass_kg * vp.gravity, 1e-12);
       EXPECT_LT(o.u_cmd.tail<3>().cwiseAbs().maxCoeff(), 1e-15);
-      EXPECT_LT(o.omega_d_B.norm() + o.omega_d_dot_B.norm() + o.Phi_d.norm(), 1e-15);
-      EXPECT_EQ(o.awc_how, AwcLoopSolution::Unsaturated);
+      EXPECT_LT(signal_vec3(o, ps::omega1_d).norm() + signal_vec3(o, ps::omega1_d_dot).norm() +
+                    signal_vec3(o, ps::phi_d).norm(),
+                1e-15);
+      EXPECT_EQ(c.last_awc_loop_solution(), AwcLoopSolution::Unsaturated);
       c.commit(c.mixer().apply(o.u_cmd, true));
     }
   }
@@ -520,8 +525,8 @@ Trace closed_loop(awquad::control::AttitudeDerivatives deriv, double dt = 1e-3, 
   const int steps = static_cast<int>(std::lround(3.0 / dt));
   for (int k = 0; k < steps; ++k) {
     const auto& o = step_at(c, x, vel_c);
-    tr.omega_d.push_back(o.omega_d_B);
-    tr.omega_d_dot.push_back(o.omega_d_dot_B);
+    tr.omega_d.push_back(signal_vec3(o, ps::omega1_d));
+    tr.omega_d_dot.push_back(signal_vec3(o, ps::omega1_d_dot));
     const auto act = mixer.apply(o.u_cmd, false);
     c.commit(act);
     awquad::model::PlantInput u;
@@ -613,14 +618,16 @@ TEST(Controller, EqualGainAwcLeavesAchievedChannelsUnchanged) {
   for (int k = 0; k < 20; ++k) {
     const auto o3 = step_at(c3, x, Vec3(5.0, 0.0, -3.0));
     const auto o2 = step_at(c2, x, Vec3(5.0, 0.0, -3.0));
-    EXPECT_LT((o3.u_nominal - o2.u_nominal).cwiseAbs().maxCoeff(), 1e-12);
-    if (o.saturated(o3.u_nominal)) {
+    const Vec4 u0_3 = signal_vec4(o3, ps::T_nom), u0_2 = signal_vec4(o2, ps::T_nom);
+    const Vec4 u_awc_3 = signal_vec4(o3, ps::T_A);
+    EXPECT_LT((u0_3 - u0_2).cwiseAbs().maxCoeff(), 1e-12);
+    if (o.saturated(u0_3)) {
       ++saturated;
-      EXPECT_EQ(o3.awc_how, AwcLoopSolution::ClosedForm);
-      EXPECT_GT(o3.u_awc.cwiseAbs().maxCoeff(), 1e-6);
+      EXPECT_EQ(c3.last_awc_loop_solution(), AwcLoopSolution::ClosedForm);
+      EXPECT_GT(u_awc_3.cwiseAbs().maxCoeff(), 1e-6);
     }
     EXPECT_LT((o.sat(o3.u_cmd) - o.sat(o2.u_cmd)).cwiseAbs().maxCoeff(), 1e-11);
-    EXPECT_LT((o3.u_cmd - o3.u_nominal - o3.u_awc).cwiseAbs().maxCoeff(), 1e-15);
+    EXPECT_LT((o3.u_cmd - u0_3 - u_awc_3).cwiseAbs().maxCoeff(), 1e-15);
     // Do not commit: both controllers keep the same model thrust history (none).
   }
   EXPECT_GT(saturated, 0);
@@ -637,13 +644,16 @@ TEST(Controller, OneSampleDelayUsesLastDeadzone) {
   x.omega_B = Vec3(3.0, 0.0, 0.0);
   c.reset(x);
   const auto o1 = step_at(c, x, Vec3(4.0, 0.0, -2.0));
-  EXPECT_EQ(o1.u_cmd, o1.u_nominal);  // no deadzone known yet
+  EXPECT_EQ(o1.u_cmd, signal_vec4(o1, ps::T_nom));  // no deadzone known yet
   const auto act = c.mixer().apply(o1.u_cmd, true);
   ASSERT_TRUE(act.any_rotor_saturated);
   c.commit(act);
   const auto o2 = step_at(c, x, Vec3(4.0, 0.0, -2.0));
   const Vec4 KA(1.5, 0.5, 2.0, 1.0);
-  EXPECT_LT((o2.u_cmd - (o2.u_nominal - KA.cwiseProduct(act.deadzone))).cwiseAbs().maxCoeff(), 1e-15);
+  EXPECT_LT((o2.u_cmd - (signal_vec4(o2, ps::T_nom) - KA.cwiseProduct(act.deadzone)))
+                .cwiseAbs()
+                .maxCoeff(),
+            1e-15);
 }
 
 TEST(Controller, ConfigValidation) {
@@ -688,13 +698,9 @@ TEST(Controller, GivenAttitudeGivesTheSameOutputBitForBit) {
       in.Phi = &Phi;
       const awquad::control::ControlOutput ob = awquad::control::step(b, in);
       ASSERT_EQ(oa.u_cmd, ob.u_cmd) << k;
-      ASSERT_EQ(oa.u_nominal, ob.u_nominal) << k;
-      ASSERT_EQ(oa.Phi_d, ob.Phi_d) << k;
-      ASSERT_EQ(oa.Phi_d_dot, ob.Phi_d_dot) << k;
-      ASSERT_EQ(oa.Phi_d_ddot, ob.Phi_d_ddot) << k;
-      ASSERT_EQ(oa.omega_d_B, ob.omega_d_B) << k;
-      ASSERT_EQ(oa.omega_d_dot_B, ob.omega_d_dot_B) << k;
-      ASSERT_EQ(oa.thrust_model_N, ob.thrust_model_N) << k;
+      for (std::size_t i = 0; i < ps::count; ++i)
+        ASSERT_EQ(oa.signal[i], ob.signal[i])
+            << k << " " << awquad::control::paper_signals()[i].name;
       const auto act = a.mixer().apply(oa.u_cmd, true);
       a.commit(act);
       b.commit(act);

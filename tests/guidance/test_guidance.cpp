@@ -238,7 +238,8 @@ TEST(GuidanceParams, Validation) {
 }
 
 // Guidance::command / velocity_command_eq45 into a record that held anything (ClosedLoop's
-// call, into its step record) give a fresh record's bits, for random poses, goals and points near the vehicle.
+// call, into its step record) give a fresh record's bits, for random poses, goals and points near
+// the vehicle.
 TEST(VelocityCommand, IntoARecordEqualsTheReturnedCommandBitForBit) {
   const GuidanceParams gp;
   awquad::guidance::PotentialFieldGuidance g(gp);
@@ -257,7 +258,8 @@ TEST(VelocityCommand, IntoARecordEqualsTheReturnedCommandBitForBit) {
     const Vec3 goal = n % 7 == 0 ? p : Vec3(20.0 * U(rng), 20.0 * U(rng), -2.0);
     pts.clear();
     for (int i = 0; i < n % 9; ++i) pts.push_back(Vec3(2.0 * U(rng), 1.5 * U(rng), U(rng)));
-    const awquad::guidance::GuidanceCommand ref = awquad::guidance::command(g, {0.0, p, R, goal, pts});
+    const awquad::guidance::GuidanceCommand ref =
+        awquad::guidance::command(g, {0.0, p, R, goal, pts});
     awquad::guidance::GuidanceCommand out;
     out.rep_W.setConstant(NAN);
     out.n_e = -5;

@@ -47,3 +47,16 @@ def test_state_time_reset():
     assert np.array_equal(sim.state["p_W"], p10)  # reset restarts the same run
     sim.step_n(-1)
     assert sim.metrics == final
+
+
+def test_last_signals_are_the_controllers_declared_signals():
+    sc = awquad.Scenario.paper().set("simulation.duration", 1.0)
+    sim = awquad.ClosedLoop(sc, case=3)
+    sim.step_n(100)
+    sig = sim.last_signals()
+    row = dict(zip(awquad.trace_columns(), sim.last_row()))
+    # The paper controller's signals are the trace columns of their names ...
+    for n in ("u_d", "phi_d", "omega1_d_dot", "T_nom", "T_beta", "tau3_A", "T_model"):
+        assert sig[n] == row[n], n
+    # ... and the errors the Remark 1/2 checks read, which the trace does not hold.
+    assert set(sig) - set(row) == {"e_w", "e_omega1", "e_omega2", "e_omega3"}

@@ -3,14 +3,19 @@
 // controller borrowed by the loop flies exactly as the loop's own.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <span>
 #include <string>
+#include <vector>
 
 #include "awquad/actuation/allocator.hpp"
 #include "awquad/control/awc_controller.hpp"
+#include "awquad/control/cascaded.hpp"
 #include "awquad/io/scenario_file.hpp"
 #include "awquad/sim/closed_loop.hpp"
+#include "awquad/sim/trace.hpp"
 
 namespace awquad::sim {
 namespace {
@@ -101,14 +106,9 @@ class FreshRecord final : public control::Controller {
 };
 
 bool same_output(const control::ControlOutput& a, const control::ControlOutput& b) {
-  const auto same = [](const auto& x, const auto& y) { return std::memcmp(&x, &y, sizeof x) == 0; };
-  return same(a.u_cmd, b.u_cmd) && same(a.u_nominal, b.u_nominal) && same(a.u_awc, b.u_awc) &&
-         same(a.beta, b.beta) && same(a.vel_d_W, b.vel_d_W) && same(a.vel_d_dot_W, b.vel_d_dot_W) &&
-         same(a.Phi_d, b.Phi_d) && same(a.Phi_d_dot, b.Phi_d_dot) &&
-         same(a.Phi_d_ddot, b.Phi_d_ddot) && same(a.omega_d_B, b.omega_d_B) &&
-         same(a.omega_d_dot_B, b.omega_d_dot_B) && same(a.e_w, b.e_w) &&
-         same(a.e_omega_B, b.e_omega_B) && same(a.thrust_model_N, b.thrust_model_N) &&
-         a.awc_how == b.awc_how;
+  return std::memcmp(&a.u_cmd, &b.u_cmd, sizeof a.u_cmd) == 0 &&
+         std::memcmp(a.signal.data(), b.signal.data(),
+                     control::paper_signal::count * sizeof(double)) == 0;
 }
 
 // AwcController::step writes the loop's record in place (it holds the step before last on
@@ -153,6 +153,106 @@ TEST(ControllerInterface, NonClipAllocatorClosesTheAwcLoopWithTheDelay) {
   const control::AwcController px4({vp, mixer, 1e-3, true, true, /*exact_awc_loop=*/false}, cfg);
   EXPECT_EQ(clip.config().awc_loop, control::AwcLoop::Exact);
   EXPECT_EQ(px4.config().awc_loop, control::AwcLoop::OneSampleDelay);
+}
+
+// The paper controller's signals are the trace columns of the same names, with the same units:
+// every column of the groups reference and awc but the deadzone.
+TEST(ControllerSignals, ThePaperSignalsAreTheTraceColumnsOfTheirNames) {
+  const auto paper = control::paper_signals();
+  ASSERT_EQ(paper.size(), control::paper_signal::count);
+  std::vector<std::string> from_trace;
+  for (const TraceColumn& c : trace_columns()) {
+    const std::string g = c.group, n = c.name;
+    if ((g == "reference" || g == "awc") && n.rfind("Dz_", 0) != 0) from_trace.push_back(n);
+    for (const control::SignalSpec& sg : paper)
+      if (n == sg.name) {
+        EXPECT_EQ(std::string(c.unit), sg.unit) << n;
+      }
+  }
+  std::vector<std::string> traced;
+  for (const control::SignalSpec& sg : paper)
+    for (const TraceColumn& c : trace_columns())
+      if (std::string(c.name) == sg.name) traced.emplace_back(sg.name);
+  std::sort(traced.begin(), traced.end());
+  std::sort(from_trace.begin(), from_trace.end());
+  EXPECT_EQ(traced, from_trace);  // the same columns
+  // The rest are the errors the Remark 1/2 checks read.
+  EXPECT_EQ(paper.size() - traced.size(), 4u);
+}
+
+/// Holds the hover thrust; declares one paper signal (T_nom) and one of its own.
+class Declaring final : public control::Controller {
+ public:
+  explicit Declaring(double weight_N) : weight_N_(weight_N) {}
+  void reset(const model::RigidBodyState&) override { k_ = 0; }
+  void step(const control::ControlInput&, control::ControlOutput& out) override {
+    out.u_cmd << weight_N_, 0.0, 0.0, 0.0;
+    out.signal[0] = static_cast<double>(k_++);  // my_count
+    out.signal[1] = 0.5 * weight_N_;            // T_nom
+  }
+  std::span<const control::SignalSpec> signals() const override {
+    static constexpr control::SignalSpec kSignals[] = {{"my_count", "1"}, {"T_nom", "N"}};
+    return kSignals;
+  }
+
+ private:
+  double weight_N_;
+  long k_ = 0;
+};
+
+// A controller's declared signals reach the observers by name; those named as the paper's
+// fill the trace columns of that name, the other paper columns stay zero.
+TEST(ControllerSignals, DeclaredSignalsReachTheStepViewAndTheTraceByName) {
+  const Scenario sc = io::paper_scenario({{"simulation.duration", "0.05"}});
+  const double weight = sc.vehicle.mass_kg * sc.vehicle.gravity;
+  Declaring ctl(weight);
+  ClosedLoop loop(sc, sc.cases.at(2), ctl);
+  TraceRow row{};
+  long k = 0;
+  while (!loop.done()) {
+    const StepView& v = loop.step();
+    ASSERT_EQ(v.signals.size(), 2u);
+    EXPECT_STREQ(v.signals[0].name, "my_count");
+    EXPECT_EQ(v.control.signal[0], static_cast<double>(k));
+    EXPECT_EQ(v.paper_signal(control::paper_signal::T_nom), 0.5 * weight);
+    EXPECT_EQ(v.paper_signal(control::paper_signal::T_beta), 0.0);
+    fill_trace_row(row, v);
+    EXPECT_EQ(row.T_nom, 0.5 * weight);
+    EXPECT_EQ(row.T_A, 0.0);
+    EXPECT_EQ(row.u_d, 0.0);
+    ++k;
+  }
+  EXPECT_EQ(k, 51);
+  // The paper controller: every paper signal in its own slot.
+  ClosedLoop own(sc, sc.cases.at(2));
+  const StepView& v = own.step();
+  ASSERT_EQ(v.signals.size(), control::paper_signal::count);
+  for (std::size_t i = 0; i < control::paper_signal::count; ++i)
+    EXPECT_EQ(v.paper_slots->slot[i], static_cast<int>(i)) << v.signals[i].name;
+}
+
+// The cascaded controller declares its integrator states: the values its step used.
+TEST(ControllerSignals, CascadedControllerDeclaresItsIntegrators) {
+  Scenario sc =
+      io::paper_scenario({{"simulation.duration", "2.0"}, {"controller.kind", "\"cascaded\""}});
+  ClosedLoop loop(sc, sc.cases.at(1));
+  const auto* c = dynamic_cast<const control::CascadedController*>(&loop.controller());
+  ASSERT_NE(c, nullptr);
+  const auto sig = c->signals();
+  std::size_t vel_i = sig.size();
+  for (std::size_t i = 0; i < sig.size(); ++i)
+    if (std::string(sig[i].name) == "vel_i_x") vel_i = i;
+  ASSERT_LT(vel_i, sig.size());
+  EXPECT_STREQ(sig[vel_i].unit, "m/s^2");
+  double moved = 0.0;
+  while (!loop.done()) {
+    const Vec3 before = c->state().vel_i_W;  // the integrator the next step uses
+    const StepView& v = loop.step();
+    if (v.fault) break;  // a fault row runs no controller (its record is zero)
+    EXPECT_EQ(control::signal_vec3(v.control, vel_i), before) << v.k;
+    moved = std::max(moved, before.cwiseAbs().maxCoeff());
+  }
+  EXPECT_GT(moved, 0.0);  // the integrator did integrate
 }
 
 // The case decides which AWC loop closes: exact with the rotor-by-rotor clip (or without

@@ -6,6 +6,8 @@
 /// writes the commanded thrust and torques (eqs. 9 and 27) with every intermediate signal
 /// (for the trace). The controller runs at a fixed rate; its outputs are held (zero-order
 /// hold) by the simulation until the next call.
+#include <cstddef>
+#include <span>
 #include <string>
 
 #include "awquad/actuation/mixer.hpp"
@@ -67,6 +69,37 @@ struct ControllerConfig {
   void validate(const std::string& prefix = "controller") const;
 };
 
+// clang-format off
+/// The paper controller's signals, in declaration order, as X(name, unit): the trace's
+/// "reference" and "awc" columns of the same names (sim/trace.hpp) and the errors the
+/// Remark 1/2 regime checks read (e_w, e_omega1..3). Section III-A and III-C.
+#define AWQUAD_PAPER_SIGNALS(X) \
+  X(u_d, "m/s") X(v_d, "m/s") X(w_d, "m/s")                       /* reference (u_d, v_d, w_d) */ \
+  X(u_d_dot, "m/s^2") X(v_d_dot, "m/s^2") X(w_d_dot, "m/s^2")     /* their derivatives */ \
+  X(phi_d, "rad") X(theta_d, "rad") X(psi_d, "rad")               /* Phi_d entering eq. (52) */ \
+  X(phi_d_dot, "rad/s") X(theta_d_dot, "rad/s") X(psi_d_dot, "rad/s") \
+  X(phi_d_ddot, "rad/s^2") X(theta_d_ddot, "rad/s^2") X(psi_d_ddot, "rad/s^2") \
+  X(omega1_d, "rad/s") X(omega2_d, "rad/s") X(omega3_d, "rad/s")  /* omega_d_B, eq. (52) */ \
+  X(omega1_d_dot, "rad/s^2") X(omega2_d_dot, "rad/s^2") X(omega3_d_dot, "rad/s^2") \
+  X(T_nom, "N") X(tau1_nom, "N*m") X(tau2_nom, "N*m") X(tau3_nom, "N*m")      /* u0 */ \
+  X(T_beta, "N") X(tau1_beta, "N*m") X(tau2_beta, "N*m") X(tau3_beta, "N*m")  /* beta */ \
+  X(T_A, "N") X(tau1_A, "N*m") X(tau2_A, "N*m") X(tau3_A, "N*m")  /* u_cmd - u0, eqs. (9), (27) */ \
+  X(T_model, "N")                         /* thrust of the model acceleration */ \
+  X(e_w, "m/s")                           /* w - w_d */ \
+  X(e_omega1, "rad/s") X(e_omega2, "rad/s") X(e_omega3, "rad/s")  /* omega - omega_d */
+// clang-format on
+
+/// Indices of the paper controller's signals in ControlOutput::signal (paper_signal::T_beta
+/// ...; a vector quantity's components are consecutive: u_d, v_d, w_d is vel_d_W).
+namespace paper_signal {
+#define AWQUAD_PAPER_SIGNAL_INDEX(name, unit) name,
+enum : std::size_t { AWQUAD_PAPER_SIGNALS(AWQUAD_PAPER_SIGNAL_INDEX) count };
+#undef AWQUAD_PAPER_SIGNAL_INDEX
+}  // namespace paper_signal
+
+/// The paper controller's declared signals (AwcController::signals()), in index order.
+std::span<const SignalSpec> paper_signals();
+
 /// The paper's controller. Settings: the scenario's [controller] and [gains] sections.
 class AwcController final : public Controller {
  public:
@@ -87,6 +120,11 @@ class AwcController final : public Controller {
   /// period. Uses in.R_WB and in.Phi when given (else converts in.x.q_WB); in.accel_meas_W
   /// only with measured_acceleration; in.t_s not at all (the law is time-invariant).
   void step(const ControlInput& in, ControlOutput& out) override;
+
+  /// The paper's signals (paper_signals()).
+  std::span<const SignalSpec> signals() const override { return paper_signals(); }
+  /// How the last step closed its AWC loop (Unsaturated when the AWC terms are off).
+  AwcLoopSolution last_awc_loop_solution() const { return awc_how_; }
 
   /// Tells the controller what the rotors achieved for its last command (for the achieved
   /// model thrust and the one-sample-delay AWC).
@@ -114,10 +152,7 @@ class AwcController final : public Controller {
   Vec3 tau_app_last_ = Vec3::Zero();
   Vec4 dz_last_ = Vec4::Zero();
   double T_A_step_ = 0.0;  ///< T_A of the last step's output (commit() keeps it)
-
-  /// The control law: one step at (x, R, Phi) into o.
-  void step_at_into(const model::RigidBodyState& x, const Mat3& R, const Vec3& Phi,
-                    const Vec3& vel_c_W, const Vec3& accel_meas_W, ControlOutput& o);
+  AwcLoopSolution awc_how_ = AwcLoopSolution::Unsaturated;  ///< the last step's
 };
 
 const char* to_string(AttitudeDerivatives d);

@@ -101,6 +101,32 @@ PartSchema cascaded_schema() {
   };
 }
 
+namespace {
+// clang-format off
+#define AWQUAD_CASCADED_SIGNALS(X) \
+  X(T_nom, "N") X(tau1_nom, "N*m") X(tau2_nom, "N*m") X(tau3_nom, "N*m") \
+  X(T_A, "N") X(tau1_A, "N*m") X(tau2_A, "N*m") X(tau3_A, "N*m") \
+  X(omega1_d, "rad/s") X(omega2_d, "rad/s") X(omega3_d, "rad/s") \
+  X(u_d, "m/s") X(v_d, "m/s") X(w_d, "m/s") \
+  X(e_w, "m/s") X(e_omega1, "rad/s") X(e_omega2, "rad/s") X(e_omega3, "rad/s") \
+  X(vel_i_x, "m/s^2") X(vel_i_y, "m/s^2") X(vel_i_z, "m/s^2") \
+  X(rate_i_1, "rad/s^2") X(rate_i_2, "rad/s^2") X(rate_i_3, "rad/s^2")
+// clang-format on
+namespace sig {
+#define AWQUAD_CASCADED_SIGNAL_INDEX(name, unit) name,
+enum : std::size_t { AWQUAD_CASCADED_SIGNALS(AWQUAD_CASCADED_SIGNAL_INDEX) count };
+#undef AWQUAD_CASCADED_SIGNAL_INDEX
+}  // namespace sig
+}  // namespace
+
+std::span<const SignalSpec> CascadedController::signals() const {
+#define AWQUAD_CASCADED_SIGNAL_SPEC(name, unit) SignalSpec{#name, unit},
+  static constexpr SignalSpec kSignals[] = {AWQUAD_CASCADED_SIGNALS(AWQUAD_CASCADED_SIGNAL_SPEC)};
+#undef AWQUAD_CASCADED_SIGNAL_SPEC
+  static_assert(std::size(kSignals) == sig::count && sig::count <= kMaxControlSignals);
+  return kSignals;
+}
+
 CascadedController::CascadedController(const ControllerContext& ctx, const ControllerConfig& awc,
                                        const PartParams& p)
     : kp_vel_(p.get("kp_vel")), ki_vel_(p.get("ki_vel")), vel_i_max_(p.get("vel_i_max")),
@@ -166,25 +192,25 @@ void CascadedController::step(const ControlInput& in, ControlOutput& out) {
   Vec4 u0;
   u0 << T, tau;
   Vec4 u = u0;
-  out = ControlOutput{};  // the signals this controller has no counterpart of stay zero
   if (scheme_ == AntiWindup::StaticAwc && saturation_) {
     // Eqs. (9) and (27) with u0 this controller's output: u = u0 - K_A Dz(u).
     if (exact_awc_loop_) {
       const AwcLoopResult r = solve_awc_loop(mixer_, K_A_, u0);
       u = r.u;
-      out.awc_how = r.how;
     } else {
       u = u0 - K_A_.cwiseProduct(dz_last_);
     }
   }
 
   out.u_cmd = u;
-  out.u_nominal = y_c_;
-  out.u_awc = u - y_c_;
-  out.omega_d_B = omega_d;
-  out.e_omega_B = -e_rate_B_;
-  out.vel_d_W = in.vel_c_W;
-  out.e_w = -e_vel_W_.z();
+  set_signal_vec4(out, sig::T_nom, y_c_);
+  set_signal_vec4(out, sig::T_A, u - y_c_);
+  set_signal_vec3(out, sig::omega1_d, omega_d);
+  set_signal_vec3(out, sig::u_d, in.vel_c_W);
+  out.signal[sig::e_w] = -e_vel_W_.z();
+  set_signal_vec3(out, sig::e_omega1, -e_rate_B_);
+  set_signal_vec3(out, sig::vel_i_x, st_.vel_i_W);
+  set_signal_vec3(out, sig::rate_i_1, st_.rate_i_B);
 }
 
 void CascadedController::commit(const actuation::ActuatorOutput& act) {

@@ -74,6 +74,12 @@ class CascadedController final : public Controller {
   void reset(const model::RigidBodyState& x0) override;
   void step(const ControlInput& in, ControlOutput& out) override;
   void commit(const actuation::ActuatorOutput& act) override;
+  /// Its signals: T_nom..tau3_nom (the output without the AW terms) and T_A..tau3_A (the AW
+  /// terms), omega1_d..omega3_d, u_d, v_d, w_d (the velocity command), the errors e_w and
+  /// e_omega1..3 (named as the paper controller's, so the same trace columns and regime
+  /// checks read them), and the integrator states vel_i_x..z [m/s^2] and rate_i_1..3
+  /// [rad/s^2] used by the step.
+  std::span<const SignalSpec> signals() const override;
 
   AntiWindup scheme() const { return scheme_; }
   AntiWindup antiwindup_applied() const override { return scheme_; }

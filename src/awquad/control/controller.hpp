@@ -8,6 +8,10 @@
 /// and the rotors (held over the period: zero-order hold), then tells the controller what the
 /// rotors achieved with commit(). reset() starts a new run. step() and commit() must not
 /// allocate (the loop is allocation-free per step; Stepping.StepAllocatesNothing).
+#include <array>
+#include <cstddef>
+#include <span>
+
 #include "awquad/actuation/mixer.hpp"
 #include "awquad/control/antiwindup.hpp"
 #include "awquad/control/awc.hpp"
@@ -30,27 +34,43 @@ struct ControlInput {
   const Vec3* Phi = nullptr;
 };
 
-/// What a controller returns for one control step. Only u_cmd drives the vehicle; the other
-/// fields are the paper controller's intermediate signals (trace columns "reference" and
-/// "awc", and the Remark 1/2 regime checks through beta, e_w and e_omega_B): another
-/// controller fills what it has and leaves the rest at zero.
-struct ControlOutput {
-  Vec4 u_cmd = Vec4::Zero();        ///< commanded [T, tau1, tau2, tau3] incl. AWC terms [N, N m]
-  Vec4 u_nominal = Vec4::Zero();    ///< u0 = [T_beta + T_C, tau_beta + tau_C]
-  Vec4 u_awc = Vec4::Zero();        ///< [T_A, tau_A] = u_cmd - u0
-  Vec4 beta = Vec4::Zero();         ///< [T_beta, tau_beta] (for the sector condition)
-  Vec3 vel_d_W = Vec3::Zero();      ///< (u_d, v_d, w_d) [m/s]
-  Vec3 vel_d_dot_W = Vec3::Zero();  ///< their time derivatives [m/s^2]
-  Vec3 Phi_d = Vec3::Zero();        ///< desired attitude entering eq. (52) [rad]
-  Vec3 Phi_d_dot = Vec3::Zero();    ///< [rad/s]
-  Vec3 Phi_d_ddot = Vec3::Zero();   ///< [rad/s^2]
-  Vec3 omega_d_B = Vec3::Zero();    ///< eq. (52) [rad/s]
-  Vec3 omega_d_dot_B = Vec3::Zero();///< its true derivative [rad/s^2]
-  double e_w = 0.0;                 ///< z-velocity error w - w_d [m/s]
-  Vec3 e_omega_B = Vec3::Zero();    ///< rate error omega - omega_d [rad/s]
-  double thrust_model_N = 0.0;      ///< thrust used by the model acceleration [N]
-  AwcLoopSolution awc_how = AwcLoopSolution::Unsaturated;
+/// A signal a controller declares, in the spirit of an output port: one value per control
+/// step, with a name and a unit. The loop's observers see every declared signal
+/// (sim::StepView::signal); the trace's "reference" and "awc" columns and the Remark 1/2
+/// regime checks read the paper controller's signals by name (control::paper_signals()).
+struct SignalSpec {
+  const char* name;  ///< a safe name, unique among the controller's signals
+  const char* unit;  ///< SI unit ("m/s", "N*m", ...); "1" for dimensionless
 };
+
+/// The most signals one controller may declare.
+inline constexpr std::size_t kMaxControlSignals = 48;
+
+/// What a controller returns for one control step: the command, which drives the vehicle,
+/// and the values of the signals it declares (Controller::signals()), nothing else.
+struct ControlOutput {
+  Vec4 u_cmd = Vec4::Zero();  ///< commanded [T, tau1, tau2, tau3] incl. AWC terms [N, N m]
+  /// signal[i] is the value of the controller's signals()[i] at this step; the entries past
+  /// the declared ones are unused (0).
+  std::array<double, kMaxControlSignals> signal{};
+};
+
+/// Signals first .. first + 2 of out as a vector (e.g. three components of one quantity).
+inline Vec3 signal_vec3(const ControlOutput& out, std::size_t first) {
+  return {out.signal[first], out.signal[first + 1], out.signal[first + 2]};
+}
+/// Signals first .. first + 3 of out as a vector.
+inline Vec4 signal_vec4(const ControlOutput& out, std::size_t first) {
+  return {out.signal[first], out.signal[first + 1], out.signal[first + 2], out.signal[first + 3]};
+}
+/// Writes v into signals first .. first + 2 of out.
+inline void set_signal_vec3(ControlOutput& out, std::size_t first, const Vec3& v) {
+  for (int i = 0; i < 3; ++i) out.signal[first + static_cast<std::size_t>(i)] = v[i];
+}
+/// Writes v into signals first .. first + 3 of out.
+inline void set_signal_vec4(ControlOutput& out, std::size_t first, const Vec4& v) {
+  for (int i = 0; i < 4; ++i) out.signal[first + static_cast<std::size_t>(i)] = v[i];
+}
 
 /// What a controller is built from for one case of a scenario. The references are valid only
 /// during construction: a controller copies what it keeps.
@@ -79,12 +99,15 @@ class Controller {
   /// A new run starts at x0 (at rest at the start pose in a scenario run): forget all state.
   virtual void reset(const model::RigidBodyState& x0) = 0;
   /// One control step: the command for [t_k, t_k+1), written into out (ClosedLoop passes its
-  /// step record, filled in place). out holds an older step's output on entry: write every
-  /// field you use (ControlOutput{} for the rest). Must not allocate.
+  /// step record, filled in place). out holds an older step's output on entry: write u_cmd
+  /// and every declared signal. Must not allocate.
   virtual void step(const ControlInput& in, ControlOutput& out) = 0;
   /// What the allocator and rotors made of the last step's u_cmd (u_app, deadzone...), before
   /// the plant is integrated. Default: ignored.
   virtual void commit(const actuation::ActuatorOutput& /*act*/) {}
+  /// The signals this controller declares, in the order of ControlOutput::signal (fixed for
+  /// the controller's life; at most kMaxControlSignals). Default: none, only the command.
+  virtual std::span<const SignalSpec> signals() const { return {}; }
   /// The anti-windup this controller applies in its case (what the table's AWC column and
   /// summary.json's "awc" report). Default: none (a controller that ignores ctx.antiwindup).
   virtual AntiWindup antiwindup_applied() const { return AntiWindup::None; }

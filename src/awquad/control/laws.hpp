@@ -1,7 +1,9 @@
 #pragma once
-/// @file The paper's control laws, one function per equation.
+/// @file The paper's control laws, one function per equation. (52) and (9) with the
+/// trigonometry given are inline: the controller's step keeps their vectors in registers.
 #include "awquad/math/jet.hpp"
 #include "awquad/math/rotation.hpp"
+#include "awquad/math/small_products.hpp"
 
 namespace awquad::control {
 
@@ -51,8 +53,11 @@ Vec3 desired_angular_velocity_eq52(const Vec3& Phi, const Vec3& Phi_d, const Vec
                                    const Vec3& K_Phi);
 /// The same with the trigonometry of Phi precomputed (EulerTrig(Phi), or
 /// EulerTrig::of_rotation(R, Phi) for Phi = euler_from_rotation(R)).
-Vec3 desired_angular_velocity_eq52(const Vec3& Phi, const EulerTrig& trig, const Vec3& Phi_d,
-                                   const Vec3& Phi_d_dot, const Vec3& K_Phi);
+inline Vec3 desired_angular_velocity_eq52(const Vec3& Phi, const EulerTrig& trig, const Vec3& Phi_d,
+                                          const Vec3& Phi_d_dot, const Vec3& K_Phi) {
+  const Vec3 e_Phi = Phi - Phi_d;
+  return mat3_times(euler_rate_map_Q(trig), Phi_d_dot - K_Phi.cwiseProduct(e_Phi));
+}
 
 /// True time derivative of eq. (52) [rad/s^2]:
 ///   Q_dot(Phi, Phi_dot)(Phi_d_dot - K_Phi e_Phi) + Q(Phi)(Phi_d_ddot - K_Phi(Phi_dot - Phi_d_dot)).
@@ -61,10 +66,15 @@ Vec3 desired_angular_acceleration_eq52(const Vec3& Phi, const Vec3& Phi_dot, con
                                        const Vec3& K_Phi);
 /// The same with the trigonometry of Phi precomputed (EulerTrig(Phi), or
 /// EulerTrig::of_rotation(R, Phi) for Phi = euler_from_rotation(R)).
-Vec3 desired_angular_acceleration_eq52(const Vec3& Phi, const EulerTrig& trig,
-                                       const Vec3& Phi_dot, const Vec3& Phi_d,
-                                       const Vec3& Phi_d_dot, const Vec3& Phi_d_ddot,
-                                       const Vec3& K_Phi);
+inline Vec3 desired_angular_acceleration_eq52(const Vec3& Phi, const EulerTrig& trig,
+                                              const Vec3& Phi_dot, const Vec3& Phi_d,
+                                              const Vec3& Phi_d_dot, const Vec3& Phi_d_ddot,
+                                              const Vec3& K_Phi) {
+  const Vec3 e_Phi = Phi - Phi_d;
+  const Vec3 e_Phi_dot = Phi_dot - Phi_d_dot;
+  return mat3_times(euler_rate_map_Q_dot(trig, Phi_dot), Phi_d_dot - K_Phi.cwiseProduct(e_Phi)) +
+         mat3_times(euler_rate_map_Q(trig), Phi_d_ddot - K_Phi.cwiseProduct(e_Phi_dot));
+}
 
 /// Nominal part of the attitude law (9): tau_beta + tau_C = -Omega + I omega_d_dot - K_omega e_omega
 /// [N m], with Omega_i of eq. (5). The AWC term tau_A is added by the loop solver (awc.hpp).
@@ -72,9 +82,15 @@ struct AttitudeLawTerms {
   Vec3 tau_beta;  ///< -Omega + I omega_d_dot
   Vec3 tau_C;     ///< -K_omega e_omega
 };
-AttitudeLawTerms attitude_law_eq9(const Vec3& inertia_diag, const Vec3& omega_B,
-                                  const Vec3& omega_d, const Vec3& omega_d_dot,
-                                  const Vec3& K_omega);
+inline AttitudeLawTerms attitude_law_eq9(const Vec3& I, const Vec3& omega_B, const Vec3& omega_d,
+                                         const Vec3& omega_d_dot, const Vec3& K_omega) {
+  // Omega of eq. (5): ((I2-I3) w2 w3, (I3-I1) w1 w3, (I1-I2) w1 w2)
+  const Vec3 Omega((I.y() - I.z()) * omega_B.y() * omega_B.z(),
+                   (I.z() - I.x()) * omega_B.x() * omega_B.z(),
+                   (I.x() - I.y()) * omega_B.x() * omega_B.y());
+  const Vec3 e_omega = omega_B - omega_d;
+  return {-Omega + I.cwiseProduct(omega_d_dot), -K_omega.cwiseProduct(e_omega)};
+}
 
 /// Nominal part of the thrust law (27): T_beta + T_C [N] with
 ///   T_beta = m (g - w_d_dot)/(c_phi c_theta), T_C = m K_w e_w/(c_phi c_theta), e_w = w - w_d.

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string_view>
 
 #include "awquad/actuation/allocator.hpp"
 #include "awquad/actuation/mixer.hpp"
@@ -33,15 +34,21 @@ const char* to_string(Outcome o) {
 
 namespace {
 
-StepRegimes classify_step(const Scenario& sc, const CaseSpec& cs, const Vec3& Phi,
-                          const control::ControlOutput& co, const actuation::ActuatorOutput& act) {
+/// The regimes of step v from the paper controller's signals beta, e_w and e_omega (zero for
+/// a controller that declares none of those names).
+StepRegimes classify_step(const Scenario& sc, const CaseSpec& cs, const StepView& v) {
+  namespace ps = control::paper_signal;
+  const actuation::ActuatorOutput& act = v.actuators;
+  const Vec3& Phi = v.Phi;
   StepRegimes s;
   // Without a clipped rotor the deadzone is zero (up to the rounding of M M^-1).
   if (!cs.saturation || !act.any_rotor_saturated) return s;
   const control::Gains& G = sc.controller.gains;
   const double awc = cs.awc ? 1.0 : 0.0;  // without AWC the error dynamics have K_a = 0
   for (int ch = 0; ch < 4; ++ch) {
-    const double shifted = act.u_app[ch] - co.beta[ch];  // sat(. ) in the coordinates of (10)/(28)
+    // sat(. ) in the coordinates of (10)/(28)
+    const double shifted =
+        act.u_app[ch] - v.paper_signal(ps::T_beta + static_cast<std::size_t>(ch));
     const double dz = act.deadzone[ch];
     if (!std::isfinite(shifted) || !std::isfinite(dz)) {
       s.regime[ch] = design::Regime::Remark;
@@ -52,12 +59,13 @@ StepRegimes classify_step(const Scenario& sc, const CaseSpec& cs, const Vec3& Ph
     if (s.regime[ch] != design::Regime::Remark) continue;
     if (ch == 0) {  // Remark 2: (43)-(44) with d = c_phi c_theta Dz
       const double d = std::cos(Phi.x()) * std::cos(Phi.y()) * dz;
-      s.online_ok[ch] = design::online_condition_thrust(co.e_w, d, G.K_w, awc * G.K_abar,
-                                                        sc.vehicle.mass_kg)
+      s.online_ok[ch] = design::online_condition_thrust(v.paper_signal(ps::e_w), d, G.K_w,
+                                                        awc * G.K_abar, sc.vehicle.mass_kg)
                             .status == design::OnlineCondition::Status::Feasible;
     } else {  // Remark 1: (25)-(26)
-      s.online_ok[ch] = design::online_condition_attitude(co.e_omega_B[ch - 1], dz,
-                                                          G.K_omega[ch - 1], awc * G.K_a[ch - 1])
+      s.online_ok[ch] = design::online_condition_attitude(
+                            v.paper_signal(ps::e_omega1 + static_cast<std::size_t>(ch - 1)), dz,
+                            G.K_omega[ch - 1], awc * G.K_a[ch - 1])
                             .status == design::OnlineCondition::Status::Feasible;
     }
   }
@@ -73,6 +81,24 @@ bool state_finite(const model::RigidBodyState& x) {
 }
 
 }  // namespace
+
+PaperSignalSlots PaperSignalSlots::of(std::span<const control::SignalSpec> declared) {
+  AWQUAD_ASSERT(declared.size() <= control::kMaxControlSignals,
+                "a controller declares more than kMaxControlSignals signals");
+  PaperSignalSlots p;
+  const auto paper = control::paper_signals();
+  for (std::size_t i = 0; i < paper.size(); ++i) {
+    p.slot[i] = -1;
+    for (std::size_t j = 0; j < declared.size(); ++j) {
+      if (std::string_view(declared[j].name) != paper[i].name) continue;
+      AWQUAD_ASSERT(std::string_view(declared[j].unit) == paper[i].unit,
+                    "a controller's signal has a paper signal's name but another unit");
+      p.slot[i] = static_cast<int>(j);
+      break;
+    }
+  }
+  return p;
+}
 
 bool exact_awc_loop_applies(const CaseSpec& cs) {
   // "clip" is the built-in ClipAllocator (a registered name cannot be replaced); without
@@ -108,7 +134,12 @@ struct ClosedLoop::Model {
 
   /// What the case's controller is built from.
   control::ControllerContext controller_context() const {
-    return {sc.vehicle, mixer, control_dt, cs.saturation, cs.awc, exact_awc_loop_applies(cs),
+    return {sc.vehicle,
+            mixer,
+            control_dt,
+            cs.saturation,
+            cs.awc,
+            exact_awc_loop_applies(cs),
             cs.antiwindup_scheme()};
   }
   /// The scenario's controller ([controller] kind) for this case.
@@ -170,6 +201,7 @@ ClosedLoop::ClosedLoop(const Scenario& sc, const CaseSpec& cs, const LoopOptions
     : model_(std::make_unique<Model>(sc, cs)), opt_(opt) {
   owned_ctrl_ = model_->make_controller();
   ctrl_ = owned_ctrl_.get();
+  paper_slots_ = PaperSignalSlots::of(ctrl_->signals());
   guidance_ = model_->make_guidance();
   reset();
 }
@@ -177,6 +209,7 @@ ClosedLoop::ClosedLoop(const Scenario& sc, const CaseSpec& cs, const LoopOptions
 ClosedLoop::ClosedLoop(const Scenario& sc, const CaseSpec& cs, control::Controller& controller,
                        const LoopOptions& opt)
     : model_(std::make_unique<Model>(sc, cs)), ctrl_(&controller), opt_(opt) {
+  paper_slots_ = PaperSignalSlots::of(ctrl_->signals());
   guidance_ = model_->make_guidance();
   reset();
 }
@@ -205,8 +238,11 @@ void ClosedLoop::reset() {
   const Scenario& sc = model_->sc;
   st_ = std::make_unique<State>(*model_);
   st_->last_thrust_N = sc.vehicle.mass_kg * sc.vehicle.gravity;
-  views_[0] = StepView{};
-  views_[1] = StepView{};
+  for (StepView& v : views_) {
+    v = StepView{};
+    v.signals = ctrl_->signals();
+    v.paper_slots = &paper_slots_;
+  }
   view_i_ = 1;  // last_step(): zeros
   state_i_ = 0;
   model::RigidBodyState& x0 = views_[state_i_].x;
@@ -359,7 +395,7 @@ const StepView& ClosedLoop::step() {
     v.control = control::ControlOutput{};
     v.actuators = actuation::ActuatorOutput{};
   }
-  v.regimes = classify_step(sc, cs, Phi, v.control, v.actuators);
+  v.regimes = classify_step(sc, cs, v);
   // Each control interval [t_k, t_k+1) counts once; the final row has no interval after it.
   v.opens_interval = !fault && k < n_steps;
 

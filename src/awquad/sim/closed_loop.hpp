@@ -113,6 +113,7 @@ class ClosedLoop {
   StepView views_[2];
   int view_i_ = 0;
   int state_i_ = 0;
+  PaperSignalSlots paper_slots_;  ///< the paper's signals among the controller's (StepView)
   MetricsObserver metrics_obs_;
   RegimeObserver regime_obs_;
   Outcome outcome_ = Outcome::Timeout;

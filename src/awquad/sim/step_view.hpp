@@ -5,9 +5,13 @@
 /// A StepView is a plain read-only record, valid during StepObserver::on_step() (and until the
 /// next ClosedLoop::step()). Row k of a trace is exactly one StepView: the state at t_k and the
 /// inputs computed from it, held over [t_k, t_k + 1/control_rate). Units SI, W z down.
+#include <array>
+#include <cstddef>
 #include <optional>
+#include <span>
 
 #include "awquad/actuation/mixer.hpp"
+#include "awquad/control/awc_controller.hpp"
 #include "awquad/control/controller.hpp"
 #include "awquad/design/conditions.hpp"
 #include "awquad/guidance/guidance.hpp"
@@ -23,6 +27,15 @@ struct StepRegimes {
   design::Regime regime[4] = {design::Regime::Unsaturated, design::Regime::Unsaturated,
                               design::Regime::Unsaturated, design::Regime::Unsaturated};
   bool online_ok[4] = {true, true, true, true};  ///< online condition holds or is not needed
+};
+
+/// Where the paper controller's signals (control::paper_signals()) are among a controller's
+/// declared signals: slot[i] is the index in ControlOutput::signal of the controller's signal
+/// named paper_signals()[i], or -1 when it declares none of that name.
+struct PaperSignalSlots {
+  std::array<int, control::paper_signal::count> slot{};
+  /// Matched by name (the unit must agree too: an internal invariant, asserted).
+  static PaperSignalSlots of(std::span<const control::SignalSpec> declared);
 };
 
 /// One control step k, as the observers see it.
@@ -47,6 +60,18 @@ struct StepView {
   /// This row opens a control interval [t_k, t_k+1) (not the final row, not a fault row): the
   /// regime statistics count it.
   bool opens_interval = false;
+  /// The signals the controller declares (Controller::signals()): signals[i] has the value
+  /// control.signal[i].
+  std::span<const control::SignalSpec> signals;
+  /// The paper controller's signals among them (set by the loop; nullptr: none).
+  const PaperSignalSlots* paper_slots = nullptr;
+
+  /// The value of the paper controller's signal i (control::paper_signal::T_beta, ...) in
+  /// this step, from the controller's signal of that name; 0 when it declares none.
+  double paper_signal(std::size_t i) const {
+    const int s = paper_slots ? paper_slots->slot[i] : -1;
+    return s < 0 ? 0.0 : control.signal[static_cast<std::size_t>(s)];
+  }
 };
 
 /// What an observer learns when a run (re)starts.

@@ -7,7 +7,11 @@
 ///
 /// Column registry: AWQUAD_TRACE_COLUMNS below lists every column once, in file order, as
 ///     X(name, unit, group, value)
-/// where `value` is an expression of the StepView `v` (sim/step_view.hpp). From that one list
+/// where `value` is an expression of the StepView `v` (sim/step_view.hpp). The columns
+/// of the groups "reference" and "awc" but the deadzone Dz_* are the paper controller's
+/// declared signals of the same names and units (control::paper_signals()), read by name from
+/// whichever controller flew (StepView::paper_signal: 0 when it declares no signal of that
+/// name). From that one list
 /// come the TraceRow member `name`, the registry entry {name, unit, group, member, getter}
 /// returned by trace_columns() and fill_trace_row(). Writers (CSV, .mat, HDF5, streamed) iterate
 /// trace_columns(); a column is added by adding one line here (and a row in docs/trace.md).
@@ -52,45 +56,45 @@
   X(u_c,          "m/s",     "guidance", v.guidance.vel_c_W.x()) \
   X(v_c,          "m/s",     "guidance", v.guidance.vel_c_W.y()) \
   X(w_c,          "m/s",     "guidance", v.guidance.vel_c_W.z()) \
-  X(u_d,          "m/s",     "reference", v.control.vel_d_W.x()) \
-  X(v_d,          "m/s",     "reference", v.control.vel_d_W.y()) \
-  X(w_d,          "m/s",     "reference", v.control.vel_d_W.z()) \
-  X(u_d_dot,      "m/s^2",   "reference", v.control.vel_d_dot_W.x()) \
-  X(v_d_dot,      "m/s^2",   "reference", v.control.vel_d_dot_W.y()) \
-  X(w_d_dot,      "m/s^2",   "reference", v.control.vel_d_dot_W.z()) \
-  X(phi_d,        "rad",     "reference", v.control.Phi_d.x()) \
-  X(theta_d,      "rad",     "reference", v.control.Phi_d.y()) \
-  X(psi_d,        "rad",     "reference", v.control.Phi_d.z()) \
-  X(phi_d_dot,    "rad/s",   "reference", v.control.Phi_d_dot.x()) \
-  X(theta_d_dot,  "rad/s",   "reference", v.control.Phi_d_dot.y()) \
-  X(psi_d_dot,    "rad/s",   "reference", v.control.Phi_d_dot.z()) \
-  X(omega1_d,     "rad/s",   "reference", v.control.omega_d_B.x()) \
-  X(omega2_d,     "rad/s",   "reference", v.control.omega_d_B.y()) \
-  X(omega3_d,     "rad/s",   "reference", v.control.omega_d_B.z()) \
-  X(omega1_d_dot, "rad/s^2", "reference", v.control.omega_d_dot_B.x()) \
-  X(omega2_d_dot, "rad/s^2", "reference", v.control.omega_d_dot_B.y()) \
-  X(omega3_d_dot, "rad/s^2", "reference", v.control.omega_d_dot_B.z()) \
+  X(u_d,          "m/s",     "reference", v.paper_signal(control::paper_signal::u_d)) \
+  X(v_d,          "m/s",     "reference", v.paper_signal(control::paper_signal::v_d)) \
+  X(w_d,          "m/s",     "reference", v.paper_signal(control::paper_signal::w_d)) \
+  X(u_d_dot,      "m/s^2",   "reference", v.paper_signal(control::paper_signal::u_d_dot)) \
+  X(v_d_dot,      "m/s^2",   "reference", v.paper_signal(control::paper_signal::v_d_dot)) \
+  X(w_d_dot,      "m/s^2",   "reference", v.paper_signal(control::paper_signal::w_d_dot)) \
+  X(phi_d,        "rad",     "reference", v.paper_signal(control::paper_signal::phi_d)) \
+  X(theta_d,      "rad",     "reference", v.paper_signal(control::paper_signal::theta_d)) \
+  X(psi_d,        "rad",     "reference", v.paper_signal(control::paper_signal::psi_d)) \
+  X(phi_d_dot,    "rad/s",   "reference", v.paper_signal(control::paper_signal::phi_d_dot)) \
+  X(theta_d_dot,  "rad/s",   "reference", v.paper_signal(control::paper_signal::theta_d_dot)) \
+  X(psi_d_dot,    "rad/s",   "reference", v.paper_signal(control::paper_signal::psi_d_dot)) \
+  X(omega1_d,     "rad/s",   "reference", v.paper_signal(control::paper_signal::omega1_d)) \
+  X(omega2_d,     "rad/s",   "reference", v.paper_signal(control::paper_signal::omega2_d)) \
+  X(omega3_d,     "rad/s",   "reference", v.paper_signal(control::paper_signal::omega3_d)) \
+  X(omega1_d_dot, "rad/s^2", "reference", v.paper_signal(control::paper_signal::omega1_d_dot)) \
+  X(omega2_d_dot, "rad/s^2", "reference", v.paper_signal(control::paper_signal::omega2_d_dot)) \
+  X(omega3_d_dot, "rad/s^2", "reference", v.paper_signal(control::paper_signal::omega3_d_dot)) \
   X(n_e,          "1",       "guidance", static_cast<double>(v.guidance.n_e)) \
   X(clearance,    "m",       "guidance", v.clearance_m) \
   X(qw,           "1",       "state",    v.x.q_WB.w()) \
   X(qx,           "1",       "state",    v.x.q_WB.x()) \
   X(qy,           "1",       "state",    v.x.q_WB.y()) \
   X(qz,           "1",       "state",    v.x.q_WB.z()) \
-  X(phi_d_ddot,   "rad/s^2", "reference", v.control.Phi_d_ddot.x()) \
-  X(theta_d_ddot, "rad/s^2", "reference", v.control.Phi_d_ddot.y()) \
-  X(psi_d_ddot,   "rad/s^2", "reference", v.control.Phi_d_ddot.z()) \
-  X(T_nom,        "N",       "awc",      v.control.u_nominal[0]) \
-  X(tau1_nom,     "N*m",     "awc",      v.control.u_nominal[1]) \
-  X(tau2_nom,     "N*m",     "awc",      v.control.u_nominal[2]) \
-  X(tau3_nom,     "N*m",     "awc",      v.control.u_nominal[3]) \
-  X(T_beta,       "N",       "awc",      v.control.beta[0]) \
-  X(tau1_beta,    "N*m",     "awc",      v.control.beta[1]) \
-  X(tau2_beta,    "N*m",     "awc",      v.control.beta[2]) \
-  X(tau3_beta,    "N*m",     "awc",      v.control.beta[3]) \
-  X(T_A,          "N",       "awc",      v.control.u_awc[0]) \
-  X(tau1_A,       "N*m",     "awc",      v.control.u_awc[1]) \
-  X(tau2_A,       "N*m",     "awc",      v.control.u_awc[2]) \
-  X(tau3_A,       "N*m",     "awc",      v.control.u_awc[3]) \
+  X(phi_d_ddot,   "rad/s^2", "reference", v.paper_signal(control::paper_signal::phi_d_ddot)) \
+  X(theta_d_ddot, "rad/s^2", "reference", v.paper_signal(control::paper_signal::theta_d_ddot)) \
+  X(psi_d_ddot,   "rad/s^2", "reference", v.paper_signal(control::paper_signal::psi_d_ddot)) \
+  X(T_nom,        "N",       "awc",      v.paper_signal(control::paper_signal::T_nom)) \
+  X(tau1_nom,     "N*m",     "awc",      v.paper_signal(control::paper_signal::tau1_nom)) \
+  X(tau2_nom,     "N*m",     "awc",      v.paper_signal(control::paper_signal::tau2_nom)) \
+  X(tau3_nom,     "N*m",     "awc",      v.paper_signal(control::paper_signal::tau3_nom)) \
+  X(T_beta,       "N",       "awc",      v.paper_signal(control::paper_signal::T_beta)) \
+  X(tau1_beta,    "N*m",     "awc",      v.paper_signal(control::paper_signal::tau1_beta)) \
+  X(tau2_beta,    "N*m",     "awc",      v.paper_signal(control::paper_signal::tau2_beta)) \
+  X(tau3_beta,    "N*m",     "awc",      v.paper_signal(control::paper_signal::tau3_beta)) \
+  X(T_A,          "N",       "awc",      v.paper_signal(control::paper_signal::T_A)) \
+  X(tau1_A,       "N*m",     "awc",      v.paper_signal(control::paper_signal::tau1_A)) \
+  X(tau2_A,       "N*m",     "awc",      v.paper_signal(control::paper_signal::tau2_A)) \
+  X(tau3_A,       "N*m",     "awc",      v.paper_signal(control::paper_signal::tau3_A)) \
   X(Dz_T,         "N",       "awc",      v.actuators.deadzone[0]) \
   X(Dz_tau1,      "N*m",     "awc",      v.actuators.deadzone[1]) \
   X(Dz_tau2,      "N*m",     "awc",      v.actuators.deadzone[2]) \
@@ -100,7 +104,7 @@
   X(w3_cmd,       "rad/s",   "rotors",   actuation::signed_sqrt(v.actuators.s_cmd[2])) \
   X(w4_cmd,       "rad/s",   "rotors",   actuation::signed_sqrt(v.actuators.s_cmd[3])) \
   X(any_sat,      "1",       "rotors",   v.actuators.any_rotor_saturated ? 1.0 : 0.0) \
-  X(T_model,      "N",       "awc",      v.control.thrust_model_N) \
+  X(T_model,      "N",       "awc",      v.paper_signal(control::paper_signal::T_model)) \
   X(dist,         "m",       "state",    v.distance_m) \
   X(sector_tau1,  "1",       "regimes",  static_cast<double>(static_cast<int>(v.regimes.regime[1]))) \
   X(sector_tau2,  "1",       "regimes",  static_cast<double>(static_cast<int>(v.regimes.regime[2]))) \
