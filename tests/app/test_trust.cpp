@@ -16,7 +16,7 @@
 #include <vector>
 
 #include "awquad/io/output_stage.hpp"
-#include "awquad/io/process.hpp"
+#include "awquad/plot/process.hpp"
 #include "support/files.hpp"
 #include "support/sandbox.hpp"
 #include "support/session.hpp"
@@ -192,7 +192,7 @@ TEST(Trust, ASecondRunIntoALockedOutFailsFast) {
 // Cairo stamps each PDF with the time it was made; awquad fixes the stamp
 // ($SOURCE_DATE_EPOCH, else 1970), so two runs give the same bytes.
 TEST(Trust, FiguresArePdfReproducible) {
-  const std::string gnuplot = awquad::io::find_executable("gnuplot");
+  const std::string gnuplot = awquad::plot::find_executable("gnuplot");
   if (gnuplot.empty()) GTEST_SKIP() << "no gnuplot";
   const Sandbox sb("item14");
   const auto probe = run_in_session({gnuplot, "-e", "set terminal pdfcairo"}, 20);

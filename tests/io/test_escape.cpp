@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "awquad/io/process.hpp"
+#include "awquad/plot/process.hpp"
 #include "awquad/math/error.hpp"
 #include "awquad/math/names.hpp"
 #include "awquad/math/user_text.hpp"
@@ -20,6 +20,7 @@
 namespace fs = std::filesystem;
 using namespace awquad;
 using namespace awquad::io;
+using awquad::plot::find_executable;
 
 namespace {
 

@@ -9,7 +9,7 @@
 #include <map>
 #include <sstream>
 
-#include "awquad/io/process.hpp"
+#include "awquad/plot/process.hpp"
 #include "awquad/report/report.hpp"
 #include "test_support.hpp"
 
@@ -18,8 +18,8 @@ namespace {
 
 namespace fs = std::filesystem;
 using test::read_file;
-using io::find_executable;
-using io::run_processes;
+using plot::find_executable;
+using plot::run_processes;
 
 TEST(Browser, ReportOpensInHeadlessChromiumWithoutErrors) {
   const std::string chromium = find_executable(AWQUAD_CHROMIUM);

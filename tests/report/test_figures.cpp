@@ -16,8 +16,8 @@
 #include <string>
 #include <vector>
 
-#include "awquad/io/figure_style.hpp"
-#include "awquad/io/process.hpp"
+#include "awquad/plot/style.hpp"
+#include "awquad/plot/process.hpp"
 #include "awquad/io/scenario_file.hpp"
 #include "awquad/report/figures.hpp"
 #include "awquad/report/geometry.hpp"
@@ -46,7 +46,7 @@ const std::string& figures_dir() {
   static const std::string dir = [] {
     // One folder per process: ctest runs the tests of this file in parallel processes.
     const std::string d = test::fresh_dir("figure_review_" + std::to_string(::getpid()));
-    render_figures(d, io::find_executable("true"), collision_scenario(), collision_runs(),
+    render_figures(d, plot::find_executable("true"), collision_scenario(), collision_runs(),
                    ReportOptions{});
     static const struct Cleanup {
       std::string dir;
@@ -310,16 +310,16 @@ TEST(FigureReview, CaseDashPatternsAreExplicitDistinctAndScaledInThePng) {
   EXPECT_EQ(patterns.size(), 3u);
   // The line types of the common style too, and the PNG scales the dash lengths with the line
   // widths (else explicit patterns shrink to dots at 300 dpi).
-  const std::string style = io::gnuplot_style({3.5, 2.6}, "png");
+  const std::string style = plot::gnuplot_style({3.5, 2.6}, "png");
   std::set<std::string> lt;
   for (std::size_t i = 0; i < 4; ++i) {
-    const std::string d = io::dash_pattern(i);
+    const std::string d = plot::dash_pattern(i);
     EXPECT_NE(style.find(" dt " + d + " "), std::string::npos) << d;
     lt.insert(d);
   }
   EXPECT_EQ(lt.size(), 4u);
-  EXPECT_NE(io::gnuplot_terminals("").find("pngcairo"), std::string::npos);
-  EXPECT_NE(io::gnuplot_terminals("").find("dashlength png_dpi/96.0"), std::string::npos);
+  EXPECT_NE(plot::gnuplot_terminals("").find("pngcairo"), std::string::npos);
+  EXPECT_NE(plot::gnuplot_terminals("").find("dashlength png_dpi/96.0"), std::string::npos);
   EXPECT_NE(style.find("samplen 3.0"), std::string::npos) << "key samples long enough for a period";
 }
 

@@ -10,7 +10,7 @@
 #include <sstream>
 #include <cmath>
 
-#include "awquad/io/figure_style.hpp"
+#include "awquad/plot/style.hpp"
 #include "awquad/io/mat_file.hpp"
 #include "awquad/io/outputs.hpp"
 #include "awquad/io/scenario_file.hpp"
@@ -20,7 +20,7 @@
 #include "awquad/report/html.hpp"
 #include "awquad/report/playback.hpp"
 #include "awquad/world/world.hpp"
-#include "awquad/io/process.hpp"
+#include "awquad/plot/process.hpp"
 #include "awquad/report/report.hpp"
 #include "awquad/report/video.hpp"
 #include "test_support.hpp"
@@ -30,8 +30,8 @@ namespace {
 
 namespace fs = std::filesystem;
 using test::read_file;
-using io::find_executable;
-using io::run_processes;
+using plot::find_executable;
+using plot::run_processes;
 
 bool safe_name(const std::string& s) {
   return !s.empty() && std::all_of(s.begin(), s.end(), [](char c) {
@@ -224,20 +224,6 @@ TEST(Gnuplot, QuotingAndSlugs) {
   EXPECT_EQ(file_slug(""), "case_");
 }
 
-TEST(Process, ArgumentsAreNotInterpretedByAShell) {
-  const std::string dir = test::fresh_dir("process");
-  const std::string sh = find_executable("sh");
-  ASSERT_FALSE(sh.empty());
-  // The argument is one argv entry: "; touch pwned" reaches sh as text, never as a command.
-  const auto rc = run_processes({{find_executable("echo"), {"hello; touch pwned"}, dir, dir + "/log"}}, 1);
-  EXPECT_EQ(rc[0], 0);
-  EXPECT_FALSE(fs::exists(dir + "/pwned"));
-  EXPECT_EQ(read_file(dir + "/log"), "hello; touch pwned\n");
-  EXPECT_EQ(find_executable("/no/such/program"), "");
-  EXPECT_EQ(find_executable("awquad-no-such-program"), "");
-  EXPECT_EQ(run_processes({{sh, {"-c", "exit 3"}, "", ""}}, 2)[0], 3);
-}
-
 TEST(Geometry, M4KeepsExtremesAndIntervalsAreExact) {
   sim::Trace t(100000);
   for (std::size_t k = 0; k < t.size(); ++k) {
@@ -413,14 +399,14 @@ std::map<std::string, std::string> marked_scripts(const std::string& dir) {
 TEST(FigureStyle, EveryScriptSetsTheCommonStyleAndTerminals) {
   const auto gp = style::marked_scripts(test::fresh_dir("style_common"));
   ASSERT_GE(gp.size(), 8u);
-  const std::string common = io::gnuplot_style({3.5, 2.6}, "png svg pdf");
+  const std::string common = plot::gnuplot_style({3.5, 2.6}, "png svg pdf");
   // The style lines after the size line are the same in every script.
   const std::string tail = common.substr(common.find("fontname ="));
   for (const auto& [name, s] : gp) {
     SCOPED_TRACE(name);
     EXPECT_NE(s.find(tail), std::string::npos) << "the common style is not in the script";
     EXPECT_NE(s.find("width_in = 3.5;"), std::string::npos) << "not one column wide";
-    EXPECT_NE(s.find(io::gnuplot_terminals("  ")), std::string::npos);
+    EXPECT_NE(s.find(plot::gnuplot_terminals("  ")), std::string::npos);
     EXPECT_NE(s.find("fontname = 'Times'; fontsize = 8"), std::string::npos);
     EXPECT_EQ(s.find("(paper Fig."), std::string::npos) << "figure numbers belong in the caption";
     EXPECT_EQ(s.find("set title"), s.find("set title panel") ) << "no figure titles (captions say it)";

@@ -13,7 +13,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "awquad/io/process.hpp"
+#include "awquad/plot/process.hpp"
 #include "awquad/study/outputs.hpp"
 #include "awquad/study/row_journal.hpp"
 #include "awquad/study/sweep.hpp"
@@ -154,7 +154,7 @@ TEST(SweepCommand, ShardsMergeToTheUnshardedResultAndPlotsAreMade) {
   EXPECT_EQ(csv_rows(dir / "full/results.csv").size(), 1u + 6u * 2u);
   // Plots (when gnuplot is installed), with the script kept beside them.
   EXPECT_TRUE(fs::exists(dir / "full/plots.gp"));
-  if (!io::find_executable("gnuplot").empty()) {
+  if (!plot::find_executable("gnuplot").empty()) {
     for (const char* f : {"distance_vs_wind.magnitude.png", "outcome_vs_wind.magnitude.png",
                           "distance_vs_wind.azimuth_deg.png", "outcome_vs_wind.azimuth_deg.png"}) {
       EXPECT_TRUE(fs::exists(dir / "full" / f)) << f;

@@ -13,10 +13,10 @@
 #include <thread>
 
 #include "awquad/io/escape.hpp"
-#include "awquad/io/figure_style.hpp"
+#include "awquad/plot/style.hpp"
 #include "awquad/io/input_file.hpp"
 #include "awquad/io/outputs.hpp"
-#include "awquad/io/process.hpp"
+#include "awquad/plot/process.hpp"
 #include "awquad/math/assert.hpp"
 #include "awquad/report/geometry.hpp"
 #include "awquad/version.hpp"
@@ -25,19 +25,19 @@ namespace awquad::report {
 
 namespace {
 
-using io::ProcessSpec;
-using io::run_processes;
+using plot::ProcessSpec;
+using plot::run_processes;
 using Member = double sim::TraceRow::*;
 
 // Case colours (dark enough to stay apart in greyscale, with the dash patterns of
-// io::dash_pattern) and rotor colours.
+// plot::dash_pattern) and rotor colours.
 const char* const kCaseColours[] = {"#0b3c8c", "#c0392b", "#1e7b34", "#7a4a00", "#6a3d9a",
                                     "#8c564b", "#e377c2", "#4d4d4d", "#bcbd22", "#17becf"};
 const char* const kRotorColours[] = {"#0b3c8c", "#c0392b", "#1e7b34", "#7a4a00"};
 
 const char* case_colour(std::size_t i) { return kCaseColours[i % 10]; }
 /// Case i's dash pattern: solid, dashed, dash-dot, ... (the dotted one is kept for commands).
-std::string case_dash(std::size_t i) { return io::dash_pattern(i % (io::kDashPatterns - 1)); }
+std::string case_dash(std::size_t i) { return plot::dash_pattern(i % (plot::kDashPatterns - 1)); }
 
 /// How a run ended when it ended early: the terminal event a figure marks ("collision",
 /// "flip", "divergence", "stall", "interruption"), or "" for an arrival or a timeout (the run
@@ -70,7 +70,7 @@ std::optional<Member> column(const std::string& name) {
 
 struct Job {
   FigureInfo info;
-  io::FigureSize size;
+  plot::FigureSize size;
   /// User text (scenario and case names) the script prints, as gnuplot string variables
   /// (name, text): the only place a figure's script holds such text (see names_block()).
   std::vector<std::pair<std::string, std::string>> names;
@@ -106,12 +106,12 @@ std::string script_text(const Job& j, const ReportOptions& opt) {
       "# Data beside it: {}.\n"
       "# Units SI; the world frame W is z down, so altitude is -z.\n\n",
       AWQUAD_VERSION, j.info.stem, files.empty() ? "none" : files);
-  s += io::gnuplot_style(j.size, formats_string(opt));
+  s += plot::gnuplot_style(j.size, formats_string(opt));
   s += fmt::format("stem = {}\n\n", gp_quote(j.info.stem));
   s += names_block(j);
   s += j.setup;
   s += "\ndo for [fmt in formats] {\n";
-  s += io::gnuplot_terminals("  ");
+  s += plot::gnuplot_terminals("  ");
   s += "  set output stem.'.'.fmt\n";
   std::istringstream body(j.plot);
   for (std::string line; std::getline(body, line);) s += "  " + line + "\n";
@@ -691,13 +691,13 @@ void rotors(std::vector<Job>& jobs, const sim::Scenario& sc, const std::vector<s
       if (sat)
         for (int k = 1; k <= 4; ++k)
           p += fmt::format("{}'{}' index {} using 1:2 with lines lw 0.5 dt {} lc rgb colour{} notitle",
-                           sep(), file, 3 + k, io::kDottedPattern, k);
+                           sep(), file, 3 + k, plot::kDottedPattern, k);
       for (int k = 1; k <= 4; ++k)
         p += fmt::format("{}'{}' index {} using 1:2 with lines lt {} lc rgb colour{} title {}", sep(),
                          file, k - 1, k, k, with_key ? fmt::format("'ω_{}'", k) : "''");
       if (sat && with_key)
         p += fmt::format(", \\\n     NaN with lines lw 0.5 dt {} lc rgb 'black' title 'commanded'",
-                         io::kDottedPattern);
+                         plot::kDottedPattern);
       p += fmt::format(", \\\n     wmax with lines ls 9 title {}", with_key ? "'ω_{max}'" : "''");
       if (with_key) p += gust_key(sc, t_end);
       if (!event.empty())
@@ -1141,14 +1141,14 @@ FigureOutcome render_figures(const std::string& fig_dir, const std::string& gnup
       }
       res.files.push_back(file);
       // cairo stamps the time of rendering: reproducible bytes.
-      if (f == FigureFormat::Pdf) io::make_pdf_reproducible(fig_dir + "/" + file);
+      if (f == FigureFormat::Pdf) plot::make_pdf_reproducible(fig_dir + "/" + file);
     }
     const std::string log = fig_dir + "/" + info.stem + ".log";
     if (timed_out[i]) {
       res.warnings.push_back(fmt::format(
           "figure {} failed: gnuplot did not finish within {:g} s and was stopped (raise the "
           "limit with AWQUAD_TOOL_TIMEOUT=SECONDS); see {}{}",
-          info.stem, io::tool_timeout_s(), log, log_tail(log)));
+          info.stem, plot::tool_timeout_s(), log, log_tail(log)));
       continue;
     }
     if (rc[i] != 0 || !missing.empty()) {

@@ -19,7 +19,8 @@
 #include "awquad/io/mat_file.hpp"
 #include "awquad/io/memory_budget.hpp"
 #include "awquad/io/outputs.hpp"
-#include "awquad/io/process.hpp"
+#include "awquad/io/data_dir.hpp"
+#include "awquad/plot/process.hpp"
 #include "awquad/io/scenario_file.hpp"
 #include "awquad/math/error.hpp"
 #include "awquad/math/names.hpp"
@@ -261,7 +262,7 @@ std::string find_tool(const std::string& option, const char* env, const char* fa
     const char* e = std::getenv(env);
     name = e && *e ? e : fallback;
   }
-  return io::find_executable(name);
+  return plot::find_executable(name);
 }
 }  // namespace
 

@@ -8,9 +8,9 @@
 #include <sstream>
 #include <unistd.h>
 
-#include "awquad/io/figure_style.hpp"
+#include "awquad/plot/style.hpp"
 #include "awquad/io/outputs.hpp"
-#include "awquad/io/process.hpp"
+#include "awquad/plot/process.hpp"
 #include "awquad/report/figures.hpp"
 #include "awquad/report/geometry.hpp"
 #include "awquad/report/playback.hpp"
@@ -120,9 +120,9 @@ VideoOutcome write_video(const VideoRequest& req, const sim::Scenario& sc,
 
   const double dpi = 150.0;
   std::string s = "# awquad --video: one PNG per frame of the playback (docs/report.md).\n";
-  s += io::gnuplot_style({req.width_px / dpi, req.height_px / dpi}, "png");
+  s += plot::gnuplot_style({req.width_px / dpi, req.height_px / dpi}, "png");
   s += fmt::format("png_dpi = {}\nfontsize = 9\nfmt = 'png'\n", num(dpi));
-  s += io::gnuplot_terminals("");
+  s += plot::gnuplot_terminals("");
   s += fmt::format("n = {}; dt = {}; wmax = {}\n", c.p_W.size(), num(pf.frame_dt_s),
                    num(sc.vehicle.rotor_speed_max));
   s += fmt::format("x0 = {}; x1 = {}; y0 = {}; y1 = {}; alt0 = {}; alt1 = {}\n", num(vb.lo.x()),
@@ -162,7 +162,7 @@ VideoOutcome write_video(const VideoRequest& req, const sim::Scenario& sc,
        "  unset output\n"
        "}\n";
   io::write_file_atomic(dir + "/frames.gp", s);
-  const int rc_gp = io::run_processes({{req.gnuplot, {"frames.gp"}, dir, dir + "/gnuplot.log"}}, 1)[0];
+  const int rc_gp = plot::run_processes({{req.gnuplot, {"frames.gp"}, dir, dir + "/gnuplot.log"}}, 1)[0];
   const std::string first = dir + "/frame_00000.png";
   if (rc_gp != 0 || !fs::exists(first)) {
     out.message = fmt::format("gnuplot failed drawing the frames (exit status {}){}", rc_gp,
@@ -178,7 +178,7 @@ VideoOutcome write_video(const VideoRequest& req, const sim::Scenario& sc,
       "-i", "frame_%05d.png", "-c:v", "libx264", "-pix_fmt", "yuv420p", "-preset", "medium",
       "-fflags", "+bitexact", "-flags:v", "+bitexact", "-map_metadata", "-1", "-movflags", "+faststart",
       "video.mp4"};
-  const int rc_ff = io::run_processes({{req.ffmpeg, args, dir, dir + "/ffmpeg.log"}}, 1)[0];
+  const int rc_ff = plot::run_processes({{req.ffmpeg, args, dir, dir + "/ffmpeg.log"}}, 1)[0];
   if (rc_ff != 0 || !fs::is_regular_file(fs::symlink_status(tmp, ec))) {
     out.message =
         fmt::format("ffmpeg failed (exit status {}){}", rc_ff, tail_of(dir + "/ffmpeg.log"));

@@ -7,11 +7,11 @@
 #include <filesystem>
 
 #include "awquad/io/escape.hpp"
-#include "awquad/io/figure_style.hpp"
+#include "awquad/plot/style.hpp"
 #include "awquad/io/input_file.hpp"
 #include "awquad/io/memory_budget.hpp"
 #include "awquad/io/outputs.hpp"
-#include "awquad/io/process.hpp"
+#include "awquad/plot/process.hpp"
 
 
 namespace awquad::study {
@@ -99,8 +99,8 @@ std::string gnuplot_script(const SweepLayout& L) {
   std::string s;
   s += "# awquad sweep plots: run 'gnuplot plots.gp' in this directory.\n";
   s += "# Reads results.csv (rows sorted by sample, then case: case i is every ncases-th row).\n";
-  s += io::gnuplot_style({3.5, 2.6}, "png");
-  s += "fmt = 'png'\n" + io::gnuplot_terminals("");
+  s += plot::gnuplot_style({3.5, 2.6}, "png");
+  s += "fmt = 'png'\n" + plot::gnuplot_terminals("");
   s += "set datafile separator ','\n";
   // The legend below the axes (the data can be anywhere), two columns; fixed margins keep the
   // axes the same size in every plot.
@@ -173,8 +173,8 @@ std::string course_plot_script(const SweepLayout& L, const CourseSummary& S) {
   s += "# Per case: the success rate with its 95 % Wilson score interval (success_by_case.png)\n"
        "# and the shares of the outcomes (outcomes_by_case.png), from the course's summary\n"
        "# (table.csv; docs/course.md). The numbers are in the datablocks below.\n";
-  s += io::gnuplot_style({3.5, 2.4 + (names_h - 0.16)}, "png");
-  s += "fmt = 'png'\n" + io::gnuplot_terminals("");
+  s += plot::gnuplot_style({3.5, 2.4 + (names_h - 0.16)}, "png");
+  s += "fmt = 'png'\n" + plot::gnuplot_terminals("");
   s += fmt::format("ncases = {}\nlayouts = {}\narray cases[{}]\n", nc, S.layouts, std::max<std::size_t>(nc, 1));
   s += "# Names from the study, printed as they are (noenhanced)\n";
   s += fmt::format("course = {}\n", io::gnuplot_string(L.name));
@@ -284,7 +284,7 @@ PlotOutcome make_plots(const std::string& dir, const SweepLayout& layout,
     script = gnuplot_script(layout);
   }
   io::write_file_atomic(dir + "/plots.gp", script);
-  const std::string gnuplot = io::find_executable("gnuplot");
+  const std::string gnuplot = plot::find_executable("gnuplot");
   if (gnuplot.empty()) {
     out.message = fmt::format(
         "gnuplot not found on PATH: plots skipped; wrote {}/plots.gp (install gnuplot, e.g. "
@@ -294,7 +294,7 @@ PlotOutcome make_plots(const std::string& dir, const SweepLayout& layout,
   }
   // gnuplot's messages go to plots.log, kept only when it has something to say.
   const std::string log = dir + "/plots.log";
-  const int rc = io::run_processes({{gnuplot, {"plots.gp"}, dir, log}}, 1)[0];
+  const int rc = plot::run_processes({{gnuplot, {"plots.gp"}, dir, log}}, 1)[0];
   std::error_code ec;
   const bool quiet = std::filesystem::file_size(log, ec) == 0 && !ec;
   if (quiet) std::filesystem::remove(log, ec);

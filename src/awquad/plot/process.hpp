@@ -1,23 +1,14 @@
 #pragma once
-/// @file Running helper programs (gnuplot, chromium) without a shell: argv is passed as is,
-/// so no file name or case name is ever interpreted by a shell.
+/// @file Running helper programs (gnuplot, ffmpeg, chromium) without a shell: argv is passed as
+/// is, so no file name or case name is ever interpreted by a shell.
 #include <string>
 #include <vector>
 
-namespace awquad::io {
+namespace awquad::plot {
 
 /// The executable for `name`: `name` itself when it contains a '/', else the first executable
 /// file named so on $PATH; "" when there is none.
 std::string find_executable(const std::string& name);
-
-/// The directory of the running executable (/proc/self/exe); "" if unknown.
-std::string executable_dir();
-
-/// awquad's run-time data (plotly.min.js, the shipped scenarios and studies): $AWQUAD_DATA_DIR
-/// when set, else `share/awquad` beside the executable's directory, i.e. PREFIX/share/awquad
-/// for PREFIX/bin/awquad after `cmake --install` (the build tree mirrors it). No build path
-/// is compiled in.
-std::string data_dir();
 
 struct ProcessSpec {
   std::string exe;                ///< a path (see find_executable)
@@ -48,4 +39,4 @@ double tool_timeout_s();
 /// Returns false when the file cannot be read or rewritten.
 bool make_pdf_reproducible(const std::string& path);
 
-}  // namespace awquad::io
+}  // namespace awquad::plot

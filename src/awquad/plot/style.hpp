@@ -9,7 +9,7 @@
 #include <cstddef>
 #include <string>
 
-namespace awquad::io {
+namespace awquad::plot {
 
 /// The printed size of a figure [in]. 3.5 in is one IEEE column, 7.16 in the full page.
 struct FigureSize {
@@ -39,4 +39,4 @@ inline constexpr std::size_t kDashPatterns = 6;
 /// The pattern of thin commanded-value lines (dots).
 inline constexpr const char* kDottedPattern = "(1,2.5)";
 
-}  // namespace awquad::io
+}  // namespace awquad::plot

@@ -1,8 +1,8 @@
-#include "awquad/io/figure_style.hpp"
+#include "awquad/plot/style.hpp"
 
 #include <fmt/format.h>
 
-namespace awquad::io {
+namespace awquad::plot {
 
 std::string gnuplot_style(FigureSize size, const std::string& formats) {
   std::string s;
@@ -66,4 +66,4 @@ std::string gnuplot_terminals(const std::string& indent) {
          "sprintf('%s,%g', fontname, fontsize) linewidth 1 }\n";
 }
 
-}  // namespace awquad::io
+}  // namespace awquad::plot

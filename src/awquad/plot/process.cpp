@@ -1,4 +1,4 @@
-#include "awquad/io/process.hpp"
+#include "awquad/plot/process.hpp"
 
 #include <fcntl.h>
 #include <fmt/format.h>
@@ -26,20 +26,7 @@
 
 extern char** environ;
 
-namespace awquad::io {
-
-std::string executable_dir() {
-  std::error_code ec;
-  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
-  return ec ? std::string() : exe.parent_path().string();
-}
-
-std::string data_dir() {
-  if (const char* e = std::getenv("AWQUAD_DATA_DIR"); e && *e) return e;
-  const std::string exe = executable_dir();
-  if (exe.empty()) return "share/awquad";
-  return (std::filesystem::path(exe).parent_path() / "share" / "awquad").lexically_normal().string();
-}
+namespace awquad::plot {
 
 std::string find_executable(const std::string& name) {
   if (name.empty()) return {};
@@ -206,11 +193,11 @@ bool make_pdf_reproducible(const std::string& path) {
   }
   if (!changed) return true;
   try {
-    write_file_atomic(path, pdf);  // a fresh temporary file, never through a link
-  } catch (const OutputError&) {
+    io::write_file_atomic(path, pdf);  // a fresh temporary file, never through a link
+  } catch (const io::OutputError&) {
     return false;
   }
   return true;
 }
 
-}  // namespace awquad::io
+}  // namespace awquad::plot
