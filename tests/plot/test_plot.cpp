@@ -6,6 +6,7 @@
 #include <sstream>
 #include <string>
 
+#include "awquad/plot/palette.hpp"
 #include "awquad/plot/process.hpp"
 #include "awquad/plot/style.hpp"
 
@@ -54,6 +55,16 @@ TEST(Style, LineTypesHaveDistinctExplicitDashPatterns) {
   EXPECT_EQ(dash_pattern(kDashPatterns), dash_pattern(0));
   EXPECT_NE(style.find("set linetype 1 lw 1.0 lc rgb '#0b3c8c' dt 1 "), std::string::npos);
   EXPECT_NE(style.find("width_in = 3.5; height_in = 2.6"), std::string::npos);
+}
+
+TEST(Palette, CaseColoursAreDistinctAndCycle) {
+  std::set<std::string> seen(kCaseColours.begin(), kCaseColours.end());
+  EXPECT_EQ(seen.size(), kCaseColours.size());
+  for (const char* c : kCaseColours) EXPECT_EQ(std::string(c).size(), 7u) << c;
+  EXPECT_STREQ(case_colour(0), "#0b3c8c");
+  EXPECT_STREQ(case_colour(kCaseColours.size() + 2), case_colour(2));
+  // The rotors of the figures, the video and the page: four distinct colours.
+  EXPECT_EQ(std::set<std::string>(kRotorColours.begin(), kRotorColours.end()).size(), 4u);
 }
 
 }  // namespace

@@ -4,25 +4,26 @@
 #include <algorithm>
 #include <atomic>
 #include <cctype>
+#include <cmath>
 #include <filesystem>
 #include <map>
 #include <set>
 #include <sstream>
-#include <cmath>
 
-#include "awquad/plot/style.hpp"
 #include "awquad/io/mat_file.hpp"
 #include "awquad/io/outputs.hpp"
 #include "awquad/io/scenario_file.hpp"
 #include "awquad/math/error.hpp"
+#include "awquad/plot/palette.hpp"
+#include "awquad/plot/process.hpp"
+#include "awquad/plot/style.hpp"
 #include "awquad/report/figures.hpp"
 #include "awquad/report/geometry.hpp"
 #include "awquad/report/html.hpp"
 #include "awquad/report/playback.hpp"
-#include "awquad/world/world.hpp"
-#include "awquad/plot/process.hpp"
 #include "awquad/report/report.hpp"
 #include "awquad/report/video.hpp"
+#include "awquad/world/world.hpp"
 #include "test_support.hpp"
 
 namespace awquad::report {
@@ -311,6 +312,14 @@ TEST(Html, ReportFromADirectoryIsSelfContained) {
     EXPECT_NE(html.find("plotly.js v"), std::string::npos);
     EXPECT_NE(html.find("id=\"plot3d\""), std::string::npos);
     EXPECT_NE(html.find("\"obstacles\":[{\"label\":\"cylinder"), std::string::npos);
+    // One palette: case i has the colour of plot::case_colour(i) in the page and in the figures.
+    const std::string fig2_gp = dir + "/figures/fig2_trajectories_3d.gp";
+    for (std::size_t i = 0; i < 3; ++i) {
+      const std::string c = plot::case_colour(i);
+      EXPECT_NE(html.find("\"colour\":\"" + c + "\""), std::string::npos) << c;
+      if (fs::exists(fig2_gp)) EXPECT_NE(read_file(fig2_gp).find(c), std::string::npos) << c;
+    }
+    for (const char* c : plot::kRotorColours) EXPECT_NE(html.find(c), std::string::npos) << c;
     // Offline: nothing is fetched (no external scripts, styles, images or frames). plotly.js
     // itself holds link texts of features the page does not use (maps); leave it out.
     const auto lib = html.find("<script>\n/**\n* plotly.js v");

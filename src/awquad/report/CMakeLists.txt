@@ -9,4 +9,4 @@ if(NOT EXISTS "${AWQUAD_PLOTLY_JS}")
   message(STATUS "awquad: ${AWQUAD_PLOTLY_JS} not found: report.html needs it at run time "
                  "(./scripts/install-deps.sh runs npm ci in third_party/)")
 endif()
-awquad_add_library(report SOURCES report.cpp figures.cpp html.cpp geometry.cpp playback.cpp video.cpp DEPS awquad::io awquad::plot)
+awquad_add_library(report SOURCES report.cpp figures.cpp html.cpp geometry.cpp playback.cpp video.cpp tool_log.cpp DEPS awquad::io awquad::plot)

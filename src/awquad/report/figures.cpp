@@ -13,12 +13,15 @@
 #include <thread>
 
 #include "awquad/io/escape.hpp"
-#include "awquad/plot/style.hpp"
 #include "awquad/io/input_file.hpp"
 #include "awquad/io/outputs.hpp"
-#include "awquad/plot/process.hpp"
 #include "awquad/math/assert.hpp"
+#include "awquad/plot/palette.hpp"
+#include "awquad/plot/process.hpp"
+#include "awquad/plot/style.hpp"
 #include "awquad/report/geometry.hpp"
+#include "awquad/report/number_format.hpp"
+#include "awquad/report/tool_log.hpp"
 #include "awquad/version.hpp"
 
 namespace awquad::report {
@@ -29,13 +32,9 @@ using plot::ProcessSpec;
 using plot::run_processes;
 using Member = double sim::TraceRow::*;
 
-// Case colours (dark enough to stay apart in greyscale, with the dash patterns of
-// plot::dash_pattern) and rotor colours.
-const char* const kCaseColours[] = {"#0b3c8c", "#c0392b", "#1e7b34", "#7a4a00", "#6a3d9a",
-                                    "#8c564b", "#e377c2", "#4d4d4d", "#bcbd22", "#17becf"};
-const char* const kRotorColours[] = {"#0b3c8c", "#c0392b", "#1e7b34", "#7a4a00"};
+using plot::case_colour;
+using plot::kRotorColours;
 
-const char* case_colour(std::size_t i) { return kCaseColours[i % 10]; }
 /// Case i's dash pattern: solid, dashed, dash-dot, ... (the dotted one is kept for commands).
 std::string case_dash(std::size_t i) { return plot::dash_pattern(i % (plot::kDashPatterns - 1)); }
 
@@ -60,7 +59,8 @@ bool last_row_is_event(const sim::RunResult& r) {
   return !terminal_event(r).empty() && r.trace.size() >= 2;
 }
 
-std::string num(double v) { return std::isfinite(v) ? fmt::format("{:.9g}", v) : "NaN"; }
+/// Numbers in the files gnuplot reads (number_format.hpp).
+std::string num(double v) { return data_number(v); }
 
 std::optional<Member> column(const std::string& name) {
   for (const auto& c : sim::trace_columns())
@@ -1059,16 +1059,6 @@ std::vector<Job> plan_jobs(const sim::Scenario& sc, const std::vector<sim::RunRe
 std::string tsv_field(std::string s) {
   for (char& c : s)
     if (c == '\t' || c == '\n' || c == '\r') c = ' ';
-  return s;
-}
-
-std::string log_tail(const std::string& path) {
-  std::ifstream in(path);
-  std::vector<std::string> lines;
-  for (std::string l; std::getline(in, l);) lines.push_back(l);
-  std::string s;
-  for (std::size_t i = lines.size() > 6 ? lines.size() - 6 : 0; i < lines.size(); ++i)
-    s += "\n    " + lines[i];
   return s;
 }
 

@@ -11,16 +11,15 @@
 #include "awquad/io/input_file.hpp"
 #include "awquad/io/outputs.hpp"
 #include "awquad/math/error.hpp"
+#include "awquad/plot/palette.hpp"
 #include "awquad/report/geometry.hpp"
+#include "awquad/report/number_format.hpp"
 #include "awquad/report/playback.hpp"
 #include "awquad/version.hpp"
 
 namespace awquad::report {
 
 namespace {
-
-const char* const kCaseColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd",
-                                    "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"};
 
 /// A figure file to inline, "" when there is none; a FIFO, device or a file over
 /// kMaxFigureFileBytes is an InputError (io::read_input_file).
@@ -31,7 +30,7 @@ std::string read_file(const std::string& path) {
 
 std::string jstr(const std::string& s) { return io::json_string(s); }
 
-std::string jnum(double v) { return std::isfinite(v) ? fmt::format("{:.7g}", v) : "null"; }
+std::string jnum(double v) { return json_number(v, kJsonDigits); }
 
 template <class F>
 std::string jarray(std::size_t n, F f) {
@@ -43,8 +42,8 @@ std::string jarray(std::size_t n, F f) {
   return s + "]";
 }
 
-/// Playback numbers: 5 significant digits (a tenth of a millimetre over metres).
-std::string jnum5(double v) { return std::isfinite(v) ? fmt::format("{:.5g}", v) : "null"; }
+/// Playback numbers (number_format.hpp).
+std::string jnum5(double v) { return json_number(v, kPlaybackDigits); }
 
 std::string jvec(const Vec3& v) { return fmt::format("[{},{},{}]", jnum(v.x()), jnum(v.y()), jnum(v.z())); }
 
@@ -60,11 +59,13 @@ std::string data_json(const HtmlInput& in) {
   s += "\"scenario\":" + jstr(sc.name);
   s += ",\"view\":{\"lo\":" + jvec(vb.lo) + ",\"hi\":" + jvec(vb.hi) + "}";
   s += ",\"start\":" + jvec(sc.start_W) + ",\"goal\":" + jvec(sc.goal_W);
+  s += ",\"rotorColours\":" + jarray(plot::kRotorColours.size(),
+                                     [](std::size_t m) { return jstr(plot::kRotorColours[m]); });
   s += ",\"cases\":" + jarray(runs.size(), [&](std::size_t i) {
          const auto& r = runs[i];
          const auto rows = path_rows(r.trace, tol);
          std::string c = "{\"name\":" + jstr(r.case_spec.name);
-         c += ",\"colour\":" + jstr(kCaseColours[i % 10]);
+         c += ",\"colour\":" + jstr(plot::case_colour(i));
          c += fmt::format(",\"saturation\":{},\"awc\":{}", r.case_spec.saturation,
                           io::antiwindup_applied(r) != control::AntiWindup::None);
          c += ",\"outcome\":" + jstr(sim::to_string(r.metrics.outcome));
@@ -363,7 +364,7 @@ const char* kPageScript = R"JS(
     });
     window.awquadPlayback = { setFrame: setFrame, frame: function () { return frame; } };
     if (typeof Plotly === 'undefined') return;
-    var rotorColours = ['#0b3c8c', '#c0392b', '#1e7b34', '#7a4a00'];
+    var rotorColours = data.rotorColours;
     var g0 = glyph(0), t0 = trail(0);
     if (hasScene) {
       var traces = [];
@@ -447,10 +448,10 @@ std::string comparison_table(const std::vector<sim::RunResult>& runs) {
     const auto& p = r.case_spec.paper_distance_m;
     const double d = r.metrics.distance_m;
     s += fmt::format(
-        "<tr><td>{}</td><td class=\"num\">{:.4f}</td><td class=\"num\">{}</td>"
+        "<tr><td>{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td>"
         "<td class=\"num\">{}</td><td class=\"num\">{}</td><td>{}</td></tr>\n",
-        html_escape(r.case_spec.name), d, p ? fmt::format("{:.4f}", *p) : "–",
-        p ? fmt::format("{:+.4f}", d - *p) : "–", p && *p != 0.0 ? fmt::format("{:.3f}", d / *p) : "–",
+        html_escape(r.case_spec.name), table_fixed(d, 4), p ? table_fixed(*p, 4) : "–",
+        p ? table_fixed(d - *p, 4, true) : "–", p && *p != 0.0 ? table_fixed(d / *p, 3) : "–",
         html_escape(sim::to_string(r.metrics.outcome)));
   }
   return s + "</tbody></table>\n";

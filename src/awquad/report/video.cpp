@@ -1,35 +1,29 @@
 #include "awquad/report/video.hpp"
 
 #include <fmt/format.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
-#include <unistd.h>
 
-#include "awquad/plot/style.hpp"
 #include "awquad/io/outputs.hpp"
+#include "awquad/plot/palette.hpp"
 #include "awquad/plot/process.hpp"
+#include "awquad/plot/style.hpp"
 #include "awquad/report/figures.hpp"
 #include "awquad/report/geometry.hpp"
+#include "awquad/report/number_format.hpp"
 #include "awquad/report/playback.hpp"
+#include "awquad/report/tool_log.hpp"
 
 namespace awquad::report {
 
 namespace {
 
-std::string num(double v) { return std::isfinite(v) ? fmt::format("{:.6g}", v) : "NaN"; }
-
-std::string tail_of(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  std::string s = ss.str();
-  if (s.empty()) return "";
-  if (s.size() > 600) s = "..." + s.substr(s.size() - 600);
-  return ": " + s;
-}
+/// Numbers in the files gnuplot reads (number_format.hpp).
+std::string num(double v) { return data_number(v); }
 
 }  // namespace
 
@@ -127,9 +121,11 @@ VideoOutcome write_video(const VideoRequest& req, const sim::Scenario& sc,
                    num(sc.vehicle.rotor_speed_max));
   s += fmt::format("x0 = {}; x1 = {}; y0 = {}; y1 = {}; alt0 = {}; alt1 = {}\n", num(vb.lo.x()),
                    num(vb.hi.x()), num(vb.lo.y()), num(vb.hi.y()), num(-vb.hi.z()), num(-vb.lo.z()));
-  s += fmt::format("path_colour = '{}'\n", "#1e7b34");
-  s += "set linetype 11 lc rgb '#0b3c8c'; set linetype 12 lc rgb '#c0392b'\n"
-       "set linetype 13 lc rgb '#1e7b34'; set linetype 14 lc rgb '#7a4a00'\n";
+  s += fmt::format("path_colour = '{}'\n", plot::case_colour(static_cast<std::size_t>(fi)));
+  s += fmt::format("set linetype 11 lc rgb '{}'; set linetype 12 lc rgb '{}'\n",
+                   plot::kRotorColours[0], plot::kRotorColours[1]);
+  s += fmt::format("set linetype 13 lc rgb '{}'; set linetype 14 lc rgb '{}'\n",
+                   plot::kRotorColours[2], plot::kRotorColours[3]);
   s += "do for [k=0:n-1] {\n"
        "  set output sprintf('frame_%05d.png', k)\n"
        "  set multiplot\n"
@@ -166,7 +162,7 @@ VideoOutcome write_video(const VideoRequest& req, const sim::Scenario& sc,
   const std::string first = dir + "/frame_00000.png";
   if (rc_gp != 0 || !fs::exists(first)) {
     out.message = fmt::format("gnuplot failed drawing the frames (exit status {}){}", rc_gp,
-                              tail_of(dir + "/gnuplot.log"));
+                              log_tail(dir + "/gnuplot.log"));
     return out;
   }
   // ffmpeg writes into the scratch directory; the finished file is moved to the user's path
@@ -181,7 +177,7 @@ VideoOutcome write_video(const VideoRequest& req, const sim::Scenario& sc,
   const int rc_ff = plot::run_processes({{req.ffmpeg, args, dir, dir + "/ffmpeg.log"}}, 1)[0];
   if (rc_ff != 0 || !fs::is_regular_file(fs::symlink_status(tmp, ec))) {
     out.message =
-        fmt::format("ffmpeg failed (exit status {}){}", rc_ff, tail_of(dir + "/ffmpeg.log"));
+        fmt::format("ffmpeg failed (exit status {}){}", rc_ff, log_tail(dir + "/ffmpeg.log"));
     return out;
   }
   try {
