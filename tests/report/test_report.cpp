@@ -317,7 +317,9 @@ TEST(Html, ReportFromADirectoryIsSelfContained) {
     for (std::size_t i = 0; i < 3; ++i) {
       const std::string c = plot::case_colour(i);
       EXPECT_NE(html.find("\"colour\":\"" + c + "\""), std::string::npos) << c;
-      if (fs::exists(fig2_gp)) EXPECT_NE(read_file(fig2_gp).find(c), std::string::npos) << c;
+      if (fs::exists(fig2_gp)) {
+        EXPECT_NE(read_file(fig2_gp).find(c), std::string::npos) << c;
+      }
     }
     for (const char* c : plot::kRotorColours) EXPECT_NE(html.find(c), std::string::npos) << c;
     // Offline: nothing is fetched (no external scripts, styles, images or frames). plotly.js

@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <iostream>
 #include <mutex>
+#include <optional>
 #include <streambuf>
 #include <string>
 #include <utility>
@@ -66,6 +67,176 @@ class CoutSilencer {
 
 constexpr double kZero = 0.0;
 
+/// The free variables of a problem, numbered for SDPA: index[i] is variable i's constraint
+/// number 1..m (0 for a fixed one), list the free ones in order.
+struct FreeVariables {
+  std::vector<int> index;
+  std::vector<std::size_t> list;
+};
+
+/// Numbers the free variables; the fixed ones get their values in x.
+FreeVariables number_free_variables(const std::vector<LmiVariable>& vars, Eigen::VectorXd& x) {
+  FreeVariables f;
+  f.index.assign(vars.size(), 0);
+  for (std::size_t i = 0; i < vars.size(); ++i) {
+    if (vars[i].fixed) {
+      x(static_cast<Eigen::Index>(i)) = *vars[i].fixed;
+    } else {
+      f.list.push_back(i);
+      f.index[i] = static_cast<int>(f.list.size());
+    }
+  }
+  return f;
+}
+
+/// The SDP's blocks: the LMIs that depend on a free variable, and the number of bound rows of
+/// the LP block.
+struct SdpLayout {
+  std::vector<std::size_t> blocks;
+  std::size_t n_bounds = 0;
+};
+
+/// Sorts the LMIs: those depending on a free variable become SDP blocks; a constant one is
+/// checked at x, and its name is returned in `violated` when no choice of the free variables
+/// can repair it. Throws InputError for a free variable in no LMI and without a bound.
+SdpLayout layout_sdp(const LmiProblem& problem, const FreeVariables& free, const Eigen::VectorXd& x,
+                     const SdpaOptions& options, std::optional<std::string>& violated) {
+  const auto& vars = problem.variables();
+  SdpLayout layout;
+  std::vector<bool> used(vars.size(), false);
+  for (std::size_t j = 0; j < problem.lmi_count(); ++j) {
+    const LmiConstraint& c = problem.lmis()[j];
+    bool depends = false;
+    for (const auto& t : c.terms)
+      if (!vars[t.variable.index].fixed && t.coefficient.cwiseAbs().maxCoeff() > kZero) {
+        depends = true;
+        used[t.variable.index] = true;
+      }
+    if (depends) {
+      layout.blocks.push_back(j);
+    } else {
+      const Eigen::MatrixXd f = problem.evaluate(LmiId{j}, x);
+      const double worst =
+          Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(f, Eigen::EigenvaluesOnly)
+              .eigenvalues()
+              .maxCoeff() +
+          c.margin;
+      if (worst > options.tolerances.infeasible) {
+        violated = c.name;
+        return layout;
+      }
+    }
+  }
+  for (std::size_t i : free.list) {
+    if (vars[i].lower) ++layout.n_bounds;
+    if (vars[i].upper) ++layout.n_bounds;
+    if (vars[i].lower || vars[i].upper) used[i] = true;
+  }
+  for (std::size_t i : free.list)
+    if (!used[i])
+      throw InputError(fmt::format(
+          "LMI variable '{}' is free but appears in no LMI and has no bound: the SDP would be "
+          "degenerate; fix it or bound it",
+          vars[i].name));
+  return layout;
+}
+
+/// The solver's parameters from the options.
+void set_parameters(SDPA& sdpa, const SdpaOptions& options) {
+  sdpa.setParameterType(SDPA::PARAMETER_DEFAULT);
+  sdpa.setParameterMaxIteration(options.max_iterations);
+  sdpa.setParameterEpsilonStar(options.epsilon_star);
+  sdpa.setParameterEpsilonDash(options.epsilon_dash);
+  sdpa.setParameterLambdaStar(options.lambda_star);
+  sdpa.setParameterLowerBound(options.lower_bound);
+  sdpa.setParameterUpperBound(options.upper_bound);
+  sdpa.setDisplay(options.verbose ? stdout : nullptr);
+  sdpa.setResultFile(nullptr);
+  sdpa.setNumThreads(1);
+}
+
+/// The problem's shape: m constraints, one SDP block per LMI of the layout, then the LP block
+/// of the bounds (when there are any).
+void input_structure(SDPA& sdpa, const LmiProblem& problem, const SdpLayout& layout, int m) {
+  const int n_sdp = static_cast<int>(layout.blocks.size());
+  sdpa.inputConstraintNumber(m);
+  sdpa.inputBlockNumber(n_sdp + (layout.n_bounds > 0 ? 1 : 0));
+  for (int b = 0; b < n_sdp; ++b) {
+    const auto& c = problem.lmis()[layout.blocks[static_cast<std::size_t>(b)]];
+    sdpa.inputBlockSize(b + 1, static_cast<int>(c.constant.rows()));
+    sdpa.inputBlockType(b + 1, SDPA::SDP);
+  }
+  if (layout.n_bounds > 0) {
+    sdpa.inputBlockSize(n_sdp + 1, -static_cast<int>(layout.n_bounds));
+    sdpa.inputBlockType(n_sdp + 1, SDPA::LP);
+  }
+  sdpa.initializeUpperTriangleSpace();
+}
+
+/// SDP block b (1-based) from LMI c: F_0 = G_0 + (fixed terms) + eps I, F_k = -(the
+/// coefficients of free variable k), upper triangles of their symmetric parts.
+void input_lmi_block(SDPA& sdpa, int b, const LmiConstraint& c,
+                     const std::vector<LmiVariable>& vars, const FreeVariables& free) {
+  const Eigen::Index size = c.constant.rows();
+  Eigen::MatrixXd f0 = c.constant + c.margin * Eigen::MatrixXd::Identity(size, size);
+  std::vector<Eigen::MatrixXd> fk(free.list.size() + 1);
+  for (const auto& t : c.terms) {
+    const LmiVariable& v = vars[t.variable.index];
+    if (v.fixed) {
+      f0 += *v.fixed * t.coefficient;
+    } else {
+      auto& acc = fk[static_cast<std::size_t>(free.index[t.variable.index])];
+      if (acc.size() == 0) acc = Eigen::MatrixXd::Zero(size, size);
+      acc -= t.coefficient;
+    }
+  }
+  auto put = [&](int k, const Eigen::MatrixXd& mat) {
+    for (Eigen::Index r = 0; r < size; ++r)
+      for (Eigen::Index q = r; q < size; ++q) {
+        const double v = 0.5 * (mat(r, q) + mat(q, r));
+        if (v != 0.0) sdpa.inputElement(k, b, static_cast<int>(r) + 1, static_cast<int>(q) + 1, v);
+      }
+  };
+  put(0, f0);
+  for (std::size_t k = 1; k < fk.size(); ++k)
+    if (fk[k].size() != 0) put(static_cast<int>(k), fk[k]);
+}
+
+/// The LP block of the bounds: x_i - lo >= 0 and hi - x_i >= 0, a diagonal row each.
+void input_bounds(SDPA& sdpa, int lp_block, const std::vector<LmiVariable>& vars,
+                  const FreeVariables& free, std::size_t n_bounds) {
+  int row = 0;
+  for (std::size_t i : free.list) {
+    if (vars[i].lower) {
+      ++row;  // x_i - lo >= 0
+      sdpa.inputElement(free.index[i], lp_block, row, row, 1.0);
+      if (*vars[i].lower != 0.0) sdpa.inputElement(0, lp_block, row, row, *vars[i].lower);
+    }
+    if (vars[i].upper) {
+      ++row;  // hi - x_i >= 0
+      sdpa.inputElement(free.index[i], lp_block, row, row, -1.0);
+      if (*vars[i].upper != 0.0) sdpa.inputElement(0, lp_block, row, row, -*vars[i].upper);
+    }
+  }
+  AWQUAD_ASSERT(row == static_cast<int>(n_bounds), "SdpaBackend: bound count mismatch");
+}
+
+/// The solution and SDPA's report of it into out.
+void read_result(SDPA& sdpa, const FreeVariables& free, SolverOutput& out) {
+  const double* y = sdpa.getResultXVec();
+  for (std::size_t i : free.list) out.x(static_cast<Eigen::Index>(i)) = y[free.index[i] - 1];
+  char buf[64] = {};
+  sdpa.getPhaseString(buf);
+  out.phase = buf;
+  while (!out.phase.empty() && out.phase.back() == ' ') out.phase.pop_back();
+  out.claim = claim_of_phase(out.phase);
+  out.iterations = sdpa.getIteration();
+  out.primal_objective = sdpa.getPrimalObj();
+  out.dual_objective = sdpa.getDualObj();
+  out.primal_error = sdpa.getPrimalError();
+  out.dual_error = sdpa.getDualError();
+}
+
 }  // namespace
 
 SdpaBackend::SdpaBackend(SdpaOptions options) : options_(std::move(options)) {
@@ -81,169 +252,45 @@ LmiResult SdpaBackend::solve(const LmiProblem& problem) const {
 
   SolverOutput out;
   out.x = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n));
-
   // Free variables -> SDPA constraint numbers 1..m.
-  std::vector<int> sdpa_index(n, 0);
-  std::vector<std::size_t> free_vars;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (vars[i].fixed) {
-      out.x(static_cast<Eigen::Index>(i)) = *vars[i].fixed;
-    } else {
-      free_vars.push_back(i);
-      sdpa_index[i] = static_cast<int>(free_vars.size());
-    }
-  }
-
-  if (free_vars.empty()) {  // nothing to solve: check the given point
+  const FreeVariables free = number_free_variables(vars, out.x);
+  if (free.list.empty()) {  // nothing to solve: check the given point
     out.claim = SolverClaim::NotRun;
     out.phase = "not run";
     return assess_solution(problem, out, options_.tolerances);
   }
-
-  // LMIs that depend on a free variable become SDP blocks; constant ones are only checked.
-  std::vector<std::size_t> blocks;
-  std::vector<bool> used(n, false);
-  for (std::size_t j = 0; j < problem.lmi_count(); ++j) {
-    const LmiConstraint& c = problem.lmis()[j];
-    bool depends = false;
-    for (const auto& t : c.terms)
-      if (!vars[t.variable.index].fixed && t.coefficient.cwiseAbs().maxCoeff() > kZero) {
-        depends = true;
-        used[t.variable.index] = true;
-      }
-    if (depends) {
-      blocks.push_back(j);
-    } else {
-      const Eigen::MatrixXd f = problem.evaluate(LmiId{j}, out.x);
-      const double worst =
-          Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(f, Eigen::EigenvaluesOnly)
-              .eigenvalues()
-              .maxCoeff() +
-          c.margin;
-      if (worst > options_.tolerances.infeasible) {
-        // No choice of the free variables can repair it: infeasible without solving.
-        out.claim = SolverClaim::PrimalInfeasible;
-        out.phase = fmt::format("not run: LMI '{}' has no free variable and is violated", c.name);
-        return assess_solution(problem, out, options_.tolerances);
-      }
-    }
+  std::optional<std::string> violated;
+  const SdpLayout layout = layout_sdp(problem, free, out.x, options_, violated);
+  if (violated) {
+    // No choice of the free variables can repair it: infeasible without solving.
+    out.claim = SolverClaim::PrimalInfeasible;
+    out.phase = fmt::format("not run: LMI '{}' has no free variable and is violated", *violated);
+    return assess_solution(problem, out, options_.tolerances);
   }
-  std::size_t n_bounds = 0;
-  for (std::size_t i : free_vars) {
-    if (vars[i].lower) ++n_bounds;
-    if (vars[i].upper) ++n_bounds;
-    if (vars[i].lower || vars[i].upper) used[i] = true;
-  }
-  for (std::size_t i : free_vars)
-    if (!used[i])
-      throw InputError(fmt::format(
-          "LMI variable '{}' is free but appears in no LMI and has no bound: the SDP would be "
-          "degenerate; fix it or bound it",
-          vars[i].name));
-
-  const int m = static_cast<int>(free_vars.size());
-  const int n_sdp = static_cast<int>(blocks.size());
-  const int n_block = n_sdp + (n_bounds > 0 ? 1 : 0);
-  AWQUAD_ASSERT(n_block > 0, "SdpaBackend: a free variable without any block");
+  const int m = static_cast<int>(free.list.size());
+  const int n_sdp = static_cast<int>(layout.blocks.size());
+  AWQUAD_ASSERT(n_sdp + (layout.n_bounds > 0 ? 1 : 0) > 0,
+                "SdpaBackend: a free variable without any block");
 
   static std::mutex sdpa_mutex;
   const std::lock_guard<std::mutex> lock(sdpa_mutex);
   const CoutSilencer silence(options_.quiet && !options_.verbose);
   SDPA sdpa;
-  sdpa.setParameterType(SDPA::PARAMETER_DEFAULT);
-  sdpa.setParameterMaxIteration(options_.max_iterations);
-  sdpa.setParameterEpsilonStar(options_.epsilon_star);
-  sdpa.setParameterEpsilonDash(options_.epsilon_dash);
-  sdpa.setParameterLambdaStar(options_.lambda_star);
-  sdpa.setParameterLowerBound(options_.lower_bound);
-  sdpa.setParameterUpperBound(options_.upper_bound);
-  sdpa.setDisplay(options_.verbose ? stdout : nullptr);
-  sdpa.setResultFile(nullptr);
-  sdpa.setNumThreads(1);
-
-  sdpa.inputConstraintNumber(m);
-  sdpa.inputBlockNumber(n_block);
-  for (int b = 0; b < n_sdp; ++b) {
-    const auto& c = problem.lmis()[blocks[static_cast<std::size_t>(b)]];
-    sdpa.inputBlockSize(b + 1, static_cast<int>(c.constant.rows()));
-    sdpa.inputBlockType(b + 1, SDPA::SDP);
-  }
-  const int lp_block = n_sdp + 1;
-  if (n_bounds > 0) {
-    sdpa.inputBlockSize(lp_block, -static_cast<int>(n_bounds));
-    sdpa.inputBlockType(lp_block, SDPA::LP);
-  }
-  sdpa.initializeUpperTriangleSpace();
-
-  for (std::size_t i : free_vars) {
+  set_parameters(sdpa, options_);
+  input_structure(sdpa, problem, layout, m);
+  for (std::size_t i : free.list) {
     const double ci = problem.objective()[i];
-    if (ci != 0.0) sdpa.inputCVec(sdpa_index[i], ci);
+    if (ci != 0.0) sdpa.inputCVec(free.index[i], ci);
   }
-
-  for (int b = 0; b < n_sdp; ++b) {
-    const auto& c = problem.lmis()[blocks[static_cast<std::size_t>(b)]];
-    const Eigen::Index size = c.constant.rows();
-    // SDPA F_0: G_0 + (fixed terms) + eps I.
-    Eigen::MatrixXd f0 = c.constant + c.margin * Eigen::MatrixXd::Identity(size, size);
-    // SDPA F_k: -(sum of this variable's coefficients).
-    std::vector<Eigen::MatrixXd> fk(free_vars.size() + 1);
-    for (const auto& t : c.terms) {
-      const LmiVariable& v = vars[t.variable.index];
-      if (v.fixed) {
-        f0 += *v.fixed * t.coefficient;
-      } else {
-        auto& acc = fk[static_cast<std::size_t>(sdpa_index[t.variable.index])];
-        if (acc.size() == 0) acc = Eigen::MatrixXd::Zero(size, size);
-        acc -= t.coefficient;
-      }
-    }
-    auto put = [&](int k, const Eigen::MatrixXd& mat) {
-      for (Eigen::Index r = 0; r < size; ++r)
-        for (Eigen::Index q = r; q < size; ++q) {
-          const double v = 0.5 * (mat(r, q) + mat(q, r));
-          if (v != 0.0)
-            sdpa.inputElement(k, b + 1, static_cast<int>(r) + 1, static_cast<int>(q) + 1, v);
-        }
-    };
-    put(0, f0);
-    for (std::size_t k = 1; k < fk.size(); ++k)
-      if (fk[k].size() != 0) put(static_cast<int>(k), fk[k]);
-  }
-
-  if (n_bounds > 0) {
-    int row = 0;
-    for (std::size_t i : free_vars) {
-      if (vars[i].lower) {
-        ++row;  // x_i - lo >= 0
-        sdpa.inputElement(sdpa_index[i], lp_block, row, row, 1.0);
-        if (*vars[i].lower != 0.0) sdpa.inputElement(0, lp_block, row, row, *vars[i].lower);
-      }
-      if (vars[i].upper) {
-        ++row;  // hi - x_i >= 0
-        sdpa.inputElement(sdpa_index[i], lp_block, row, row, -1.0);
-        if (*vars[i].upper != 0.0) sdpa.inputElement(0, lp_block, row, row, -*vars[i].upper);
-      }
-    }
-    AWQUAD_ASSERT(row == static_cast<int>(n_bounds), "SdpaBackend: bound count mismatch");
-  }
+  for (int b = 0; b < n_sdp; ++b)
+    input_lmi_block(sdpa, b + 1, problem.lmis()[layout.blocks[static_cast<std::size_t>(b)]], vars,
+                    free);
+  if (layout.n_bounds > 0) input_bounds(sdpa, n_sdp + 1, vars, free, layout.n_bounds);
 
   sdpa.initializeUpperTriangle();
   sdpa.initializeSolve();
   sdpa.solve();
-
-  const double* y = sdpa.getResultXVec();
-  for (std::size_t i : free_vars)
-    out.x(static_cast<Eigen::Index>(i)) = y[sdpa_index[i] - 1];
-  char buf[64] = {};
-  sdpa.getPhaseString(buf);
-  out.phase = buf;
-  while (!out.phase.empty() && out.phase.back() == ' ') out.phase.pop_back();
-  out.claim = claim_of_phase(out.phase);
-  out.iterations = sdpa.getIteration();
-  out.primal_objective = sdpa.getPrimalObj();
-  out.dual_objective = sdpa.getDualObj();
-  out.primal_error = sdpa.getPrimalError();
-  out.dual_error = sdpa.getDualError();
+  read_result(sdpa, free, out);
   return assess_solution(problem, out, options_.tolerances);
 }
 

@@ -9,4 +9,5 @@ if(NOT EXISTS "${AWQUAD_PLOTLY_JS}")
   message(STATUS "awquad: ${AWQUAD_PLOTLY_JS} not found: report.html needs it at run time "
                  "(./scripts/install-deps.sh runs npm ci in third_party/)")
 endif()
-awquad_add_library(report SOURCES report.cpp figures.cpp html.cpp geometry.cpp playback.cpp video.cpp tool_log.cpp DEPS awquad::io awquad::plot)
+awquad_add_library(report SOURCES report.cpp figures.cpp figure_parts.cpp fig2_trajectories.cpp fig3_5_rotors.cpp
+  fig6_7_tracking.cpp timelines.cpp html.cpp geometry.cpp playback.cpp video.cpp tool_log.cpp DEPS awquad::io awquad::plot)

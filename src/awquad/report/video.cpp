@@ -25,54 +25,9 @@ namespace {
 /// Numbers in the files gnuplot reads (number_format.hpp).
 std::string num(double v) { return data_number(v); }
 
-}  // namespace
-
-VideoOutcome write_video(const VideoRequest& req, const sim::Scenario& sc,
-                         const std::vector<sim::RunResult>& runs) {
-  namespace fs = std::filesystem;
-  VideoOutcome out;
-  const int fi = focus_case(runs);
-  if (fi < 0 || runs[fi].trace.empty()) {
-    out.message = "no trace to play back";
-    return out;
-  }
-  const double t_end = runs[fi].trace.back().t;
-  out.speedup = std::max(1.0, t_end / req.max_duration_s);
-  const double frame_dt = out.speedup / req.fps;
-  const std::vector<sim::RunResult> one = {runs[fi]};
-  const PlaybackFrames pf = playback_frames(one, sc, frame_dt, 100000);
-  const auto& c = pf.cases[0];
-  const Box3 vb = view_box(sc, runs);
-  const double glyph = std::max(1.0, 0.045 * (vb.hi - vb.lo).norm() / std::max(sc.vehicle.arm_length_m, 1e-3));
-
-  // The video goes to a user-named file: a directory or special file there is refused before
-  // any frame is drawn (the command line checks it before the runs too).
-  if (const std::string kind = io::detail::unreplaceable_kind(req.mp4_path); !kind.empty()) {
-    out.message =
-        fmt::format("{} is {}; awquad writes the video only to a regular file", req.mp4_path, kind);
-    return out;
-  }
-  // A directory of awquad's own: removed if a killed run left it (a link there is removed, not
-  // followed), then made afresh (mkdir fails if anything took its name meanwhile).
-  const std::string dir = req.work_dir + "/.video-frames";
-  std::error_code ec;
-  fs::remove_all(dir, ec);
-  io::make_directories(req.work_dir);
-  if (!fs::create_directory(dir, ec) || ec) {
-    out.message = fmt::format("cannot make the scratch directory {}: {}", dir,
-                              ec ? ec.message() : std::string("it exists"));
-    return out;
-  }
-  struct RemoveAtEnd {
-    std::string dir;
-    ~RemoveAtEnd() {
-      std::error_code e;
-      std::filesystem::remove_all(dir, e);
-    }
-  } const remove_at_end{dir};
-  // Data: every case's path, the frames (t x y z w1..w4), the arms and rotors per frame.
-  std::string paths, frames, arms, rotors, sensed, wire;
-  const double diag = (vb.hi - vb.lo).norm();
+/// Every case's path (x y z), thinned to a thousandth of the view's diagonal.
+std::string paths_file(const std::vector<sim::RunResult>& runs, double diag) {
+  std::string paths;
   for (std::size_t i = 0; i < runs.size(); ++i) {
     if (runs[i].trace.empty()) continue;
     if (!paths.empty()) paths += "\n\n";
@@ -80,38 +35,57 @@ VideoOutcome write_video(const VideoRequest& req, const sim::Scenario& sc,
     for (std::size_t k : path_rows(runs[i].trace, 1e-3 * diag))
       paths += fmt::format("{} {} {}\n", num(runs[i].trace[k].x), num(runs[i].trace[k].y), num(runs[i].trace[k].z));
   }
-  frames = "# t x y z w1 w2 w3 w4 per frame\n";
+  return paths;
+}
+
+/// The per-frame data files of the focus case: frames.dat (t x y z w1..w4), and one block per
+/// frame of arms.dat, rotors.dat and sensed.dat.
+struct FrameFiles {
+  std::string frames, arms, rotors, sensed;
+};
+FrameFiles frame_files(const PlaybackFrames& pf, const PlaybackCase& c, double glyph) {
+  FrameFiles f;
+  f.frames = "# t x y z w1 w2 w3 w4 per frame\n";
   for (std::size_t k = 0; k < c.p_W.size(); ++k) {
     const Vec3& p = c.p_W[k];
-    frames += fmt::format("{} {} {} {} {} {} {} {}\n", num(pf.t[k]), num(p.x()), num(p.y()), num(p.z()),
-                          num(c.w[k][0]), num(c.w[k][1]), num(c.w[k][2]), num(c.w[k][3]));
+    f.frames +=
+        fmt::format("{} {} {} {} {} {} {} {}\n", num(pf.t[k]), num(p.x()), num(p.y()), num(p.z()),
+                    num(c.w[k][0]), num(c.w[k][1]), num(c.w[k][2]), num(c.w[k][3]));
     auto at = [&](int m) { return p + glyph * c.rotors_W[k][m]; };
     const Vec3 q[4] = {at(0), at(1), at(2), at(3)};
-    arms += fmt::format("{}# frame {}: arms 1-3 and 2-4\n", k ? "\n\n" : "", k);
-    for (const Vec3* v : {&q[0], &p, &q[2]}) arms += fmt::format("{} {} {}\n", num(v->x()), num(v->y()), num(v->z()));
-    arms += "NaN NaN NaN\n";  // breaks the line between the two arms
-    for (const Vec3* v : {&q[1], &p, &q[3]}) arms += fmt::format("{} {} {}\n", num(v->x()), num(v->y()), num(v->z()));
-    rotors += fmt::format("{}# frame {}: rotor x y z, number\n", k ? "\n\n" : "", k);
-    for (int m = 0; m < 4; ++m) rotors += fmt::format("{} {} {} {}\n", num(q[m].x()), num(q[m].y()), num(q[m].z()), m + 1);
+    f.arms += fmt::format("{}# frame {}: arms 1-3 and 2-4\n", k ? "\n\n" : "", k);
+    for (const Vec3* v : {&q[0], &p, &q[2]})
+      f.arms += fmt::format("{} {} {}\n", num(v->x()), num(v->y()), num(v->z()));
+    f.arms += "NaN NaN NaN\n";  // breaks the line between the two arms
+    for (const Vec3* v : {&q[1], &p, &q[3]})
+      f.arms += fmt::format("{} {} {}\n", num(v->x()), num(v->y()), num(v->z()));
+    f.rotors += fmt::format("{}# frame {}: rotor x y z, number\n", k ? "\n\n" : "", k);
+    for (int m = 0; m < 4; ++m)
+      f.rotors += fmt::format("{} {} {} {}\n", num(q[m].x()), num(q[m].y()), num(q[m].z()), m + 1);
     // One block per frame (a frame without hits holds one NaN point, so `index k` stays k).
-    sensed += fmt::format("{}# frame {}: sensed points x y z\n", k ? "\n\n" : "", k);
-    for (const Vec3& v : c.sensed_W[k]) sensed += fmt::format("{} {} {}\n", num(v.x()), num(v.y()), num(v.z()));
-    if (c.sensed_W[k].empty()) sensed += "NaN NaN NaN\n";
+    f.sensed += fmt::format("{}# frame {}: sensed points x y z\n", k ? "\n\n" : "", k);
+    for (const Vec3& v : c.sensed_W[k])
+      f.sensed += fmt::format("{} {} {}\n", num(v.x()), num(v.y()), num(v.z()));
+    if (c.sensed_W[k].empty()) f.sensed += "NaN NaN NaN\n";
   }
-  wire = "# obstacle wireframes: x y z\n";
+  return f;
+}
+
+/// The obstacles' wireframes in the view box (x y z, a polyline per block).
+std::string wire_file(const sim::Scenario& sc, const Box3& vb) {
+  std::string wire = "# obstacle wireframes: x y z\n";
   for (const auto& o : sc.obstacles)
     for (const auto& line : wireframe(o, vb)) {
       for (const Vec3& p : line) wire += fmt::format("{} {} {}\n", num(p.x()), num(p.y()), num(p.z()));
       wire += "\n";
     }
   wire += "NaN NaN NaN\n";
-  io::write_file_atomic(dir + "/paths.dat", paths);
-  io::write_file_atomic(dir + "/frames.dat", frames);
-  io::write_file_atomic(dir + "/arms.dat", arms);
-  io::write_file_atomic(dir + "/rotors.dat", rotors);
-  io::write_file_atomic(dir + "/sensed.dat", sensed);
-  io::write_file_atomic(dir + "/wire.dat", wire);
+  return wire;
+}
 
+/// frames.gp: one PNG per frame, the scene (as Fig. 2) beside the rotor-speed bars.
+std::string frames_script(const VideoRequest& req, const sim::Scenario& sc,
+                          const PlaybackFrames& pf, const PlaybackCase& c, const Box3& vb, int fi) {
   const double dpi = 150.0;
   std::string s = "# awquad --video: one PNG per frame of the playback (docs/report.md).\n";
   s += plot::gnuplot_style({req.width_px / dpi, req.height_px / dpi}, "png");
@@ -157,16 +131,25 @@ VideoOutcome write_video(const VideoRequest& req, const sim::Scenario& sc,
        "  unset multiplot\n"
        "  unset output\n"
        "}\n";
-  io::write_file_atomic(dir + "/frames.gp", s);
-  const int rc_gp = plot::run_processes({{req.gnuplot, {"frames.gp"}, dir, dir + "/gnuplot.log"}}, 1)[0];
-  const std::string first = dir + "/frame_00000.png";
-  if (rc_gp != 0 || !fs::exists(first)) {
-    out.message = fmt::format("gnuplot failed drawing the frames (exit status {}){}", rc_gp,
-                              log_tail(dir + "/gnuplot.log"));
-    return out;
-  }
-  // ffmpeg writes into the scratch directory; the finished file is moved to the user's path
-  // as io::write_file_atomic does (never through a link, never over a special file).
+  return s;
+}
+
+/// A directory of awquad's own: removed if a killed run left it (a link there is removed, not
+/// followed), then made afresh (mkdir fails if anything took its name meanwhile). Returns what
+/// went wrong, "" when it is made.
+std::string make_scratch_dir(const std::string& work_dir, const std::string& dir) {
+  std::error_code ec;
+  std::filesystem::remove_all(dir, ec);
+  io::make_directories(work_dir);
+  if (!std::filesystem::create_directory(dir, ec) || ec)
+    return fmt::format("cannot make the scratch directory {}: {}", dir,
+                       ec ? ec.message() : std::string("it exists"));
+  return "";
+}
+
+/// Runs ffmpeg on the frames in `dir`, writing dir/video.mp4. Returns what went wrong, "" when
+/// the file is there.
+std::string encode_frames(const VideoRequest& req, const std::string& dir) {
   const std::string tmp = dir + "/video.mp4";
   // Bit-exact flags and no metadata: the same frames give the same file.
   const std::vector<std::string> args = {
@@ -175,13 +158,70 @@ VideoOutcome write_video(const VideoRequest& req, const sim::Scenario& sc,
       "-fflags", "+bitexact", "-flags:v", "+bitexact", "-map_metadata", "-1", "-movflags", "+faststart",
       "video.mp4"};
   const int rc_ff = plot::run_processes({{req.ffmpeg, args, dir, dir + "/ffmpeg.log"}}, 1)[0];
-  if (rc_ff != 0 || !fs::is_regular_file(fs::symlink_status(tmp, ec))) {
-    out.message =
-        fmt::format("ffmpeg failed (exit status {}){}", rc_ff, log_tail(dir + "/ffmpeg.log"));
+  std::error_code ec;
+  if (rc_ff != 0 || !std::filesystem::is_regular_file(std::filesystem::symlink_status(tmp, ec)))
+    return fmt::format("ffmpeg failed (exit status {}){}", rc_ff, log_tail(dir + "/ffmpeg.log"));
+  return "";
+}
+
+}  // namespace
+
+VideoOutcome write_video(const VideoRequest& req, const sim::Scenario& sc,
+                         const std::vector<sim::RunResult>& runs) {
+  VideoOutcome out;
+  const int fi = focus_case(runs);
+  if (fi < 0 || runs[fi].trace.empty()) {
+    out.message = "no trace to play back";
     return out;
   }
+  const double t_end = runs[fi].trace.back().t;
+  out.speedup = std::max(1.0, t_end / req.max_duration_s);
+  const double frame_dt = out.speedup / req.fps;
+  const std::vector<sim::RunResult> one = {runs[fi]};
+  const PlaybackFrames pf = playback_frames(one, sc, frame_dt, 100000);
+  const auto& c = pf.cases[0];
+  const Box3 vb = view_box(sc, runs);
+  const double glyph =
+      std::max(1.0, 0.045 * (vb.hi - vb.lo).norm() / std::max(sc.vehicle.arm_length_m, 1e-3));
+
+  // The video goes to a user-named file: a directory or special file there is refused before
+  // any frame is drawn (the command line checks it before the runs too).
+  if (const std::string kind = io::detail::unreplaceable_kind(req.mp4_path); !kind.empty()) {
+    out.message =
+        fmt::format("{} is {}; awquad writes the video only to a regular file", req.mp4_path, kind);
+    return out;
+  }
+  const std::string dir = req.work_dir + "/.video-frames";
+  if (out.message = make_scratch_dir(req.work_dir, dir); !out.message.empty()) return out;
+  struct RemoveAtEnd {
+    std::string dir;
+    ~RemoveAtEnd() {
+      std::error_code e;
+      std::filesystem::remove_all(dir, e);
+    }
+  } const remove_at_end{dir};
+  // Data: every case's path, the frames (t x y z w1..w4), the arms and rotors per frame.
+  const FrameFiles f = frame_files(pf, c, glyph);
+  io::write_file_atomic(dir + "/paths.dat", paths_file(runs, (vb.hi - vb.lo).norm()));
+  io::write_file_atomic(dir + "/frames.dat", f.frames);
+  io::write_file_atomic(dir + "/arms.dat", f.arms);
+  io::write_file_atomic(dir + "/rotors.dat", f.rotors);
+  io::write_file_atomic(dir + "/sensed.dat", f.sensed);
+  io::write_file_atomic(dir + "/wire.dat", wire_file(sc, vb));
+  io::write_file_atomic(dir + "/frames.gp", frames_script(req, sc, pf, c, vb, fi));
+
+  const int rc_gp =
+      plot::run_processes({{req.gnuplot, {"frames.gp"}, dir, dir + "/gnuplot.log"}}, 1)[0];
+  if (rc_gp != 0 || !std::filesystem::exists(dir + "/frame_00000.png")) {
+    out.message = fmt::format("gnuplot failed drawing the frames (exit status {}){}", rc_gp,
+                              log_tail(dir + "/gnuplot.log"));
+    return out;
+  }
+  // ffmpeg writes into the scratch directory; the finished file is moved to the user's path
+  // as io::write_file_atomic does (never through a link, never over a special file).
+  if (out.message = encode_frames(req, dir); !out.message.empty()) return out;
   try {
-    io::install_file(tmp, req.mp4_path);
+    io::install_file(dir + "/video.mp4", req.mp4_path);
   } catch (const io::OutputError& e) {
     out.message = fmt::format("could not move the video into place: {}", e.what());
     return out;

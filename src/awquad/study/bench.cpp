@@ -251,86 +251,95 @@ std::vector<Figure> count_instructions(const std::string& exe, bool verbose) {
   return out;
 }
 
-std::vector<Figure> run_benchmarks(const BenchOptions& opt, bool verbose) {
-  const sim::Scenario sc = io::paper_pillar_scenario();
-  const sim::CaseSpec& case3 = sc.cases.at(2);
-  const auto& S = sc.simulation;
-  const long steps = S.control_steps();
-  const double dt_c = S.control_dt();
-  const int nsub = S.substeps();
-  const double dt = dt_c / nsub;
-  std::vector<Figure> out;
-  const auto say = [&](const std::string& s) {
-    if (verbose) fmt::print(stderr, "awquad bench: {}\n", s);
-  };
+namespace {
 
-  // (a) The plant alone: RK4 steps driven by a fixed rotor-speed sequence (around hover,
-  // each rotor modulated at its own frequency), restarted every 1000 steps.
-  say("plant alone");
-  {
-    const actuation::Mixer mixer(sc.vehicle);
-    const double wh = sc.vehicle.hover_rotor_speed();
-    std::vector<model::PlantInput> seq(1000);
-    for (std::size_t k = 0; k < seq.size(); ++k) {
-      Vec4 s;
-      for (int i = 0; i < 4; ++i) {
-        const double w = wh * (1.0 + 0.02 * std::sin(2.0 * M_PI * (i + 1) * static_cast<double>(k) / 1000.0));
-        s[i] = w * w;
-      }
-      const Vec4 u = mixer.M() * s;
-      seq[k] = {u[0], u.tail<3>(), Vec3(0.0, 2.0, 0.0)};
+/// The bench scene (the paper's case 3 on the one-pillar layout) and its step sizes, which
+/// every benchmark reads.
+struct BenchScene {
+  const sim::Scenario& sc;
+  const sim::CaseSpec& case3;
+  long steps;                ///< control steps of a run
+  double dt_c;               ///< control period [s]
+  int nsub;                  ///< plant substeps per control step
+  double dt;                 ///< plant step [s]
+  sim::RunOptions no_trace;  ///< runs without a trace
+};
+
+/// (a) The plant alone: RK4 steps driven by a fixed rotor-speed sequence (around hover,
+/// each rotor modulated at its own frequency), restarted every 1000 steps.
+void bench_plant(const BenchScene& b, const BenchOptions& opt, std::vector<Figure>& out) {
+  const sim::Scenario& sc = b.sc;
+  const long steps = b.steps;
+  const double dt = b.dt;
+  const actuation::Mixer mixer(sc.vehicle);
+  const double wh = sc.vehicle.hover_rotor_speed();
+  std::vector<model::PlantInput> seq(1000);
+  for (std::size_t k = 0; k < seq.size(); ++k) {
+    Vec4 s;
+    for (int i = 0; i < 4; ++i) {
+      const double w =
+          wh * (1.0 + 0.02 * std::sin(2.0 * M_PI * (i + 1) * static_cast<double>(k) / 1000.0));
+      s[i] = w * w;
     }
-    out.push_back(measure("(a) plant alone (RK4 step, fixed rotor-speed sequence)", "steps/s", true,
-                          opt.repeats, [&] {
-                            const long n = 3 * steps;
-                            model::RigidBodyState x;
-                            const auto t0 = Clock::now();
-                            for (long k = 0; k < n; ++k) {
-                              if (k % 1000 == 0) x = model::RigidBodyState{};
-                              x = model::rk4_step(sc.vehicle, x, seq[static_cast<std::size_t>(k % 1000)], dt);
-                            }
-                            const double secs = seconds_since(t0);
-                            g_sink = g_sink + x.p_W.x();
-                            return std::pair<double, double>(static_cast<double>(n), secs);
-                          }));
+    const Vec4 u = mixer.M() * s;
+    seq[k] = {u[0], u.tail<3>(), Vec3(0.0, 2.0, 0.0)};
   }
+  out.push_back(measure(
+      "(a) plant alone (RK4 step, fixed rotor-speed sequence)", "steps/s", true, opt.repeats, [&] {
+        const long n = 3 * steps;
+        model::RigidBodyState x;
+        const auto t0 = Clock::now();
+        for (long k = 0; k < n; ++k) {
+          if (k % 1000 == 0) x = model::RigidBodyState{};
+          x = model::rk4_step(sc.vehicle, x, seq[static_cast<std::size_t>(k % 1000)], dt);
+        }
+        const double secs = seconds_since(t0);
+        g_sink = g_sink + x.p_W.x();
+        return std::pair<double, double>(static_cast<double>(n), secs);
+      }));
+}
 
-  // (b) Plant + controller (+ mixer and saturation), case 3, a fixed velocity-command
-  // sequence (changing every second), the paper's 30 s at 1 kHz.
-  say("plant + controller");
-  {
-    const Vec3 cmds[4] = {{1.0, -0.5, -0.3}, {0.5, 0.5, 0.0}, {-0.5, 0.2, 0.3}, {0.0, -0.8, 0.0}};
-    out.push_back(measure("(b) plant + controller (controller, mixer, saturation, RK4)", "steps/s",
-                          true, opt.repeats, [&] {
-                            control::AwcController ctrl(sc.vehicle, sc.controller, dt_c, case3.awc,
-                                                     case3.saturation);
-                            model::RigidBodyState x;
-                            x.p_W = sc.start_W;
-                            ctrl.reset(x);
-                            double last_T = sc.vehicle.mass_kg * sc.vehicle.gravity;
-                            const auto t0 = Clock::now();
-                            for (long k = 0; k < steps; ++k) {
-                              const Vec3& vc = cmds[(k / 1000) % 4];
-                              const Vec3 acc = model::translational_acceleration_eq3(
-                                  sc.vehicle, x.R_WB(), last_T, Vec3::Zero());
-                              const control::ControlOutput& co = ctrl.step(x, vc, acc);
-                              const actuation::ActuatorOutput act =
-                                  ctrl.mixer().apply(co.u_cmd, case3.saturation);
-                              ctrl.commit(act);
-                              last_T = act.u_app[0];
-                              const model::PlantInput u{act.u_app[0], act.u_app.tail<3>(), Vec3::Zero()};
-                              for (int s = 0; s < nsub; ++s) x = model::rk4_step(sc.vehicle, x, u, dt);
-                            }
-                            const double secs = seconds_since(t0);
-                            g_sink = g_sink + x.p_W.x();
-                            return std::pair<double, double>(static_cast<double>(steps), secs);
-                          }));
-  }
+/// (b) Plant + controller (+ mixer and saturation), case 3, a fixed velocity-command
+/// sequence (changing every second), the paper's 30 s at 1 kHz.
+void bench_controller(const BenchScene& b, const BenchOptions& opt, std::vector<Figure>& out) {
+  const sim::Scenario& sc = b.sc;
+  const sim::CaseSpec& case3 = b.case3;
+  const long steps = b.steps;
+  const double dt_c = b.dt_c;
+  const int nsub = b.nsub;
+  const double dt = b.dt;
+  const Vec3 cmds[4] = {{1.0, -0.5, -0.3}, {0.5, 0.5, 0.0}, {-0.5, 0.2, 0.3}, {0.0, -0.8, 0.0}};
+  out.push_back(measure(
+      "(b) plant + controller (controller, mixer, saturation, RK4)", "steps/s", true, opt.repeats,
+      [&] {
+        control::AwcController ctrl(sc.vehicle, sc.controller, dt_c, case3.awc, case3.saturation);
+        model::RigidBodyState x;
+        x.p_W = sc.start_W;
+        ctrl.reset(x);
+        double last_T = sc.vehicle.mass_kg * sc.vehicle.gravity;
+        const auto t0 = Clock::now();
+        for (long k = 0; k < steps; ++k) {
+          const Vec3& vc = cmds[(k / 1000) % 4];
+          const Vec3 acc =
+              model::translational_acceleration_eq3(sc.vehicle, x.R_WB(), last_T, Vec3::Zero());
+          const control::ControlOutput& co = ctrl.step(x, vc, acc);
+          const actuation::ActuatorOutput act = ctrl.mixer().apply(co.u_cmd, case3.saturation);
+          ctrl.commit(act);
+          last_T = act.u_app[0];
+          const model::PlantInput u{act.u_app[0], act.u_app.tail<3>(), Vec3::Zero()};
+          for (int s = 0; s < nsub; ++s) x = model::rk4_step(sc.vehicle, x, u, dt);
+        }
+        const double secs = seconds_since(t0);
+        g_sink = g_sink + x.p_W.x();
+        return std::pair<double, double>(static_cast<double>(steps), secs);
+      }));
+}
 
-  // (c) The full closed loop (sensor, guidance, controller, rotors, plant), case 3, no trace.
-  say("full closed loop");
-  sim::RunOptions no_trace;
-  no_trace.record_trace = false;
+/// (c) The full closed loop (sensor, guidance, controller, rotors, plant), case 3, no trace.
+void bench_closed_loop(const BenchScene& b, const BenchOptions& opt, std::vector<Figure>& out) {
+  const sim::Scenario& sc = b.sc;
+  const sim::CaseSpec& case3 = b.case3;
+  const sim::RunOptions& no_trace = b.no_trace;
   out.push_back(measure("(c) full closed loop with sensing (paper case 3, no trace)", "steps/s",
                         true, opt.repeats, [&] {
                           const auto t0 = Clock::now();
@@ -339,126 +348,169 @@ std::vector<Figure> run_benchmarks(const BenchOptions& opt, bool verbose) {
                           g_sink = g_sink + r.metrics.distance_m;
                           return std::pair<double, double>(static_cast<double>(r.metrics.control_steps), secs);
                         }));
+}
 
-  // (d) The trace step: case 3's rows (every column) written to a trace file, as a run's
-  // TraceStreamer writes them, in MB/s of doubles (rows x columns x 8 bytes).
-  say("trace writing");
-  {
-    const sim::RunResult r = sim::run_case(sc, case3);
-    const std::string dir = (std::filesystem::temp_directory_path() /
-                             fmt::format("awquad_bench_trace_{}", static_cast<long>(::getpid())))
-                                .string();
-    io::make_directories(dir);
-    const double mb = static_cast<double>(r.trace.size() * sim::trace_columns().size() * sizeof(double)) / 1e6;
-    for (const bool hdf5 : {false, true}) {
-      Figure f = measure(fmt::format("(d) trace step: case 3 rows to {} (all columns)", hdf5 ? "trace.h5" : "trace.csv"),
-                         "MB/s", true, opt.repeats, [&] {
-                           const auto t0 = Clock::now();
-                           std::unique_ptr<io::TraceSink> sink;
-                           if (hdf5)
-                             sink = io::open_hdf5_trace(dir + "/trace.h5", io::all_trace_columns(), case3.name);
-                           else
-                             sink = std::make_unique<io::CsvTraceWriter>(dir + "/trace.csv", io::all_trace_columns());
-                           io::write_trace(r.trace, {sink.get()}, 1);
-                           sink->close("", "");
-                           return std::pair<double, double>(mb, seconds_since(t0));
-                         });
-      f.note = fmt::format("{} rows x {} columns = {:.1f} MB of doubles per repetition, to the page cache",
-                           r.trace.size(), sim::trace_columns().size(), mb);
-      out.push_back(f);
-    }
-    std::error_code ec;
-    std::filesystem::remove_all(dir, ec);
-  }
-
-  // (e) Clutter: case 3 (30 s) in clutter_scenario(1000) and (10000) against the paper's one
-  // obstacle, the three runs interleaved within each repetition; ratios of the time per
-  // control step (best against best, median against median).
-  say("clutter (1,000 and 10,000 obstacles)");
-  {
-    const sim::Scenario c1k = clutter_scenario(1000), c10k = clutter_scenario(10000);
-    const sim::Scenario* scenes[3] = {&sc, &c1k, &c10k};
-    std::vector<double> per_step[3];
-    sim::RunMetrics last[3];
-    for (int r = 0; r < opt.repeats; ++r)
-      for (int i = 0; i < 3; ++i) {
-        const auto t0 = Clock::now();
-        const sim::RunResult res = sim::run_case(*scenes[i], scenes[i]->cases.at(2), no_trace);
-        per_step[i].push_back(seconds_since(t0) / static_cast<double>(res.metrics.control_steps));
-        last[i] = res.metrics;
-      }
-    for (auto& v : per_step) std::sort(v.begin(), v.end());
-    for (int i = 1; i < 3; ++i) {
-      Figure f;
-      f.name = fmt::format("(e) clutter: {} obstacles over 50 m x 50 m against the paper's one, "
-                           "time per control step",
-                           i == 1 ? "1,000" : "10,000");
-      f.unit = "x";
-      f.best = per_step[i].front() / per_step[0].front();
-      f.median = per_step[i][per_step[i].size() / 2] / per_step[0][per_step[0].size() / 2];
-      f.note = fmt::format("case 3: {} control steps, {}; paper: {} steps, {}",
-                           last[i].control_steps, sim::to_string(last[i].outcome),
-                           last[0].control_steps, sim::to_string(last[0].outcome));
-      out.push_back(f);
-    }
-  }
-
-  // The paper run: three 30 s cases, default sensor, no traces and no figures.
-  say("paper run");
-  {
-    Figure par = measure("paper run: 3 cases x 30 s in parallel (as `awquad paper --no-trace --no-figures`)", "s",
-                         false, opt.repeats, [&] {
-                           const auto t0 = Clock::now();
-                           // The run layer's path (run::run_cases), one thread per case.
-                           run::RunPlan plan;
-                           plan.jobs = static_cast<int>(sc.cases.size());
-                           plan.hold_traces = false;
-                           const run::CasesResult res =
-                               run::run_cases(sc, run::plan_cases(sc, std::nullopt, plan));
-                           for (const auto& r : res.runs) g_sink = g_sink + r.metrics.distance_m;
-                           return std::pair<double, double>(1.0, seconds_since(t0));
-                         });
-    par.note = "run::run_cases only: excludes reading the scenario and writing the tables";
-    out.push_back(par);
-    out.push_back(measure("paper run: 3 cases x 30 s one after another (1 core)", "s", false,
-                          opt.repeats, [&] {
-                            const auto t0 = Clock::now();
-                            for (const auto& cs : sc.cases)
-                              g_sink = g_sink + sim::run_case(sc, cs, no_trace).metrics.distance_m;
-                            return std::pair<double, double>(1.0, seconds_since(t0));
-                          }));
-  }
-
-  // Sweep throughput: closed-loop 30 s runs of a gust-magnitude sweep over `jobs` threads.
-  const int jobs = opt.jobs > 0 ? opt.jobs : tbb::info::default_concurrency();
-  say(fmt::format("sweep on {} thread(s)", jobs));
-  {
-    // The bench scene as the sweep's scenario file (a study names its scenario by path), in a
-    // fresh directory of its own under TMPDIR (mkdtemp: nothing planted there is written through).
-    const io::ScratchDir scratch(
-        (std::filesystem::temp_directory_path() / "awquad-bench").string());
-    const std::filesystem::path scene = std::filesystem::path(scratch.path()) / "bench.toml";
-    io::write_file_atomic(scene.string(), std::string(io::paper_pillar_scenario_toml()));
-    StudyDefinition def;
-    def.name = "bench";
-    def.scenario = scene.string();
-    const int samples = std::max(1, (opt.sweep_runs + 2) / 3);
-    def.params = {fmt::format("wind.magnitude=0:{}:{}", 3.0 / samples, 3.0 * (samples - 1) / samples)};
-    const Sweep sweep(def, jobs);
-    RunSettings rs;
-    rs.jobs = jobs;
-    Figure f = measure(fmt::format("sweep: closed-loop 30 s runs on {} thread(s)", jobs), "runs/s",
-                       true, std::max(1, opt.repeats / 2), [&] {
-                         const auto t0 = Clock::now();
-                         const auto rows = run_sweep(sweep, rs);
-                         return std::pair<double, double>(static_cast<double>(rows.size()),
-                                                          seconds_since(t0));
-                       });
-    f.note = fmt::format("{} runs ({} gust magnitudes x 3 cases) per repetition, scenario "
-                         "parsing included",
-                         sweep.run_count({}), sweep.sample_count());
+/// (d) The trace step: case 3's rows (every column) written to a trace file, as a run's
+/// TraceStreamer writes them, in MB/s of doubles (rows x columns x 8 bytes).
+void bench_trace_writing(const BenchScene& b, const BenchOptions& opt, std::vector<Figure>& out) {
+  const sim::Scenario& sc = b.sc;
+  const sim::CaseSpec& case3 = b.case3;
+  const sim::RunResult r = sim::run_case(sc, case3);
+  const std::string dir = (std::filesystem::temp_directory_path() /
+                           fmt::format("awquad_bench_trace_{}", static_cast<long>(::getpid())))
+                              .string();
+  io::make_directories(dir);
+  const double mb =
+      static_cast<double>(r.trace.size() * sim::trace_columns().size() * sizeof(double)) / 1e6;
+  for (const bool hdf5 : {false, true}) {
+    Figure f = measure(
+        fmt::format("(d) trace step: case 3 rows to {} (all columns)",
+                    hdf5 ? "trace.h5" : "trace.csv"),
+        "MB/s", true, opt.repeats, [&] {
+          const auto t0 = Clock::now();
+          std::unique_ptr<io::TraceSink> sink;
+          if (hdf5)
+            sink = io::open_hdf5_trace(dir + "/trace.h5", io::all_trace_columns(), case3.name);
+          else
+            sink =
+                std::make_unique<io::CsvTraceWriter>(dir + "/trace.csv", io::all_trace_columns());
+          io::write_trace(r.trace, {sink.get()}, 1);
+          sink->close("", "");
+          return std::pair<double, double>(mb, seconds_since(t0));
+        });
+    f.note =
+        fmt::format("{} rows x {} columns = {:.1f} MB of doubles per repetition, to the page cache",
+                    r.trace.size(), sim::trace_columns().size(), mb);
     out.push_back(f);
   }
+  std::error_code ec;
+  std::filesystem::remove_all(dir, ec);
+}
+
+/// (e) Clutter: case 3 (30 s) in clutter_scenario(1000) and (10000) against the paper's one
+/// obstacle, the three runs interleaved within each repetition; ratios of the time per
+/// control step (best against best, median against median).
+void bench_clutter(const BenchScene& b, const BenchOptions& opt, std::vector<Figure>& out) {
+  const sim::Scenario& sc = b.sc;
+  const sim::RunOptions& no_trace = b.no_trace;
+  const sim::Scenario c1k = clutter_scenario(1000), c10k = clutter_scenario(10000);
+  const sim::Scenario* scenes[3] = {&sc, &c1k, &c10k};
+  std::vector<double> per_step[3];
+  sim::RunMetrics last[3];
+  for (int r = 0; r < opt.repeats; ++r)
+    for (int i = 0; i < 3; ++i) {
+      const auto t0 = Clock::now();
+      const sim::RunResult res = sim::run_case(*scenes[i], scenes[i]->cases.at(2), no_trace);
+      per_step[i].push_back(seconds_since(t0) / static_cast<double>(res.metrics.control_steps));
+      last[i] = res.metrics;
+    }
+  for (auto& v : per_step) std::sort(v.begin(), v.end());
+  for (int i = 1; i < 3; ++i) {
+    Figure f;
+    f.name = fmt::format(
+        "(e) clutter: {} obstacles over 50 m x 50 m against the paper's one, "
+        "time per control step",
+        i == 1 ? "1,000" : "10,000");
+    f.unit = "x";
+    f.best = per_step[i].front() / per_step[0].front();
+    f.median = per_step[i][per_step[i].size() / 2] / per_step[0][per_step[0].size() / 2];
+    f.note = fmt::format("case 3: {} control steps, {}; paper: {} steps, {}", last[i].control_steps,
+                         sim::to_string(last[i].outcome), last[0].control_steps,
+                         sim::to_string(last[0].outcome));
+    out.push_back(f);
+  }
+}
+
+/// The paper run: three 30 s cases, default sensor, no traces and no figures.
+void bench_paper_run(const BenchScene& b, const BenchOptions& opt, std::vector<Figure>& out) {
+  const sim::Scenario& sc = b.sc;
+  const sim::RunOptions& no_trace = b.no_trace;
+  Figure par = measure(
+      "paper run: 3 cases x 30 s in parallel (as `awquad paper --no-trace --no-figures`)", "s",
+      false, opt.repeats, [&] {
+        const auto t0 = Clock::now();
+        // The run layer's path (run::run_cases), one thread per case.
+        run::RunPlan plan;
+        plan.jobs = static_cast<int>(sc.cases.size());
+        plan.hold_traces = false;
+        const run::CasesResult res = run::run_cases(sc, run::plan_cases(sc, std::nullopt, plan));
+        for (const auto& r : res.runs) g_sink = g_sink + r.metrics.distance_m;
+        return std::pair<double, double>(1.0, seconds_since(t0));
+      });
+  par.note = "run::run_cases only: excludes reading the scenario and writing the tables";
+  out.push_back(par);
+  out.push_back(
+      measure("paper run: 3 cases x 30 s one after another (1 core)", "s", false, opt.repeats, [&] {
+        const auto t0 = Clock::now();
+        for (const auto& cs : sc.cases)
+          g_sink = g_sink + sim::run_case(sc, cs, no_trace).metrics.distance_m;
+        return std::pair<double, double>(1.0, seconds_since(t0));
+      }));
+}
+
+/// Sweep throughput: closed-loop 30 s runs of a gust-magnitude sweep over `jobs` threads.
+void bench_sweep(const BenchOptions& opt, int jobs, std::vector<Figure>& out) {
+  // The bench scene as the sweep's scenario file (a study names its scenario by path), in a
+  // fresh directory of its own under TMPDIR (mkdtemp: nothing planted there is written through).
+  const io::ScratchDir scratch((std::filesystem::temp_directory_path() / "awquad-bench").string());
+  const std::filesystem::path scene = std::filesystem::path(scratch.path()) / "bench.toml";
+  io::write_file_atomic(scene.string(), std::string(io::paper_pillar_scenario_toml()));
+  StudyDefinition def;
+  def.name = "bench";
+  def.scenario = scene.string();
+  const int samples = std::max(1, (opt.sweep_runs + 2) / 3);
+  def.params = {
+      fmt::format("wind.magnitude=0:{}:{}", 3.0 / samples, 3.0 * (samples - 1) / samples)};
+  const Sweep sweep(def, jobs);
+  RunSettings rs;
+  rs.jobs = jobs;
+  Figure f = measure(fmt::format("sweep: closed-loop 30 s runs on {} thread(s)", jobs), "runs/s",
+                     true, std::max(1, opt.repeats / 2), [&] {
+                       const auto t0 = Clock::now();
+                       const auto rows = run_sweep(sweep, rs);
+                       return std::pair<double, double>(static_cast<double>(rows.size()),
+                                                        seconds_since(t0));
+                     });
+  f.note = fmt::format(
+      "{} runs ({} gust magnitudes x 3 cases) per repetition, scenario "
+      "parsing included",
+      sweep.run_count({}), sweep.sample_count());
+  out.push_back(f);
+}
+
+}  // namespace
+
+std::vector<Figure> run_benchmarks(const BenchOptions& opt, bool verbose) {
+  const sim::Scenario sc = io::paper_pillar_scenario();
+  const auto& S = sc.simulation;
+  sim::RunOptions no_trace;
+  no_trace.record_trace = false;
+  const BenchScene b{sc,
+                     sc.cases.at(2),
+                     S.control_steps(),
+                     S.control_dt(),
+                     S.substeps(),
+                     S.control_dt() / S.substeps(),
+                     no_trace};
+  std::vector<Figure> out;
+  const auto say = [&](const std::string& s) {
+    if (verbose) fmt::print(stderr, "awquad bench: {}\n", s);
+  };
+  say("plant alone");
+  bench_plant(b, opt, out);
+  say("plant + controller");
+  bench_controller(b, opt, out);
+  say("full closed loop");
+  bench_closed_loop(b, opt, out);
+  say("trace writing");
+  bench_trace_writing(b, opt, out);
+  say("clutter (1,000 and 10,000 obstacles)");
+  bench_clutter(b, opt, out);
+  say("paper run");
+  bench_paper_run(b, opt, out);
+  const int jobs = opt.jobs > 0 ? opt.jobs : tbb::info::default_concurrency();
+  say(fmt::format("sweep on {} thread(s)", jobs));
+  bench_sweep(opt, jobs, out);
   return out;
 }
 
