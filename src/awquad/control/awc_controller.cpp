@@ -8,31 +8,16 @@
 
 namespace awquad::control {
 
-void Gains::validate(const std::string& p) const {
-  for (int i = 0; i < 3; ++i) {
-    const std::string idx = "[" + std::to_string(i) + "]";
-    require_in_range(p + ".K_omega" + idx, K_omega[i], 1e-9, 1e6);
-    require_in_range(p + ".K_a" + idx, K_a[i], 0.0, 1e6);
-    require_in_range(p + ".K_Phi" + idx, K_Phi[i], 0.0, 1e6);
-  }
-  require_in_range(p + ".K_w", K_w, 1e-9, 1e6);
-  require_in_range(p + ".K_abar", K_abar, 0.0, 1e6);
-  require_in_range(p + ".K_u", K_u, 0.0, 1e6);
-  require_in_range(p + ".K_v", K_v, 0.0, 1e6);
-}
+void Gains::validate(const std::string& p) const { validate_fields(*this, p); }
 
 void ControllerConfig::validate(const std::string& p) const {
   gains.validate("gains");
-  require_in_range(p + ".reference_order", reference_order, 1, kMaxFilterOrder);
+  validate_fields(*this, p);
   if (derivatives == AttitudeDerivatives::Analytic && reference_order < 3)
     throw InputError(p + ".reference_order = " + std::to_string(reference_order) +
                      ": the analytic attitude derivatives need the third derivative of the "
                      "reference velocity, so expected an order >= 3 (or derivatives = "
                      "\"command_filter\")");
-  require_in_range(p + ".reference_pole", reference_pole, 1e-3, 1e4);
-  require_in_range(p + ".command_filter_wn", command_filter_wn, 1e-3, 1e4);
-  require_in_range(p + ".command_filter_zeta", command_filter_zeta, 0.05, 10.0);
-  require_in_range(p + ".psi_d", psi_d, -M_PI, M_PI);
 }
 
 namespace {

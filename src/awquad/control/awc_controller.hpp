@@ -6,12 +6,14 @@
 /// returns the commanded thrust and torques (eqs. 9 and 27) with every intermediate signal
 /// (for the trace). The controller runs at a fixed rate; its outputs are held (zero-order
 /// hold) by the simulation until the next call.
+#include <numbers>
 #include <string>
 
 #include "awquad/actuation/mixer.hpp"
 #include "awquad/control/awc.hpp"
 #include "awquad/control/controller.hpp"
 #include "awquad/control/linear_filter.hpp"
+#include "awquad/math/params.hpp"
 #include "awquad/model/rigid_body.hpp"
 
 namespace awquad::control {
@@ -25,6 +27,23 @@ struct Gains {
   double K_u = 1.0;                      ///< x-velocity gain of eq. (51) [1/s]
   double K_v = 1.0;                      ///< y-velocity gain of eq. (51) [1/s]
   Vec3 K_Phi{1.0, 1.0, 1.0};             ///< attitude-angle gains K_Phi of eq. (52) [1/s]
+
+  /// The [gains] keys (math/params.hpp).
+  static constexpr auto fields() {
+    using G = Gains;
+    return std::tuple{
+        field("K_omega", &G::K_omega, "N m s/rad", Range::closed(1e-9, 1e6),
+              "attitude-rate gains of eq. (9)"),
+        field("K_a", &G::K_a, "1", Range::closed(0.0, 1e6), "attitude AWC gains of eq. (9)"),
+        field("K_w", &G::K_w, "1/s", Range::closed(1e-9, 1e6),
+              "z-velocity gain: K_omega of eq. (27), K_w of eq. (51)"),
+        field("K_abar", &G::K_abar, "1", Range::closed(0.0, 1e6), "thrust AWC gain of eq. (27)"),
+        field("K_u", &G::K_u, "1/s", Range::closed(0.0, 1e6), "x-velocity gain of eq. (51)"),
+        field("K_v", &G::K_v, "1/s", Range::closed(0.0, 1e6), "y-velocity gain of eq. (51)"),
+        field("K_Phi", &G::K_Phi, "1/s", Range::closed(0.0, 1e6),
+              "attitude-angle gains of eq. (52)"),
+    };
+  }
 
   void validate(const std::string& prefix = "gains") const;
   /// K_A = diag(K_abar, K_a1, K_a2, K_a3) in channel order [T, tau1, tau2, tau3].
@@ -63,6 +82,33 @@ struct ControllerConfig {
   /// plant's true acceleration, wind included: what [14]'s EKF supplies) instead of the thrust
   /// model; the jerk still comes from the model. Default false (the paper read literally).
   bool measured_acceleration = false;
+
+  /// The [controller] keys of the paper controller (math/params.hpp); `gains` is [gains].
+  static constexpr auto fields() {
+    using C = ControllerConfig;
+    using D = AttitudeDerivatives;
+    return std::tuple{
+        field("reference_order", &C::reference_order, "1",
+              Range::closed(1.0, static_cast<double>(kMaxFilterOrder)),
+              "order n of the velocity reference model a^n/(s+a)^n"),
+        field("reference_pole", &C::reference_pole, "rad/s", Range::closed(1e-3, 1e4),
+              "a: all n poles at -a"),
+        choice("derivatives", &C::derivatives, "how Phi_d_dot and Phi_d_ddot are obtained",
+               {{"analytic", D::Analytic}, {"command_filter", D::CommandFilter}}),
+        choice("model_thrust", &C::model_thrust, "the thrust of the model acceleration and jerk",
+               {{"commanded", ModelThrust::Commanded}, {"achieved", ModelThrust::Achieved}}),
+        field("command_filter_wn", &C::command_filter_wn, "rad/s", Range::closed(1e-3, 1e4),
+              "natural frequency of the Phi_d command filter"),
+        field("command_filter_zeta", &C::command_filter_zeta, "1", Range::closed(0.05, 10.0),
+              "damping of the Phi_d command filter"),
+        field("psi_d", &C::psi_d, "rad", Range::closed(-std::numbers::pi, std::numbers::pi),
+              "desired yaw of eq. (52)"),
+        choice("awc_loop", &C::awc_loop, "how the AWC algebraic loop is closed",
+               {{"exact", AwcLoop::Exact}, {"one_sample_delay", AwcLoop::OneSampleDelay}}),
+        field("measured_acceleration", &C::measured_acceleration,
+              "analytic derivatives: the acceleration from an ideal accelerometer"),
+    };
+  }
 
   void validate(const std::string& prefix = "controller") const;
 };

@@ -15,85 +15,14 @@ constexpr float kFar = std::numeric_limits<float>::max();
 constexpr double kBlockedCost = 1000.0;  // a blocked cell is entered only if there is no other way
 }  // namespace
 
-PartSchema grid_planner_schema() {
-  const GridPlannerParams d;
-  return {
-      {"resolution_m", d.resolution_m, 0.02, 2.0, "m", "cell side of the occupancy grid"},
-      {"extent_m", d.extent_m, 1.0, 1000.0, "m",
-       "side of the square grid, centred between start and goal"},
-      {"inflation_m", d.inflation_m, 0.0, 10.0, "m",
-       "hard clearance from a sensed point (vehicle radius + margin)"},
-      {"clearance_m", d.clearance_m, 0.0, 20.0, "m",
-       "soft band: cells closer to a sensed point cost more"},
-      {"clearance_weight", d.clearance_weight, 0.0, 100.0, "1",
-       "extra cost in the soft band, at its inner edge"},
-      {"replan_period_s", d.replan_period_s, 0.0, 60.0, "s",
-       "least time between plans of a changed map"},
-      {"lookahead_m", d.lookahead_m, 0.05, 20.0, "m", "carrot distance along the path"},
-      {"max_speed_m_s", d.max_speed_m_s, 0.05, 50.0, "m/s", "largest commanded speed"},
-      {"max_accel_m_s2", d.max_accel_m_s2, 0.05, 100.0, "m/s^2",
-       "largest rate of change of the command"},
-      {"tilt_max_deg", d.tilt_max_deg, 1.0, 80.0, "deg", "acceleration limit also g tan(tilt_max)"},
-      {"altitude_gain_1_s", d.altitude_gain_1_s, 0.0, 100.0, "1/s",
-       "vertical command per altitude error"},
-      {"band_margin_m", d.band_margin_m, 0.0, 100.0, "m",
-       "points this far beyond the vehicle-goal altitude band are ignored"},
-      {"velocity_gain", d.velocity_gain, 0.0, 20.0, "1",
-       "extra command per velocity tracking error"},
-      {"velocity_integral_1_s", d.velocity_integral_1_s, 0.0, 100.0, "1/s",
-       "integral gain on the velocity tracking error"},
-      {"correction_max_m_s", d.correction_max_m_s, 0.0, 50.0, "m/s",
-       "largest velocity-error correction"},
-      {"capture_radius_m", d.capture_radius_m, 0.0, 100.0, "m",
-       "terminal mode within this distance of the goal"},
-      {"terminal_gain_1_s", d.terminal_gain_1_s, 0.01, 100.0, "1/s",
-       "terminal command per distance to the goal"},
-  };
-}
+PartSchema grid_planner_schema() { return part_schema<GridPlannerParams>(); }
 
 GridPlannerParams GridPlannerParams::from(const PartParams& p) {
-  GridPlannerParams g;
-  g.resolution_m = p.get("resolution_m");
-  g.extent_m = p.get("extent_m");
-  g.inflation_m = p.get("inflation_m");
-  g.clearance_m = p.get("clearance_m");
-  g.clearance_weight = p.get("clearance_weight");
-  g.replan_period_s = p.get("replan_period_s");
-  g.lookahead_m = p.get("lookahead_m");
-  g.max_speed_m_s = p.get("max_speed_m_s");
-  g.max_accel_m_s2 = p.get("max_accel_m_s2");
-  g.tilt_max_deg = p.get("tilt_max_deg");
-  g.altitude_gain_1_s = p.get("altitude_gain_1_s");
-  g.band_margin_m = p.get("band_margin_m");
-  g.velocity_gain = p.get("velocity_gain");
-  g.velocity_integral_1_s = p.get("velocity_integral_1_s");
-  g.correction_max_m_s = p.get("correction_max_m_s");
-  g.capture_radius_m = p.get("capture_radius_m");
-  g.terminal_gain_1_s = p.get("terminal_gain_1_s");
-  return g;
+  return from_part_params<GridPlannerParams>(p);
 }
 
 void GridPlannerParams::validate(double vehicle_radius_m, const std::string& p) const {
-  for (const PartParam& s : grid_planner_schema()) {
-    const double v = s.name == "resolution_m"            ? resolution_m
-                     : s.name == "extent_m"              ? extent_m
-                     : s.name == "inflation_m"           ? inflation_m
-                     : s.name == "clearance_m"           ? clearance_m
-                     : s.name == "clearance_weight"      ? clearance_weight
-                     : s.name == "replan_period_s"       ? replan_period_s
-                     : s.name == "lookahead_m"           ? lookahead_m
-                     : s.name == "max_speed_m_s"         ? max_speed_m_s
-                     : s.name == "max_accel_m_s2"        ? max_accel_m_s2
-                     : s.name == "tilt_max_deg"          ? tilt_max_deg
-                     : s.name == "altitude_gain_1_s"     ? altitude_gain_1_s
-                     : s.name == "band_margin_m"         ? band_margin_m
-                     : s.name == "velocity_gain"         ? velocity_gain
-                     : s.name == "velocity_integral_1_s" ? velocity_integral_1_s
-                     : s.name == "correction_max_m_s"    ? correction_max_m_s
-                     : s.name == "capture_radius_m"      ? capture_radius_m
-                                                         : terminal_gain_1_s;
-    require_in_range(p + "." + s.name, v, s.min, s.max);
-  }
+  validate_fields(*this, p);
   if (!(inflation_m >= vehicle_radius_m))
     throw InputError(p + ".inflation_m = " + format_value(inflation_m) +
                      ": expected at least the vehicle's radius, simulation.collision_radius = " +

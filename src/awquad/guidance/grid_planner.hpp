@@ -37,6 +37,47 @@ struct GridPlannerParams {
   double capture_radius_m = 0.8;       ///< terminal mode within this distance of the goal [m]
   double terminal_gain_1_s = 1.2;      ///< terminal command per distance to the goal [1/s]
 
+  /// The keys of [guidance.params] (math/params.hpp): grid_planner_schema() and validate().
+  static constexpr auto fields() {
+    using P = GridPlannerParams;
+    return std::tuple{
+        field("resolution_m", &P::resolution_m, "m", Range::closed(0.02, 2.0),
+              "cell side of the occupancy grid"),
+        field("extent_m", &P::extent_m, "m", Range::closed(1.0, 1000.0),
+              "side of the square grid, centred between start and goal"),
+        field("inflation_m", &P::inflation_m, "m", Range::closed(0.0, 10.0),
+              "hard clearance from a sensed point (vehicle radius + margin)"),
+        field("clearance_m", &P::clearance_m, "m", Range::closed(0.0, 20.0),
+              "soft band: cells closer to a sensed point cost more"),
+        field("clearance_weight", &P::clearance_weight, "1", Range::closed(0.0, 100.0),
+              "extra cost in the soft band, at its inner edge"),
+        field("replan_period_s", &P::replan_period_s, "s", Range::closed(0.0, 60.0),
+              "least time between plans of a changed map"),
+        field("lookahead_m", &P::lookahead_m, "m", Range::closed(0.05, 20.0),
+              "carrot distance along the path"),
+        field("max_speed_m_s", &P::max_speed_m_s, "m/s", Range::closed(0.05, 50.0),
+              "largest commanded speed"),
+        field("max_accel_m_s2", &P::max_accel_m_s2, "m/s^2", Range::closed(0.05, 100.0),
+              "largest rate of change of the command"),
+        field("tilt_max_deg", &P::tilt_max_deg, "deg", Range::closed(1.0, 80.0),
+              "acceleration limit also g tan(tilt_max)"),
+        field("altitude_gain_1_s", &P::altitude_gain_1_s, "1/s", Range::closed(0.0, 100.0),
+              "vertical command per altitude error"),
+        field("band_margin_m", &P::band_margin_m, "m", Range::closed(0.0, 100.0),
+              "points this far beyond the vehicle-goal altitude band are ignored"),
+        field("velocity_gain", &P::velocity_gain, "1", Range::closed(0.0, 20.0),
+              "extra command per velocity tracking error"),
+        field("velocity_integral_1_s", &P::velocity_integral_1_s, "1/s", Range::closed(0.0, 100.0),
+              "integral gain on the velocity tracking error"),
+        field("correction_max_m_s", &P::correction_max_m_s, "m/s", Range::closed(0.0, 50.0),
+              "largest velocity-error correction"),
+        field("capture_radius_m", &P::capture_radius_m, "m", Range::closed(0.0, 100.0),
+              "terminal mode within this distance of the goal"),
+        field("terminal_gain_1_s", &P::terminal_gain_1_s, "1/s", Range::closed(0.01, 100.0),
+              "terminal command per distance to the goal"),
+    };
+  }
+
   /// Throws InputError "<prefix>.<key> = <value>: expected ..." naming the field, its value and
   /// the allowed range; also for an inflation smaller than the vehicle's radius.
   void validate(double vehicle_radius_m, const std::string& prefix = "guidance.params") const;
@@ -44,7 +85,7 @@ struct GridPlannerParams {
   static GridPlannerParams from(const PartParams& p);
 };
 
-/// The schema of [guidance.params] for kind "grid_astar" (defaults of GridPlannerParams).
+/// The schema of [guidance.params] for kind "grid_astar": GridPlannerParams::fields().
 PartSchema grid_planner_schema();
 
 /// Bytes the planner's grid and search need for `cells` cells.

@@ -8,21 +8,15 @@
 namespace awquad::guidance {
 
 void GuidanceParams::validate(const std::string& p) const {
+  validate_fields(*this, p);
   const char* ax = "abc";
   for (int i = 0; i < 3; ++i) {
-    require_in_range(p + ".inner_axes[" + std::to_string(i) + "]", inner_axes_m[i], 1e-6, 1e3);
-    require_in_range(p + ".outer_axes[" + std::to_string(i) + "]", outer_axes_m[i], 1e-6, 1e3);
     if (!(outer_axes_m[i] > inner_axes_m[i]))
       throw InputError(p + ".outer_axes[" + std::to_string(i) + "] = " +
                        format_value(outer_axes_m[i]) + ": expected the outer ellipsoid to contain "
                        "the inner one (" + ax[i] + "_o > " + ax[i] + "_i = " +
                        format_value(inner_axes_m[i]) + ")");
   }
-  require_in_range(p + ".U_max", U_max, 0.0, 1e3);
-  require_in_range(p + ".s_d", s_d, 0.0, 1e3);
-  require_in_range(p + ".d_s", d_s, 1e-6, 1e4);
-  if (terminal_radius_m) require_in_range(p + ".terminal_radius", *terminal_radius_m, 0.0, 1e3);
-  if (terminal_gain_1_s) require_in_range(p + ".terminal_gain", *terminal_gain_1_s, 1e-3, 1e3);
 }
 
 namespace {

@@ -28,6 +28,24 @@ struct GuidanceParams {
   /// Terminal speed per distance to the goal [1/s]; unset: s_d / d_s.
   std::optional<double> terminal_gain_1_s;
 
+  /// The [guidance] keys of the potential field (math/params.hpp).
+  static constexpr auto fields() {
+    using G = GuidanceParams;
+    return std::tuple{
+        field("inner_axes", &G::inner_axes_m, "m", Range::closed(1e-6, 1e3),
+              "semi-axes of the inner ellipsoid E_i, eq. (46)"),
+        field("outer_axes", &G::outer_axes_m, "m", Range::closed(1e-6, 1e3),
+              "semi-axes of the outer ellipsoid E_o, eq. (46)"),
+        field("U_max", &G::U_max, "m/s", Range::closed(0.0, 1e3), "maximum potential, eq. (47)"),
+        field("s_d", &G::s_d, "m/s", Range::closed(0.0, 1e3), "desired speed, eq. (50)"),
+        field("d_s", &G::d_s, "m", Range::closed(1e-6, 1e4), "stopping distance, eq. (50)"),
+        field("terminal_radius", &G::terminal_radius_m, "m", Range::closed(0.0, 1e3),
+              "terminal mode within this distance of the goal (unset: off)"),
+        field("terminal_gain", &G::terminal_gain_1_s, "1/s", Range::closed(1e-3, 1e3),
+              "terminal speed per distance to the goal (unset: s_d / d_s)"),
+    };
+  }
+
   void validate(const std::string& prefix = "guidance") const;
 };
 

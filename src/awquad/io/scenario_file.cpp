@@ -153,8 +153,8 @@ class Reader {
       v = d;
     }
   }
-  template <class E>
-  void enumeration(const char* key, std::optional<E>& v, const EnumNames<E>& names) {
+  template <class E, class Names>
+  void enumeration(const char* key, std::optional<E>& v, const Names& names) {
     if (t_.get(key)) {
       E e{};
       enumeration(key, e, names);
@@ -163,8 +163,8 @@ class Reader {
       known_.insert(key);
     }
   }
-  template <class E>
-  void enumeration(const char* key, E& v, const EnumNames<E>& names) {
+  template <class E, class Names>
+  void enumeration(const char* key, E& v, const Names& names) {
     if (const toml::node* n = get(key)) {
       auto s = n->as_string();
       std::string allowed;
@@ -283,13 +283,13 @@ class Writer {
   void operator()(const char* key, std::optional<double>& v) {
     if (v) t_.insert_or_assign(key, *v);
   }
-  template <class E>
-  void enumeration(const char* key, E& v, const EnumNames<E>& names) {
+  template <class E, class Names>
+  void enumeration(const char* key, E& v, const Names& names) {
     for (auto& [name, val] : names)
       if (v == val) t_.insert_or_assign(key, std::string(name));
   }
-  template <class E>
-  void enumeration(const char* key, std::optional<E>& v, const EnumNames<E>& names) {
+  template <class E, class Names>
+  void enumeration(const char* key, std::optional<E>& v, const Names& names) {
     if (v) enumeration(key, *v, names);
   }
   template <class F>
@@ -324,17 +324,107 @@ class Writer {
   toml::table& t_;
 };
 
+/// Lists the declared keys of each section (scenario_schema()): the same visit functions,
+/// on the default scenario. Keys not declared by a struct's fields() are listed by name only.
+class Describer {
+ public:
+  Describer(std::vector<SectionSchema>& out, std::string path) : out_(out), at_(out.size()) {
+    out_.push_back({std::move(path), {}, {}});
+  }
+  template <class T>
+  void operator()(const char* key, T&) {
+    undeclared(key);
+  }
+  template <class E, class Names>
+  void enumeration(const char* key, E&, const Names&) {
+    undeclared(key);
+  }
+  template <class F>
+  void section(const char* key, F&& body) {
+    const std::string& path = out_[at_].path;
+    Describer sub(out_, path.empty() ? key : path + "." + key);
+    body(sub);
+  }
+  template <class T, class F>
+  void table_array(const char* key, std::vector<T>&, std::initializer_list<const char*>, F&&) {
+    undeclared(key);
+  }
+  void number_table(const char* key, PartParamValues&) { undeclared(key); }
+
+  template <class S>
+  void declared(S& s) {
+    for_each_field<S>([&](const auto& f) { out_[at_].keys.push_back(describe(f, s.*f.member)); });
+  }
+
+ private:
+  std::vector<SectionSchema>& out_;
+  std::size_t at_;
+
+  void undeclared(const char* key) { out_[at_].undeclared.emplace_back(key); }
+
+  template <class F, class T>
+  static KeySchema describe(const F& f, const T& d) {
+    KeySchema k{f.name, "", "", Range::finite(), {}, {}, {}, f.doc};
+    if constexpr (requires { f.choices; }) {
+      k.type = "enum";
+      for (const auto& c : f.choices) k.choices.emplace_back(c.name);
+      if constexpr (requires { d.has_value(); }) {
+        k.default_text = d ? fmt::format("\"{}\"", choice_name(f.choices, *d)) : "unset";
+      } else {
+        k.default_text = fmt::format("\"{}\"", choice_name(f.choices, d));
+      }
+    } else {
+      k.unit = f.unit;
+      k.range = f.range;
+      if constexpr (std::is_same_v<T, double>) {
+        k.type = "float";
+        k.default_values = {d};
+      } else if constexpr (std::is_same_v<T, int>) {
+        k.type = "integer";
+        k.default_values = {static_cast<double>(d)};
+      } else if constexpr (std::is_same_v<T, Vec3>) {
+        k.type = "[float x3]";
+        k.default_values = {d.x(), d.y(), d.z()};
+      } else if constexpr (std::is_same_v<T, std::optional<double>>) {
+        k.type = "float";
+        if (d) k.default_values = {*d};
+        else k.default_text = "unset";
+      } else if constexpr (std::is_same_v<T, bool>) {
+        k.type = "bool";
+        k.default_text = d ? "true" : "false";
+      } else if constexpr (std::is_same_v<T, std::uint64_t>) {
+        k.type = "integer";
+        k.unit = "1";
+        k.range = Range::at_least(0.0);
+        k.default_values = {static_cast<double>(d)};
+      } else {
+        static_assert(std::is_same_v<T, std::string>);
+        k.type = "string";
+        k.default_text = fmt::format("\"{}\"", d);
+      }
+    }
+    return k;
+  }
+};
+
+/// The declared fields of s (S::fields(), math/params.hpp), read, written or described by v.
+template <class V, class S>
+void visit_fields(V& v, S& s) {
+  if constexpr (std::is_same_v<V, Describer>) {
+    v.declared(s);
+  } else {
+    for_each_field<S>([&](const auto& f) {
+      if constexpr (requires { f.choices; }) v.enumeration(f.name, s.*f.member, f.choices);
+      else v(f.name, s.*f.member);
+    });
+  }
+}
+
 // ---- The schema: one visit function per struct, shared by Reader and Writer. ----
 
 template <class V>
 void visit(V& v, model::VehicleParams& p) {
-  v("mass", p.mass_kg);
-  v("arm_length", p.arm_length_m);
-  v("thrust_coeff", p.thrust_coeff);
-  v("drag_coeff", p.drag_coeff);
-  v("rotor_speed_max", p.rotor_speed_max);
-  v("inertia", p.inertia_diag);
-  v("gravity", p.gravity);
+  visit_fields(v, p);
   v.table_array("rotors", p.rotors, {"position_B", "spin"}, [](auto& r, model::Rotor& rotor) {
     r("position_B", rotor.position_B);
     r("spin", rotor.spin);
@@ -343,33 +433,12 @@ void visit(V& v, model::VehicleParams& p) {
 
 template <class V>
 void visit(V& v, control::Gains& g) {
-  v("K_omega", g.K_omega);
-  v("K_a", g.K_a);
-  v("K_w", g.K_w);
-  v("K_abar", g.K_abar);
-  v("K_u", g.K_u);
-  v("K_v", g.K_v);
-  v("K_Phi", g.K_Phi);
+  visit_fields(v, g);
 }
 
 template <class V>
 void visit(V& v, control::ControllerConfig& c) {
-  using namespace control;
-  v("reference_order", c.reference_order);
-  v("reference_pole", c.reference_pole);
-  v.enumeration("derivatives", c.derivatives,
-                EnumNames<AttitudeDerivatives>{{"analytic", AttitudeDerivatives::Analytic},
-                                               {"command_filter", AttitudeDerivatives::CommandFilter}});
-  v.enumeration("model_thrust", c.model_thrust,
-                EnumNames<ModelThrust>{{"commanded", ModelThrust::Commanded},
-                                       {"achieved", ModelThrust::Achieved}});
-  v("command_filter_wn", c.command_filter_wn);
-  v("command_filter_zeta", c.command_filter_zeta);
-  v("psi_d", c.psi_d);
-  v.enumeration("awc_loop", c.awc_loop,
-                EnumNames<AwcLoop>{{"exact", AwcLoop::Exact},
-                                   {"one_sample_delay", AwcLoop::OneSampleDelay}});
-  v("measured_acceleration", c.measured_acceleration);
+  visit_fields(v, c);
 }
 
 /// `kind` and `params` of a pluggable part, in its section. The resolved scenario names a part
@@ -398,53 +467,22 @@ void visit_part(V& v, sim::PartChoice& c, const char* paper_kind, const Registry
 
 template <class V>
 void visit(V& v, guidance::GuidanceParams& g) {
-  v("inner_axes", g.inner_axes_m);
-  v("outer_axes", g.outer_axes_m);
-  v("U_max", g.U_max);
-  v("s_d", g.s_d);
-  v("d_s", g.d_s);
-  v("terminal_radius", g.terminal_radius_m);  // unset (off) is not written
-  v("terminal_gain", g.terminal_gain_1_s);
+  visit_fields(v, g);  // terminal_radius, terminal_gain unset (off) are not written
 }
 
 template <class V>
 void visit(V& v, world::RangeSensorConfig& s) {
-  using K = world::RangeSensorConfig::Kind;
-  v.enumeration("kind", s.kind, EnumNames<K>{{"omni", K::Omni}, {"depth_camera", K::DepthCamera}});
-  v("range_min_m", s.range_min_m);
-  v("range_max_m", s.range_max_m);
-  v("rate_hz", s.rate_hz);
-  v("azimuth_step_deg", s.azimuth_step_deg);
-  v("elevation_min_deg", s.elevation_min_deg);
-  v("elevation_max_deg", s.elevation_max_deg);
-  v("elevation_step_deg", s.elevation_step_deg);
-  v("fov_h_deg", s.fov_h_deg);
-  v("fov_v_deg", s.fov_v_deg);
-  v("columns", s.columns);
-  v("rows", s.rows);
+  visit_fields(v, s);
 }
 
 template <class V>
 void visit(V& v, world::RectangularGust& w) {
-  v("enabled", w.enabled);
-  v("magnitude", w.magnitude_N);
-  v("azimuth_deg", w.azimuth_deg);
-  v("elevation_deg", w.elevation_deg);
-  v("t_start", w.t_start_s);
-  v("t_end", w.t_end_s);
+  visit_fields(v, w);
 }
 
 template <class V>
 void visit(V& v, sim::SimulationSettings& s) {
-  v("dt", s.dt_s);
-  v("control_rate_hz", s.control_rate_hz);
-  v("duration", s.duration_s);
-  v("arrival_radius", s.arrival_radius_m);
-  v("stop_at_arrival", s.stop_at_arrival);
-  v("collision_radius", s.collision_radius_m);
-  v("max_speed", s.max_speed_m_s);
-  v("max_rate", s.max_rate_rad_s);
-  v("max_distance", s.max_distance_m);
+  visit_fields(v, s);
 }
 
 const EnumNames<control::AntiWindup>& antiwindup_names() {
@@ -495,15 +533,8 @@ void visit_common(V& v, sim::Scenario& sc) {
     s("start_euler", sc.start_euler);
   });
   v.section("simulation", [&](auto& s) { visit(s, sc.simulation); });
-  v.section("ground", [&](auto& s) {  // docs/scenario.md
-    s("enabled", sc.ground.enabled);
-    s("z", sc.ground.z_m);
-  });
-  v.section("stall", [&](auto& s) {
-    s("enabled", sc.stall.enabled);
-    s("window", sc.stall.window_s);
-    s("min_progress", sc.stall.min_progress_m);
-  });
+  v.section("ground", [&](auto& s) { visit_fields(s, sc.ground); });
+  v.section("stall", [&](auto& s) { visit_fields(s, sc.stall); });
   v.section("actuation", [&](auto& s) { s("px4_yaw_headroom", sc.px4_yaw_headroom); });
   v.section("rotor", [&](auto& s) {
     s("time_constant", sc.rotor.time_constant_s);
@@ -559,24 +590,8 @@ void visit_common(V& v, sim::Scenario& sc) {
     });
   });
   v.section("course", [&](auto& s) {  // docs/course.md
-    using F = world::CourseFamily;
-    auto& c = sc.course;
-    s("enabled", c.enabled);
-    s.enumeration("family", c.config.family,
-                  EnumNames<F>{{"forest", F::Forest}, {"wall_gap", F::WallGap},
-                               {"corridor", F::Corridor}, {"goal_clutter", F::GoalClutter},
-                               {"mixed", F::Mixed}});
-    s("density", c.config.density_per_m2);
-    s("gap", c.config.gap_m);
-    s("radius_min", c.config.radius_min_m);
-    s("radius_max", c.config.radius_max_m);
-    s("free_radius", c.config.free_radius_m);
-    s("field_margin", c.config.field_margin_m);
-    s("band_margin", c.config.band_margin_m);
-    s("wall_thickness", c.config.wall_thickness_m);
-    s("wall_overhang", c.config.wall_overhang_m);
-    s("seed", c.seed);
-    s("layout", c.layout);
+    visit_fields(s, sc.course);
+    visit_fields(s, sc.course.config);
   });
   v.section("design", [&](auto& s) {
     s.enumeration("gains", sc.gain_design.source,
@@ -903,6 +918,14 @@ std::string_view paper_pillar_scenario_toml() { return kPaperPillarScenarioToml;
 
 sim::Scenario paper_pillar_scenario(const std::vector<Override>& overrides) {
   return read_scenario(paper_pillar_scenario_toml(), "<builtin scenarios/paper_pillar.toml>", overrides);
+}
+
+std::vector<SectionSchema> scenario_schema() {
+  sim::Scenario sc;
+  std::vector<SectionSchema> out;
+  Describer d(out, "");
+  visit_common(d, sc);
+  return out;
 }
 
 std::string write_scenario(const sim::Scenario& sc_in) {

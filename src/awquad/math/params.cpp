@@ -2,11 +2,45 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
+
 #include "awquad/math/assert.hpp"
 #include "awquad/math/error.hpp"
 #include "awquad/math/user_text.hpp"
 
 namespace awquad {
+
+std::string Range::text() const {
+  const bool lo_inf = std::isinf(lo), hi_inf = std::isinf(hi);
+  if (lo_inf && hi_inf) return "finite";
+  if (hi_inf) return fmt::format("{} {}", lo_open ? ">" : ">=", format_value(lo));
+  if (lo_inf) return fmt::format("{} {}", hi_open ? "<" : "<=", format_value(hi));
+  return fmt::format("in {}{}, {}{}", lo_open ? "(" : "[", format_value(lo), format_value(hi),
+                     hi_open ? ")" : "]");
+}
+
+void require_in(std::string_view field, double value, const Range& range) {
+  require_finite(field, value);
+  if (!range.contains(value))
+    throw InputError(fmt::format("{} = {}: expected a value {}", field, format_value(value),
+                                 range.text()));
+}
+
+namespace detail {
+
+std::string field_key(std::string_view prefix, const char* name) {
+  return prefix.empty() ? std::string(name) : fmt::format("{}.{}", prefix, name);
+}
+
+std::string element_key(std::string_view prefix, const char* name, int i) {
+  return fmt::format("{}[{}]", field_key(prefix, name), i);
+}
+
+void require_choice(std::string_view key, bool known, const std::string& allowed) {
+  if (!known) throw InputError(fmt::format("{}: expected one of {}", key, allowed));
+}
+
+}  // namespace detail
 
 PartParams PartParams::resolve(const PartSchema& schema, const PartParamValues& given,
                        std::string_view prefix, std::string_view part) {

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "awquad/math/params.hpp"
 #include "awquad/math/rotation.hpp"
 
 namespace awquad::model {
@@ -34,6 +35,26 @@ struct VehicleParams {
   /// The rotors, in the order of the rotor vector s = [w1^2, ..., w4^2]. Empty: the paper's
   /// X frame of arm_length_m (x_frame_rotors()). Otherwise exactly kRotorCount rotors.
   std::vector<Rotor> rotors;
+
+  /// The [vehicle] keys (math/params.hpp): TOML key, member, unit, range (docs/scenario.md).
+  static constexpr auto fields() {
+    using V = VehicleParams;
+    return std::tuple{
+        field("mass", &V::mass_kg, "kg", Range::closed(1e-3, 1e4), "m of eqs. (3) and (27)"),
+        field("arm_length", &V::arm_length_m, "m", Range::closed(1e-3, 100.0),
+              "l, the per-axis thrust moment arm of the X frame, eqs. (54)-(55)"),
+        field("thrust_coeff", &V::thrust_coeff, "N s^2/rad^2", Range::closed(1e-12, 1.0),
+              "k: rotor thrust k w^2"),
+        field("drag_coeff", &V::drag_coeff, "N m s^2/rad^2", Range::closed(1e-14, 1.0),
+              "b: rotor yaw torque b w^2"),
+        field("rotor_speed_max", &V::rotor_speed_max, "rad/s", Range::closed(1.0, 1e5),
+              "w_max (Remark 5)"),
+        field("inertia", &V::inertia_diag, "kg m^2", Range::closed(1e-8, 1e3),
+              "I = diag(I1, I2, I3), eqs. (4)-(5)"),
+        field("gravity", &V::gravity, "m/s^2", Range::closed(0.0, 100.0),
+              "g of eqs. (3), (27) and (51)"),
+    };
+  }
 
   /// Throws InputError naming the field if a value is out of range, or if the rotor geometry
   /// gives a mixer M that cannot be inverted or cannot hover with non-negative rotor speeds.

@@ -12,17 +12,7 @@
 namespace awquad::sim {
 
 void SimulationSettings::validate(const std::string& p) const {
-  require_in_range(p + ".dt", dt_s, 1e-6, 0.1);
-  require_in_range(p + ".control_rate_hz", control_rate_hz, 1.0, 1e6);
-  require_in_range(p + ".duration", duration_s, 1e-6, 1e5);
-  require_in_range(p + ".arrival_radius", arrival_radius_m, 0.0, 1e3);
-  require_in_range(p + ".collision_radius", collision_radius_m, 0.0, 1e3);
-  require_greater(p + ".max_speed", max_speed_m_s, 0.0);
-  require_in_range(p + ".max_speed", max_speed_m_s, 0.0, 1e6);
-  require_greater(p + ".max_rate", max_rate_rad_s, 0.0);
-  require_in_range(p + ".max_rate", max_rate_rad_s, 0.0, 1e6);
-  require_greater(p + ".max_distance", max_distance_m, 0.0);
-  require_in_range(p + ".max_distance", max_distance_m, 0.0, 10.0 * world::kMaxCoordinate_m);
+  validate_fields(*this, p);
   const double ratio = control_dt() / dt_s;
   if (std::abs(ratio - std::round(ratio)) > 1e-9 * ratio || std::round(ratio) < 1.0)
     throw InputError(p + ".control_rate_hz = " + format_value(control_rate_hz) +
@@ -31,8 +21,7 @@ void SimulationSettings::validate(const std::string& p) const {
 }
 
 void StallSettings::validate(const std::string& p) const {
-  require_in_range(p + ".window", window_s, 1e-3, 1e5);
-  require_in_range(p + ".min_progress", min_progress_m, 0.0, 1e3);
+  validate_fields(*this, p);
 }
 
 int SimulationSettings::substeps() const {

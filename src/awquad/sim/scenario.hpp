@@ -35,6 +35,28 @@ struct SimulationSettings {
   double max_rate_rad_s = 200.0;    ///< runaway bound on |omega| [rad/s] -> outcome diverged
   double max_distance_m = 1000.0;   ///< runaway bound on |p - start| [m] -> outcome diverged
 
+  /// The [simulation] keys (math/params.hpp).
+  static constexpr auto fields() {
+    using S = SimulationSettings;
+    return std::tuple{
+        field("dt", &S::dt_s, "s", Range::closed(1e-6, 0.1), "RK4 step of the plant"),
+        field("control_rate_hz", &S::control_rate_hz, "Hz", Range::closed(1.0, 1e6),
+              "rate of guidance, controller and actuators"),
+        field("duration", &S::duration_s, "s", Range::closed(1e-6, 1e5), "simulated time"),
+        field("arrival_radius", &S::arrival_radius_m, "m", Range::closed(0.0, 1e3),
+              "arrived when |p - goal| <= this"),
+        field("stop_at_arrival", &S::stop_at_arrival, "end the run at arrival"),
+        field("collision_radius", &S::collision_radius_m, "m", Range::closed(0.0, 1e3),
+              "the vehicle radius"),
+        field("max_speed", &S::max_speed_m_s, "m/s", Range::half_open(0.0, 1e6),
+              "runaway bound on |v|"),
+        field("max_rate", &S::max_rate_rad_s, "rad/s", Range::half_open(0.0, 1e6),
+              "runaway bound on |omega|"),
+        field("max_distance", &S::max_distance_m, "m",
+              Range::half_open(0.0, 10.0 * world::kMaxCoordinate_m), "runaway bound on |p - start|"),
+    };
+  }
+
   void validate(const std::string& prefix = "simulation") const;
   /// Number of RK4 steps per control period.
   int substeps() const;
@@ -51,6 +73,18 @@ struct StallSettings {
   bool enabled = false;
   double window_s = 10.0;        ///< time allowed without progress [s] (docs/course.md: why 10)
   double min_progress_m = 0.25;  ///< what counts as progress toward the goal [m]
+
+  /// The [stall] keys (math/params.hpp).
+  static constexpr auto fields() {
+    using S = StallSettings;
+    return std::tuple{
+        field("enabled", &S::enabled, "detect stalls"),
+        field("window", &S::window_s, "s", Range::closed(1e-3, 1e5),
+              "time allowed without progress"),
+        field("min_progress", &S::min_progress_m, "m", Range::closed(0.0, 1e3),
+              "how much nearer the goal counts as progress"),
+    };
+  }
 
   /// Throws InputError "<prefix>.window = ...: expected ..." for a value out of range.
   void validate(const std::string& prefix = "stall") const;

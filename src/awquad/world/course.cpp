@@ -402,15 +402,8 @@ std::vector<CourseFamily> all_course_families() {
 }
 
 void CourseConfig::validate(const std::string& prefix) const {
-  require_in_range(prefix + ".density", density_per_m2, 0.0, 5.0);
-  require_in_range(prefix + ".gap", gap_m, 0.05, 20.0);
-  require_in_range(prefix + ".radius_min", radius_min_m, 0.01, 10.0);
-  require_in_range(prefix + ".radius_max", radius_max_m, radius_min_m, 10.0);
-  require_in_range(prefix + ".free_radius", free_radius_m, 0.1, 20.0);
-  require_in_range(prefix + ".field_margin", field_margin_m, 0.0, 100.0);
-  require_in_range(prefix + ".band_margin", band_margin_m, 0.1, 100.0);
-  require_in_range(prefix + ".wall_thickness", wall_thickness_m, 0.05, 5.0);
-  require_in_range(prefix + ".wall_overhang", wall_overhang_m, 0.0, 100.0);
+  validate_fields(*this, prefix);
+  require_in_range(prefix + ".radius_max", radius_max_m, radius_min_m, 10.0);  // >= radius_min
 }
 
 void CourseSettings::validate(const std::string& prefix) const {

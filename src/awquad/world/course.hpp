@@ -25,6 +25,7 @@
 #include <string_view>
 #include <vector>
 
+#include "awquad/math/params.hpp"
 #include "awquad/world/obstacle.hpp"
 
 namespace awquad::world {
@@ -58,6 +59,37 @@ struct CourseConfig {
   double wall_overhang_m = 3.0;  ///< walls reach this far beyond the field, so the way round is
                                  ///< longer than the way through [m]
 
+  /// The layout keys of [course] (math/params.hpp).
+  static constexpr auto fields() {
+    using C = CourseConfig;
+    using F = CourseFamily;
+    return std::tuple{
+        choice("family", &C::family, "the kind of layout",
+               {{"forest", F::Forest},
+                {"wall_gap", F::WallGap},
+                {"corridor", F::Corridor},
+                {"goal_clutter", F::GoalClutter},
+                {"mixed", F::Mixed}}),
+        field("density", &C::density_per_m2, "1/m^2", Range::closed(0.0, 5.0),
+              "obstacles per m^2 of the field"),
+        field("gap", &C::gap_m, "m", Range::closed(0.05, 20.0), "least gap between obstacles"),
+        field("radius_min", &C::radius_min_m, "m", Range::closed(0.01, 10.0),
+              "smallest pillar and sphere radius"),
+        field("radius_max", &C::radius_max_m, "m", Range::closed(0.01, 10.0),
+              "largest pillar and sphere radius (>= radius_min)"),
+        field("free_radius", &C::free_radius_m, "m", Range::closed(0.1, 20.0),
+              "no obstacle this close to the start or the goal"),
+        field("field_margin", &C::field_margin_m, "m", Range::closed(0.0, 100.0),
+              "the field: the start-goal box widened by this"),
+        field("band_margin", &C::band_margin_m, "m", Range::closed(0.1, 100.0),
+              "the altitude band beyond the start and goal altitudes"),
+        field("wall_thickness", &C::wall_thickness_m, "m", Range::closed(0.05, 5.0),
+              "walls of wall_gap and corridor"),
+        field("wall_overhang", &C::wall_overhang_m, "m", Range::closed(0.0, 100.0),
+              "how far walls reach beyond the field"),
+    };
+  }
+
   /// Throws InputError "<prefix>.<field> = <value>: expected ..." for a value out of range.
   void validate(const std::string& prefix = "course") const;
 };
@@ -69,6 +101,16 @@ struct CourseSettings {
   CourseConfig config;
   std::uint64_t seed = 1;    ///< the course's seed
   std::uint64_t layout = 0;  ///< which layout of the course
+
+  /// The keys of [course] besides config's (math/params.hpp).
+  static constexpr auto fields() {
+    using C = CourseSettings;
+    return std::tuple{
+        field("enabled", &C::enabled, "generate the layout"),
+        field("seed", &C::seed, "the course's seed"),
+        field("layout", &C::layout, "which layout of the course"),
+    };
+  }
 
   /// config.validate(prefix) when enabled.
   void validate(const std::string& prefix = "course") const;

@@ -86,22 +86,6 @@ int direction_half_spaces(const FlatObstacle& f, const Vec3& p_W, Vec3* n_W) {
   return np;
 }
 
-/// Throws unless lo < value <= hi and finite.
-void require_in_half_open(const std::string& field, double value, double lo, double hi) {
-  require_finite(field, value);
-  if (!(value > lo && value <= hi))
-    throw InputError(fmt::format("{} = {}: expected a value in ({}, {}]", field,
-                                 format_value(value), format_value(lo), format_value(hi)));
-}
-
-/// Throws unless lo < value < hi and finite.
-void require_in_open(const std::string& field, double value, double lo, double hi) {
-  require_finite(field, value);
-  if (!(value > lo && value < hi))
-    throw InputError(fmt::format("{} = {}: expected a value in ({}, {})", field,
-                                 format_value(value), format_value(lo), format_value(hi)));
-}
-
 /// Number of azimuths k * step in [0, 360).
 double omni_azimuth_count(double step_deg) {
   return std::ceil(360.0 / step_deg * (1.0 - kGridSlack));
@@ -114,25 +98,15 @@ double omni_elevation_count(double min_deg, double max_deg, double step_deg) {
 }  // namespace
 
 void RangeSensorConfig::validate() const {
-  if (kind != Kind::Omni && kind != Kind::DepthCamera)
-    throw InputError(
-        fmt::format("sensor.kind = {}: expected omni or depth_camera", static_cast<int>(kind)));
-  require_in_range("sensor.range_min_m", range_min_m, 0.0, 1e4);
-  require_in_half_open("sensor.range_max_m", range_max_m, 0.0, 1e4);
+  validate_fields(*this, "sensor");
   if (!(range_min_m < range_max_m))
     throw InputError(
         fmt::format("sensor.range_max_m = {}: expected a value > sensor.range_min_m = {}",
                     format_value(range_max_m), format_value(range_min_m)));
-  require_in_half_open("sensor.rate_hz", rate_hz, 0.0, 1e4);
-
-  require_in_half_open("sensor.azimuth_step_deg", azimuth_step_deg, 0.0, 360.0);
-  require_in_range("sensor.elevation_min_deg", elevation_min_deg, -90.0, 90.0);
-  require_in_range("sensor.elevation_max_deg", elevation_max_deg, -90.0, 90.0);
   if (elevation_max_deg < elevation_min_deg)
     throw InputError(fmt::format(
         "sensor.elevation_max_deg = {}: expected a value >= sensor.elevation_min_deg = {}",
         format_value(elevation_max_deg), format_value(elevation_min_deg)));
-  require_in_half_open("sensor.elevation_step_deg", elevation_step_deg, 0.0, 180.0);
   const double omni_rays =
       omni_azimuth_count(azimuth_step_deg) *
       omni_elevation_count(elevation_min_deg, elevation_max_deg, elevation_step_deg);
@@ -142,11 +116,6 @@ void RangeSensorConfig::validate() const {
         "rays, got {}",
         format_value(azimuth_step_deg), format_value(elevation_step_deg), max_ray_count,
         format_value(omni_rays)));
-
-  require_in_open("sensor.fov_h_deg", fov_h_deg, 0.0, 180.0);
-  require_in_open("sensor.fov_v_deg", fov_v_deg, 0.0, 180.0);
-  require_in_range("sensor.columns", columns, 1.0, 4096.0);
-  require_in_range("sensor.rows", rows, 1.0, 4096.0);
 }
 
 std::size_t RangeSensorConfig::ray_count() const {

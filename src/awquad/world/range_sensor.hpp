@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "awquad/math/params.hpp"
 #include "awquad/math/rotation.hpp"
 #include "awquad/world/world.hpp"
 
@@ -41,6 +42,33 @@ struct RangeSensorConfig {
   double fov_v_deg = 43.0;  ///< vertical field of view [deg], in (0, 180)
   int columns = 32;         ///< pixels across, in [1, 4096]
   int rows = 24;            ///< pixels down, in [1, 4096]
+
+  /// The [sensor] keys (math/params.hpp).
+  static constexpr auto fields() {
+    using C = RangeSensorConfig;
+    return std::tuple{
+        choice("kind", &C::kind, "omni (all-round) or depth_camera (along body +x)",
+               {{"omni", Kind::Omni}, {"depth_camera", Kind::DepthCamera}}),
+        field("range_min_m", &C::range_min_m, "m", Range::closed(0.0, 1e4), "closest reported hit"),
+        field("range_max_m", &C::range_max_m, "m", Range::half_open(0.0, 1e4),
+              "farthest reported hit"),
+        field("rate_hz", &C::rate_hz, "Hz", Range::half_open(0.0, 1e4), "scan rate"),
+        field("azimuth_step_deg", &C::azimuth_step_deg, "deg", Range::half_open(0.0, 360.0),
+              "omni: azimuth step"),
+        field("elevation_min_deg", &C::elevation_min_deg, "deg", Range::closed(-90.0, 90.0),
+              "omni: lowest row"),
+        field("elevation_max_deg", &C::elevation_max_deg, "deg", Range::closed(-90.0, 90.0),
+              "omni: highest row"),
+        field("elevation_step_deg", &C::elevation_step_deg, "deg", Range::half_open(0.0, 180.0),
+              "omni: row spacing"),
+        field("fov_h_deg", &C::fov_h_deg, "deg", Range::open(0.0, 180.0),
+              "depth camera: horizontal field of view"),
+        field("fov_v_deg", &C::fov_v_deg, "deg", Range::open(0.0, 180.0),
+              "depth camera: vertical field of view"),
+        field("columns", &C::columns, "1", Range::closed(1.0, 4096.0), "depth camera: pixels across"),
+        field("rows", &C::rows, "1", Range::closed(1.0, 4096.0), "depth camera: pixels down"),
+    };
+  }
 
   /// Throws awquad::InputError "sensor.<field> = <value>: expected ..." for the first field out of
   /// range. All fields are checked whatever the kind. The omni grid may hold at most

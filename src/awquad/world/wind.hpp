@@ -4,6 +4,7 @@
 #include <string>
 
 #include "awquad/math/error.hpp"
+#include "awquad/math/params.hpp"
 #include "awquad/math/rotation.hpp"
 
 namespace awquad::world {
@@ -20,12 +21,23 @@ struct RectangularGust {
   double t_start_s = 1.0;         ///< [s]
   double t_end_s = 3.0;           ///< [s]
 
+  /// The [wind] keys (math/params.hpp).
+  static constexpr auto fields() {
+    using W = RectangularGust;
+    return std::tuple{
+        field("enabled", &W::enabled, "false sets the force to zero"),
+        field("magnitude", &W::magnitude_N, "N", Range::closed(0.0, 1e4), "|F_ext|"),
+        field("azimuth_deg", &W::azimuth_deg, "deg", Range::closed(-720.0, 720.0),
+              "horizontal direction in W: 0 is +x, 90 is +y"),
+        field("elevation_deg", &W::elevation_deg, "deg", Range::closed(-90.0, 90.0),
+              "tilt, positive up"),
+        field("t_start", &W::t_start_s, "s", Range::at_least(0.0), "the force acts from t_start"),
+        field("t_end", &W::t_end_s, "s", Range::finite(), "until t_end (>= t_start)"),
+    };
+  }
+
   void validate(const std::string& p = "wind") const {
-    require_in_range(p + ".magnitude", magnitude_N, 0.0, 1e4);
-    require_in_range(p + ".azimuth_deg", azimuth_deg, -720.0, 720.0);
-    require_in_range(p + ".elevation_deg", elevation_deg, -90.0, 90.0);
-    require_at_least(p + ".t_start", t_start_s, 0.0);
-    require_finite(p + ".t_end", t_end_s);
+    validate_fields(*this, p);
     if (t_end_s < t_start_s)
       throw InputError(p + ".t_end = " + format_value(t_end_s) + ": expected t_end >= t_start = " +
                        format_value(t_start_s));

@@ -29,7 +29,7 @@ constexpr int kMaxDepth = 64;  // a median split halves the count: depth <= log2
 }  // namespace
 
 void GroundPlane::validate(const std::string& prefix) const {
-  require_in_range(prefix + ".z", z_m, -kMaxCoordinate_m, kMaxCoordinate_m);
+  validate_fields(*this, prefix);
 }
 
 World::World(std::vector<Obstacle> obstacles) : obstacles_(std::move(obstacles)) {

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "awquad/math/params.hpp"
 #include "awquad/math/rotation.hpp"
 #include "awquad/world/obstacle.hpp"
 #include "awquad/world/ray_batch.hpp"
@@ -24,6 +25,16 @@ namespace awquad::world {
 struct GroundPlane {
   bool enabled = false;
   double z_m = 5.0;  ///< height of the ground in W [m, z down]
+
+  /// The [ground] keys (math/params.hpp).
+  static constexpr auto fields() {
+    using G = GroundPlane;
+    return std::tuple{
+        field("enabled", &G::enabled, "add the ground"),
+        field("z", &G::z_m, "m", Range::closed(-kMaxCoordinate_m, kMaxCoordinate_m),
+              "height of the ground in W, z down"),
+    };
+  }
 
   /// Signed distance [m] from p_W to the ground (negative below it): z_m - p_W.z.
   double clearance_m(const Vec3& p_W) const { return z_m - p_W.z(); }
