@@ -21,6 +21,7 @@
 #include "awquad/control/controller_registry.hpp"
 #include "awquad/guidance/guidance.hpp"
 #include "awquad/io/scenario_file.hpp"
+#include "awquad/math/error.hpp"
 #include "support/files.hpp"
 
 namespace awquad::io {
@@ -103,7 +104,8 @@ std::vector<double> numbers_in(std::string text) {
   text = replace_all(replace_all(text, "\u2212", "-"), "`", "");
   std::vector<double> out;
   static const std::regex number(R"((-?)(π|[0-9]+(\.[0-9]*)?([eE][-+]?[0-9]+)?))");
-  for (auto it = std::sregex_iterator(text.begin(), text.end(), number); it != std::sregex_iterator(); ++it) {
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), number);
+       it != std::sregex_iterator(); ++it) {
     const std::smatch& m = *it;
     const double v = m[2] == "π" ? std::numbers::pi : std::stod(m[2].str());
     out.push_back(m[1].length() ? -v : v);
@@ -150,9 +152,30 @@ std::string code_unit(const std::string& doc_unit, bool number) {
 std::vector<std::string> quoted_in(const std::string& text) {
   std::vector<std::string> out;
   static const std::regex q("\"([^\"]*)\"");
-  for (auto it = std::sregex_iterator(text.begin(), text.end(), q); it != std::sregex_iterator(); ++it)
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), q); it != std::sregex_iterator();
+       ++it)
     out.push_back((*it)[1].str());
   return out;
+}
+
+/// The row a table would need for k (in failure messages, to copy into the docs).
+std::string suggested_row(const KeySchema& k) {
+  const auto number_text = [&] {
+    std::string t;
+    for (double v : k.default_values) t += (t.empty() ? "" : ", ") + format_value(v);
+    return k.default_values.size() > 1 ? "[" + t + "]" : t;
+  };
+  std::string range = k.range.text();
+  if (range.rfind("in ", 0) == 0) range = (k.type == "[float x3]" ? "each " : "") + range.substr(3);
+  if (k.type == "enum") {
+    range.clear();
+    for (const std::string& c : k.choices) range += (range.empty() ? "`\"" : ", `\"") + c + "\"`";
+  }
+  if (k.type == "bool" || k.type == "string") range = "–";
+  const std::string unit = k.unit.empty() ? "–" : replace_all(k.unit, "^2", "²");
+  const std::string def = k.default_values.empty() ? k.default_text : number_text();
+  return "| `" + k.name + "` | " + replace_all(k.type, "x3", "×3") + " | " + unit + " | `" + def +
+         "` | " + range + " | " + k.doc + " |";
 }
 
 /// Checks one table against declared keys; `where` names the table in failures.
@@ -168,7 +191,8 @@ void expect_table_matches(const DocTable& t, const std::vector<KeySchema>& keys,
     declared.insert(k.name);
     const auto it = rows.find(k.name);
     if (it == rows.end()) {
-      ADD_FAILURE() << where << ": no row for the declared key `" << k.name << "`";
+      ADD_FAILURE() << where << ": no row for the declared key `" << k.name << "`; e.g.\n"
+                    << suggested_row(k);
       continue;
     }
     const auto& row = *it->second;
@@ -187,7 +211,8 @@ void expect_table_matches(const DocTable& t, const std::vector<KeySchema>& keys,
     if (!k.default_values.empty()) {
       EXPECT_EQ(numbers_in(def), k.default_values) << at << ": default " << def;
     } else if (k.default_text == "unset") {
-      EXPECT_TRUE(def.rfind("unset", 0) == 0 || def.rfind("none", 0) == 0) << at << ": default " << def;
+      EXPECT_TRUE(def.rfind("unset", 0) == 0 || def.rfind("none", 0) == 0)
+          << at << ": default " << def;
     } else {
       EXPECT_EQ(unquote(def), k.default_text) << at << ": default";
     }
@@ -196,9 +221,11 @@ void expect_table_matches(const DocTable& t, const std::vector<KeySchema>& keys,
       EXPECT_EQ(quoted_in(range), k.choices) << at << ": choices " << range;
     } else if (number) {
       const std::optional<Range> r = range_in(range);
-      if (!r) ADD_FAILURE() << at << ": no range in \"" << range << "\"";
-      else EXPECT_TRUE(same_range(*r, k.range)) << at << ": range \"" << range << "\", declared "
-                                                << k.range.text();
+      if (!r)
+        ADD_FAILURE() << at << ": no range in \"" << range << "\"";
+      else
+        EXPECT_TRUE(same_range(*r, k.range))
+            << at << ": range \"" << range << "\", declared " << k.range.text();
     }
   }
   for (const auto& [key, row] : rows)
@@ -213,7 +240,9 @@ const DocTable* table_under(const std::vector<DocTable>& tables, const std::stri
   return nullptr;
 }
 
-std::string scenario_md() { return test::read_text(std::string(AWQUAD_SOURCE_DIR) + "/docs/scenario.md"); }
+std::string scenario_md() {
+  return test::read_text(std::string(AWQUAD_SOURCE_DIR) + "/docs/scenario.md");
+}
 
 TEST(Docs, ScenarioMdTablesMatchTheDeclarations) {
   const std::vector<DocTable> tables = key_tables(scenario_md());
@@ -239,7 +268,8 @@ TEST(Docs, ScenarioMdTablesMatchTheDeclarations) {
 std::vector<KeySchema> keys_of(const PartSchema& schema) {
   std::vector<KeySchema> out;
   for (const PartParam& p : schema)
-    out.push_back({p.name, "float", p.unit, Range::closed(p.min, p.max), {}, {p.default_value}, "", p.doc});
+    out.push_back(
+        {p.name, "float", p.unit, Range::closed(p.min, p.max), {}, {p.default_value}, "", p.doc});
   return out;
 }
 
@@ -276,13 +306,17 @@ TEST(Docs, TableCheckFindsEachKindOfDifference) {
       ::testing::ScopedFakeTestPartResultReporter reporter(
           ::testing::ScopedFakeTestPartResultReporter::INTERCEPT_ONLY_CURRENT_THREAD, &results);
       const std::vector<DocTable> t = key_tables("## [x]\n\n" + table);
-      if (t.size() == 1) expect_table_matches(t[0], keys, {}, "[x]");
-      else ADD_FAILURE() << "no table";
+      if (t.size() == 1)
+        expect_table_matches(t[0], keys, {}, "[x]");
+      else
+        ADD_FAILURE() << "no table";
     }
     return results.size();
   };
-  const std::string head = "| key | type | unit | default | range | meaning |\n|---|---|---|---|---|---|\n";
-  const std::string inertia = "| `inertia` | [float ×3] | kg m² | `[1, 2, 3]` | each (0, 1] | I |\n";
+  const std::string head =
+      "| key | type | unit | default | range | meaning |\n|---|---|---|---|---|---|\n";
+  const std::string inertia =
+      "| `inertia` | [float ×3] | kg m² | `[1, 2, 3]` | each (0, 1] | I |\n";
   EXPECT_EQ(failures(head + "| `mass` | float | kg | `1.01` | [1e-3, 1e4] | m |\n" + inertia), 0);
   EXPECT_EQ(failures(head + "| `mass` | float | g | `1.01` | [1e-3, 1e4] | m |\n" + inertia), 1);
   EXPECT_EQ(failures(head + "| `mass` | float | kg | `1.02` | [1e-3, 1e4] | m |\n" + inertia), 1);
@@ -290,9 +324,11 @@ TEST(Docs, TableCheckFindsEachKindOfDifference) {
   EXPECT_EQ(failures(head + "| `mass` | float | kg | `1.01` | [1e-3, 1e5] | m |\n" + inertia), 1);
   EXPECT_EQ(failures(head + inertia), 1);
   EXPECT_EQ(failures(head + "| `mass` | float | kg | `1.01` | [1e-3, 1e4] | m |\n" + inertia +
-                     "| `extra` | float | kg | `1` | [0, 1] | ? |\n"), 1);
+                     "| `extra` | float | kg | `1` | [0, 1] | ? |\n"),
+            1);
   EXPECT_EQ(failures(head + "| `mass` | float | kg | `1.01` | [1e-3, 1e4] | m |\n" +
-                     "| `inertia` | [float ×3] | kg m² | `[1, 2, 4]` | each (0, 1] | I |\n"), 1);
+                     "| `inertia` | [float ×3] | kg m² | `[1, 2, 4]` | each (0, 1] | I |\n"),
+            1);
 }
 
 }  // namespace

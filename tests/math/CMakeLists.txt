@@ -1,1 +1,1 @@
-awquad_add_test(math SOURCES test_math.cpp DEPS awquad::math)
+awquad_add_test(math SOURCES test_math.cpp test_params.cpp DEPS awquad::math)

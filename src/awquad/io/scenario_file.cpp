@@ -387,8 +387,10 @@ class Describer {
         k.default_values = {d.x(), d.y(), d.z()};
       } else if constexpr (std::is_same_v<T, std::optional<double>>) {
         k.type = "float";
-        if (d) k.default_values = {*d};
-        else k.default_text = "unset";
+        if (d)
+          k.default_values = {*d};
+        else
+          k.default_text = "unset";
       } else if constexpr (std::is_same_v<T, bool>) {
         k.type = "bool";
         k.default_text = d ? "true" : "false";
@@ -414,8 +416,10 @@ void visit_fields(V& v, S& s) {
     v.declared(s);
   } else {
     for_each_field<S>([&](const auto& f) {
-      if constexpr (requires { f.choices; }) v.enumeration(f.name, s.*f.member, f.choices);
-      else v(f.name, s.*f.member);
+      if constexpr (requires { f.choices; })
+        v.enumeration(f.name, s.*f.member, f.choices);
+      else
+        v(f.name, s.*f.member);
     });
   }
 }
@@ -544,50 +548,11 @@ void visit_common(V& v, sim::Scenario& sc) {
     s("linear", sc.drag.linear_N_s_m);
     s("quadratic", sc.drag.quadratic_N_s2_m2);
   });
-  v.section("turbulence", [&](auto& s) {
-    using P = world::DrydenConfig::Parameters;
-    auto& d = sc.turbulence;
-    s("enabled", d.enabled);
-    s.enumeration("parameters", d.parameters,
-                  EnumNames<P>{{"low_altitude", P::LowAltitude}, {"direct", P::Direct}});
-    s("altitude", d.altitude_m);
-    s("w20", d.w20_m_s);
-    s("sigma", d.sigma_m_s);
-    s("length", d.length_m);
-    s("airspeed", d.airspeed_m_s);
-    s("azimuth_deg", d.azimuth_deg);
-    s("seed", d.seed);
-  });
-  v.section("gust_1cos", [&](auto& s) {
-    using G = world::OneCosineGust;
-    auto& g = sc.gust_1cos;
-    s("enabled", g.enabled);
-    s.enumeration("shape", g.shape,
-                  EnumNames<G::Shape>{{"full_cycle", G::Shape::FullCycle}, {"ramp", G::Shape::Ramp}});
-    s.enumeration("acts_as", g.acts_as,
-                  EnumNames<G::ActsAs>{{"wind_velocity", G::ActsAs::WindVelocity},
-                                       {"force", G::ActsAs::Force}});
-    s("amplitude_m_s", g.amplitude_m_s);
-    s("amplitude_N", g.amplitude_N);
-    s("length", g.length_m);
-    s("speed", g.speed_m_s);
-    s("t_start", g.t_start_s);
-    s("azimuth_deg", g.azimuth_deg);
-    s("elevation_deg", g.elevation_deg);
-  });
+  v.section("turbulence", [&](auto& s) { visit_fields(s, sc.turbulence); });
+  v.section("gust_1cos", [&](auto& s) { visit_fields(s, sc.gust_1cos); });
   v.section("noise", [&](auto& s) {
-    s.section("range", [&](auto& r) {
-      r("sigma", sc.range_noise.range_sigma_m);
-      r("dropout", sc.range_noise.dropout_probability);
-      r("seed", sc.range_noise.seed);
-    });
-    s.section("state", [&](auto& r) {
-      r("position_sigma", sc.state_noise.position_sigma_m);
-      r("velocity_sigma", sc.state_noise.velocity_sigma_m_s);
-      r("attitude_sigma", sc.state_noise.attitude_sigma_rad);
-      r("rate_sigma", sc.state_noise.rate_sigma_rad_s);
-      r("seed", sc.state_noise.seed);
-    });
+    s.section("range", [&](auto& r) { visit_fields(r, sc.range_noise); });
+    s.section("state", [&](auto& r) { visit_fields(r, sc.state_noise); });
   });
   v.section("course", [&](auto& s) {  // docs/course.md
     visit_fields(s, sc.course);

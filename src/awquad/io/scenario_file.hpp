@@ -45,15 +45,16 @@ sim::Scenario paper_pillar_scenario(const std::vector<Override>& overrides = {})
 std::string_view paper_pillar_scenario_toml();
 
 /// One key of a scenario section declared by its struct's fields() (math/params.hpp), with
-/// its default: what docs/scenario.md's tables show (test Docs.ScenarioMdTablesMatchTheDeclarations).
+/// its default: what docs/scenario.md's tables show (test
+/// Docs.ScenarioMdTablesMatchTheDeclarations).
 struct KeySchema {
   std::string name;
   std::string type;  ///< "float", "integer", "bool", "string", "enum" or "[float x3]"
   std::string unit;  ///< ASCII SI unit, "1" dimensionless, "" for bool, string, enum
   Range range;       ///< of a number (each element of an array)
-  std::vector<std::string> choices;   ///< an enum's names
-  std::vector<double> default_values; ///< a number's default (three for an array)
-  std::string default_text;  ///< the default of a bool, string or enum as TOML; "unset"
+  std::vector<std::string> choices;    ///< an enum's names
+  std::vector<double> default_values;  ///< a number's default (three for an array)
+  std::string default_text;            ///< the default of a bool, string or enum as TOML; "unset"
   std::string doc;
 };
 /// A section ("vehicle", "noise.range", "" for the top level): its declared keys, in

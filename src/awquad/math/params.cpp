@@ -22,8 +22,8 @@ std::string Range::text() const {
 void require_in(std::string_view field, double value, const Range& range) {
   require_finite(field, value);
   if (!range.contains(value))
-    throw InputError(fmt::format("{} = {}: expected a value {}", field, format_value(value),
-                                 range.text()));
+    throw InputError(
+        fmt::format("{} = {}: expected a value {}", field, format_value(value), range.text()));
 }
 
 namespace detail {

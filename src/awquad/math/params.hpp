@@ -131,7 +131,9 @@ constexpr auto choice(const char* name, std::optional<E> S::*member, const char*
 
 /// Whether S declares its fields.
 template <class S>
-concept DeclaresFields = requires { S::fields(); };
+concept DeclaresFields = requires {
+  S::fields();
+};
 
 /// Calls f(field) for each declared field of S, in declaration order.
 template <DeclaresFields S, class F>
@@ -173,9 +175,10 @@ void validate_field(const S& s, const Field<S, T>& f, std::string_view prefix) {
   } else if constexpr (std::is_same_v<T, std::optional<double>>) {
     if (v) require_in(detail::field_key(prefix, f.name), *v, f.range);
   } else {
-    static_assert(std::is_same_v<T, bool> || std::is_same_v<T, std::string> ||
-                      std::is_same_v<T, std::uint64_t>,
-                  "a declared field is a double, int, Vec3, optional<double>, bool, string or seed");
+    static_assert(
+        std::is_same_v<T, bool> || std::is_same_v<T, std::string> ||
+            std::is_same_v<T, std::uint64_t>,
+        "a declared field is a double, int, Vec3, optional<double>, bool, string or seed");
   }
 }
 template <class S, class M, class E, std::size_t N>

@@ -20,9 +20,7 @@ void SimulationSettings::validate(const std::string& p) const {
                      " s to be a whole multiple (>= 1) of dt = " + format_value(dt_s) + " s");
 }
 
-void StallSettings::validate(const std::string& p) const {
-  validate_fields(*this, p);
-}
+void StallSettings::validate(const std::string& p) const { validate_fields(*this, p); }
 
 int SimulationSettings::substeps() const {
   return static_cast<int>(std::lround(control_dt() / dt_s));

@@ -53,7 +53,8 @@ struct SimulationSettings {
         field("max_rate", &S::max_rate_rad_s, "rad/s", Range::half_open(0.0, 1e6),
               "runaway bound on |omega|"),
         field("max_distance", &S::max_distance_m, "m",
-              Range::half_open(0.0, 10.0 * world::kMaxCoordinate_m), "runaway bound on |p - start|"),
+              Range::half_open(0.0, 10.0 * world::kMaxCoordinate_m),
+              "runaway bound on |p - start|"),
     };
   }
 

@@ -9,23 +9,7 @@
 
 namespace awquad::world {
 
-void OneCosineGust::validate(const std::string& p) const {
-  if (shape != Shape::FullCycle && shape != Shape::Ramp)
-    throw InputError(
-        fmt::format("{}.shape = {}: expected full_cycle or ramp", p, static_cast<int>(shape)));
-  if (acts_as != ActsAs::WindVelocity && acts_as != ActsAs::Force)
-    throw InputError(fmt::format("{}.acts_as = {}: expected wind_velocity or force", p,
-                                 static_cast<int>(acts_as)));
-  require_in_range(p + ".amplitude_m_s", amplitude_m_s, 0.0, 100.0);
-  require_in_range(p + ".amplitude_N", amplitude_N, 0.0, 1e4);
-  require_greater(p + ".length", length_m, 0.0);
-  require_in_range(p + ".length", length_m, 0.0, 1e5);
-  require_greater(p + ".speed", speed_m_s, 0.0);
-  require_in_range(p + ".speed", speed_m_s, 0.0, 1000.0);
-  require_at_least(p + ".t_start", t_start_s, 0.0);
-  require_in_range(p + ".azimuth_deg", azimuth_deg, -720.0, 720.0);
-  require_in_range(p + ".elevation_deg", elevation_deg, -90.0, 90.0);
-}
+void OneCosineGust::validate(const std::string& p) const { validate_fields(*this, p); }
 
 Vec3 OneCosineGust::direction_W() const {
   return direction_from_azimuth_elevation_deg(azimuth_deg, elevation_deg);

@@ -17,6 +17,7 @@
 ///     rectangular force gust (f_ext_W).
 #include <string>
 
+#include "awquad/math/params.hpp"
 #include "awquad/math/rotation.hpp"
 
 namespace awquad::world {
@@ -35,6 +36,30 @@ struct OneCosineGust {
   double t_start_s = 1.0;      ///< t0, gust onset [s], >= 0
   double azimuth_deg = 90.0;   ///< [deg], in [-720, 720]
   double elevation_deg = 0.0;  ///< [deg], in [-90, 90]
+
+  /// The [gust_1cos] keys (math/params.hpp).
+  static constexpr auto fields() {
+    using G = OneCosineGust;
+    return std::tuple{
+        field("enabled", &G::enabled, "add the gust"),
+        choice("shape", &G::shape, "up and down again, or up and staying",
+               {{"full_cycle", Shape::FullCycle}, {"ramp", Shape::Ramp}}),
+        choice("acts_as", &G::acts_as, "a wind velocity (needs [drag]) or a force",
+               {{"wind_velocity", ActsAs::WindVelocity}, {"force", ActsAs::Force}}),
+        field("amplitude_m_s", &G::amplitude_m_s, "m/s", Range::closed(0.0, 100.0),
+              "V_m, used as a wind velocity"),
+        field("amplitude_N", &G::amplitude_N, "N", Range::closed(0.0, 1e4), "F_m, used as a force"),
+        field("length", &G::length_m, "m", Range::half_open(0.0, 1e5),
+              "d_m, the build-up distance"),
+        field("speed", &G::speed_m_s, "m/s", Range::half_open(0.0, 1000.0),
+              "speed of the gust past the vehicle"),
+        field("t_start", &G::t_start_s, "s", Range::at_least(0.0), "onset"),
+        field("azimuth_deg", &G::azimuth_deg, "deg", Range::closed(-720.0, 720.0),
+              "horizontal direction in W"),
+        field("elevation_deg", &G::elevation_deg, "deg", Range::closed(-90.0, 90.0),
+              "tilt, positive up"),
+    };
+  }
 
   /// Throws InputError "<prefix>.<field> = <value>: expected ..." for a value out of range.
   void validate(const std::string& prefix = "gust_1cos") const;

@@ -8,10 +8,7 @@
 
 namespace awquad::world {
 
-void RangeNoiseConfig::validate(const std::string& prefix) const {
-  require_in_range(prefix + ".sigma", range_sigma_m, 0.0, 100.0);
-  require_in_range(prefix + ".dropout", dropout_probability, 0.0, 1.0);
-}
+void RangeNoiseConfig::validate(const std::string& prefix) const { validate_fields(*this, prefix); }
 
 RangeNoise::RangeNoise(const RangeNoiseConfig& config) : config_(config), rng_(config.seed) {
   config_.validate();
@@ -36,12 +33,7 @@ void RangeNoise::apply(std::vector<Vec3>& hits_B, std::uint64_t scan_index) {
   hits_B.resize(kept);  // shrinking never allocates
 }
 
-void StateNoiseConfig::validate(const std::string& prefix) const {
-  require_in_range(prefix + ".position_sigma", position_sigma_m, 0.0, 100.0);
-  require_in_range(prefix + ".velocity_sigma", velocity_sigma_m_s, 0.0, 100.0);
-  require_in_range(prefix + ".attitude_sigma", attitude_sigma_rad, 0.0, 1.0);
-  require_in_range(prefix + ".rate_sigma", rate_sigma_rad_s, 0.0, 100.0);
-}
+void StateNoiseConfig::validate(const std::string& prefix) const { validate_fields(*this, prefix); }
 
 StateNoise::StateNoise(const StateNoiseConfig& config) : config_(config), rng_(config.seed) {
   config_.validate();

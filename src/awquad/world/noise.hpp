@@ -24,6 +24,7 @@
 #include <string>
 #include <vector>
 
+#include "awquad/math/params.hpp"
 #include "awquad/math/rotation.hpp"
 #include "awquad/model/rigid_body.hpp"
 
@@ -33,6 +34,18 @@ struct RangeNoiseConfig {
   double range_sigma_m = 0.0;        ///< sigma_r, range noise standard deviation [m], in [0, 100]
   double dropout_probability = 0.0;  ///< p, probability a hit is lost [-], in [0, 1]
   std::uint64_t seed = 11;           ///< seed of the std::mt19937_64
+
+  /// The [noise.range] keys (math/params.hpp).
+  static constexpr auto fields() {
+    using N = RangeNoiseConfig;
+    return std::tuple{
+        field("sigma", &N::range_sigma_m, "m", Range::closed(0.0, 100.0),
+              "range noise standard deviation"),
+        field("dropout", &N::dropout_probability, "1", Range::closed(0.0, 1.0),
+              "probability a hit is lost"),
+        field("seed", &N::seed, "seed of the generator"),
+    };
+  }
 
   bool enabled() const { return range_sigma_m > 0.0 || dropout_probability > 0.0; }
   /// Throws InputError "<prefix>.<field> = <value>: expected ..." for a value out of range.
@@ -62,6 +75,22 @@ struct StateNoiseConfig {
   double attitude_sigma_rad = 0.0;  ///< sigma_att per body axis [rad], in [0, 1]
   double rate_sigma_rad_s = 0.0;    ///< sigma_omega per axis of omega_B [rad/s], in [0, 100]
   std::uint64_t seed = 13;          ///< seed of the std::mt19937_64
+
+  /// The [noise.state] keys (math/params.hpp).
+  static constexpr auto fields() {
+    using N = StateNoiseConfig;
+    return std::tuple{
+        field("position_sigma", &N::position_sigma_m, "m", Range::closed(0.0, 100.0),
+              "standard deviation per axis of p_W"),
+        field("velocity_sigma", &N::velocity_sigma_m_s, "m/s", Range::closed(0.0, 100.0),
+              "standard deviation per axis of v_W"),
+        field("attitude_sigma", &N::attitude_sigma_rad, "rad", Range::closed(0.0, 1.0),
+              "standard deviation per body axis of the attitude"),
+        field("rate_sigma", &N::rate_sigma_rad_s, "rad/s", Range::closed(0.0, 100.0),
+              "standard deviation per axis of omega_B"),
+        field("seed", &N::seed, "seed of the generator"),
+    };
+  }
 
   bool enabled() const {
     return position_sigma_m > 0.0 || velocity_sigma_m_s > 0.0 || attitude_sigma_rad > 0.0 ||

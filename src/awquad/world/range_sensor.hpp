@@ -65,7 +65,8 @@ struct RangeSensorConfig {
               "depth camera: horizontal field of view"),
         field("fov_v_deg", &C::fov_v_deg, "deg", Range::open(0.0, 180.0),
               "depth camera: vertical field of view"),
-        field("columns", &C::columns, "1", Range::closed(1.0, 4096.0), "depth camera: pixels across"),
+        field("columns", &C::columns, "1", Range::closed(1.0, 4096.0),
+              "depth camera: pixels across"),
         field("rows", &C::rows, "1", Range::closed(1.0, 4096.0), "depth camera: pixels down"),
     };
   }

@@ -50,21 +50,7 @@ double dryden_transverse_correlation(double tau_s, double T_s) {
   return std::exp(-x) * (1.0 - 0.5 * x);
 }
 
-void DrydenConfig::validate(const std::string& prefix) const {
-  if (parameters != Parameters::LowAltitude && parameters != Parameters::Direct)
-    throw InputError(fmt::format("{}.parameters = {}: expected low_altitude or direct", prefix,
-                                 static_cast<int>(parameters)));
-  require_in_range(prefix + ".altitude", altitude_m, 10.0 * kFtToM, 1000.0 * kFtToM);
-  require_in_range(prefix + ".w20", w20_m_s, 0.0, 100.0);
-  for (int i = 0; i < 3; ++i) {
-    require_in_range(fmt::format("{}.sigma[{}]", prefix, i), sigma_m_s[i], 0.0, 100.0);
-    require_greater(fmt::format("{}.length[{}]", prefix, i), length_m[i], 0.0);
-    require_in_range(fmt::format("{}.length[{}]", prefix, i), length_m[i], 0.0, 1e5);
-  }
-  require_greater(prefix + ".airspeed", airspeed_m_s, 0.0);
-  require_in_range(prefix + ".airspeed", airspeed_m_s, 0.0, 1000.0);
-  require_in_range(prefix + ".azimuth_deg", azimuth_deg, -720.0, 720.0);
-}
+void DrydenConfig::validate(const std::string& prefix) const { validate_fields(*this, prefix); }
 
 Vec3 DrydenConfig::sigma() const {
   return parameters == Parameters::LowAltitude ? dryden_low_altitude_sigma(altitude_m, w20_m_s)

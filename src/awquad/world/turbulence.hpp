@@ -36,6 +36,7 @@
 #include <random>
 #include <string>
 
+#include "awquad/math/params.hpp"
 #include "awquad/math/rotation.hpp"
 
 namespace awquad::world {
@@ -57,6 +58,29 @@ struct DrydenConfig {
   double airspeed_m_s = 5.0;
   double azimuth_deg = 0.0;  ///< direction of the mean wind (u axis) in W, 0 = +x, 90 = +y [deg]
   std::uint64_t seed = 7;    ///< seed of the generator's std::mt19937_64
+
+  /// The [turbulence] keys (math/params.hpp).
+  static constexpr auto fields() {
+    using D = DrydenConfig;
+    return std::tuple{
+        field("enabled", &D::enabled, "add Dryden turbulence to the wind velocity"),
+        choice("parameters", &D::parameters, "intensities and lengths from the altitude, or given",
+               {{"low_altitude", Parameters::LowAltitude}, {"direct", Parameters::Direct}}),
+        field("altitude", &D::altitude_m, "m", Range::closed(10.0 * 0.3048, 1000.0 * 0.3048),
+              "low_altitude: height above ground (10 .. 1000 ft)"),
+        field("w20", &D::w20_m_s, "m/s", Range::closed(0.0, 100.0),
+              "low_altitude: mean wind at 20 ft"),
+        field("sigma", &D::sigma_m_s, "m/s", Range::closed(0.0, 100.0),
+              "direct: intensities (sigma_u, sigma_v, sigma_w)"),
+        field("length", &D::length_m, "m", Range::half_open(0.0, 1e5),
+              "direct: scale lengths (L_u, L_v, L_w)"),
+        field("airspeed", &D::airspeed_m_s, "m/s", Range::half_open(0.0, 1000.0),
+              "speed of the frozen field past the vehicle"),
+        field("azimuth_deg", &D::azimuth_deg, "deg", Range::closed(-720.0, 720.0),
+              "direction of the mean wind in W"),
+        field("seed", &D::seed, "seed of the generator"),
+    };
+  }
 
   /// Throws InputError "<prefix>.<field> = <value>: expected ..." for a value out of range.
   void validate(const std::string& prefix = "turbulence") const;

@@ -28,9 +28,7 @@ constexpr int kMaxDepth = 64;  // a median split halves the count: depth <= log2
 
 }  // namespace
 
-void GroundPlane::validate(const std::string& prefix) const {
-  validate_fields(*this, prefix);
-}
+void GroundPlane::validate(const std::string& prefix) const { validate_fields(*this, prefix); }
 
 World::World(std::vector<Obstacle> obstacles) : obstacles_(std::move(obstacles)) {
   for (std::size_t i = 0; i < obstacles_.size(); ++i)
