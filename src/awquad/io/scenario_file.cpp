@@ -558,13 +558,7 @@ void visit_common(V& v, sim::Scenario& sc) {
     visit_fields(s, sc.course);
     visit_fields(s, sc.course.config);
   });
-  v.section("design", [&](auto& s) {
-    s.enumeration("gains", sc.gain_design.source,
-                  EnumNames<sim::GainSource>{{"scenario", sim::GainSource::Scenario},
-                                             {"design", sim::GainSource::Design}});
-    s("fixed_K_omega_attitude", sc.gain_design.fixed_K_omega_attitude);
-    s("fixed_K_omega_thrust", sc.gain_design.fixed_K_omega_thrust);
-  });
+  v.section("design", [&](auto& s) { visit_fields(s, sc.gain_design); });
 }
 
 world::Obstacle read_obstacle(Reader& r) {

@@ -20,6 +20,8 @@ void SimulationSettings::validate(const std::string& p) const {
                      " s to be a whole multiple (>= 1) of dt = " + format_value(dt_s) + " s");
 }
 
+void GainDesignSettings::validate(const std::string& p) const { validate_fields(*this, p); }
+
 void StallSettings::validate(const std::string& p) const { validate_fields(*this, p); }
 
 int SimulationSettings::substeps() const {
@@ -66,12 +68,7 @@ void Scenario::validate() const {
   state_noise.validate("noise.state");
   // The design's own bounds on K_omega (design::VariableBounds): a value outside them has no
   // solution (and far outside it, e.g. 1e6, the solver diverges).
-  if (gain_design.fixed_K_omega_attitude)
-    require_in_range("design.fixed_K_omega_attitude", *gain_design.fixed_K_omega_attitude,
-                     design::kDesignVariableLower, design::kDesignVariableUpper);
-  if (gain_design.fixed_K_omega_thrust)
-    require_in_range("design.fixed_K_omega_thrust", *gain_design.fixed_K_omega_thrust,
-                     design::kDesignVariableLower, design::kDesignVariableUpper);
+  gain_design.validate("design");
   for (int i = 0; i < 3; ++i) {
     require_in_range("mission.start[" + std::to_string(i) + "]", start_W[i],
                      -world::kMaxCoordinate_m, world::kMaxCoordinate_m);

@@ -10,6 +10,7 @@
 #include "awquad/actuation/allocator.hpp"
 #include "awquad/control/awc_controller.hpp"
 #include "awquad/control/controller_registry.hpp"
+#include "awquad/design/conditions.hpp"
 #include "awquad/guidance/guidance.hpp"
 #include "awquad/model/aerodynamics.hpp"
 #include "awquad/model/rotor_dynamics.hpp"
@@ -126,6 +127,24 @@ struct GainDesignSettings {
   GainSource source = GainSource::Scenario;
   std::optional<double> fixed_K_omega_attitude;  ///< fix K_omega_i in (21), e.g. 0.9605
   std::optional<double> fixed_K_omega_thrust;    ///< fix K_omega (z) in (40), e.g. 0.9019
+
+  /// The [design] keys (math/params.hpp); the K_omega ranges are the design's own bounds
+  /// (design::VariableBounds): outside them (21) and (40) have no solution.
+  static constexpr auto fields() {
+    using G = GainDesignSettings;
+    constexpr Range bounds =
+        Range::closed(design::kDesignVariableLower, design::kDesignVariableUpper);
+    return std::tuple{
+        choice("gains", &G::source, "the [gains] section, or designed by LMIs (21) and (40)",
+               {{"scenario", GainSource::Scenario}, {"design", GainSource::Design}}),
+        field("fixed_K_omega_attitude", &G::fixed_K_omega_attitude, "N m s/rad", bounds,
+              "fix K_omega_i in (21)"),
+        field("fixed_K_omega_thrust", &G::fixed_K_omega_thrust, "1/s", bounds,
+              "fix K_omega of (40)"),
+    };
+  }
+  /// Throws InputError "<prefix>.<field> = <value>: expected ..." for a value out of range.
+  void validate(const std::string& prefix = "design") const;
 };
 
 /// A pluggable part named by a scenario: `[controller] kind = "..."` with `[controller.params]`
