@@ -6,6 +6,7 @@
 #include <string>
 
 #include "awquad/control/antiwindup.hpp"
+#include "awquad/math/params.hpp"
 
 namespace awquad::sim {
 
@@ -42,6 +43,16 @@ struct MetricSettings {
   /// convergence time runs from there to arrival [m] (a radius below simulation.arrival_radius
   /// counts as that radius).
   double convergence_radius_m = 0.5;
+
+  /// The [metrics] keys (math/params.hpp).
+  static constexpr auto fields() {
+    using S = MetricSettings;
+    return std::tuple{
+        field("convergence_radius", &S::convergence_radius_m, "m", Range::closed(1e-3, 1e3),
+              "the last approach starts within this distance of the goal"),
+    };
+  }
+
   /// Throws InputError "<prefix>.convergence_radius = ...: expected ..." out of [1e-3, 1e3].
   void validate(const std::string& prefix = "metrics") const;
 };

@@ -12,17 +12,7 @@
 namespace awquad::sim {
 
 void SimulationSettings::validate(const std::string& p) const {
-  require_in_range(p + ".dt", dt_s, 1e-6, 0.1);
-  require_in_range(p + ".control_rate_hz", control_rate_hz, 1.0, 1e6);
-  require_in_range(p + ".duration", duration_s, 1e-6, 1e5);
-  require_in_range(p + ".arrival_radius", arrival_radius_m, 0.0, 1e3);
-  require_in_range(p + ".collision_radius", collision_radius_m, 0.0, 1e3);
-  require_greater(p + ".max_speed", max_speed_m_s, 0.0);
-  require_in_range(p + ".max_speed", max_speed_m_s, 0.0, 1e6);
-  require_greater(p + ".max_rate", max_rate_rad_s, 0.0);
-  require_in_range(p + ".max_rate", max_rate_rad_s, 0.0, 1e6);
-  require_greater(p + ".max_distance", max_distance_m, 0.0);
-  require_in_range(p + ".max_distance", max_distance_m, 0.0, 10.0 * world::kMaxCoordinate_m);
+  validate_fields(*this, p);
   const double ratio = control_dt() / dt_s;
   if (std::abs(ratio - std::round(ratio)) > 1e-9 * ratio || std::round(ratio) < 1.0)
     throw InputError(p + ".control_rate_hz = " + format_value(control_rate_hz) +
@@ -30,15 +20,11 @@ void SimulationSettings::validate(const std::string& p) const {
                      " s to be a whole multiple (>= 1) of dt = " + format_value(dt_s) + " s");
 }
 
-void StallSettings::validate(const std::string& p) const {
-  require_in_range(p + ".window", window_s, 1e-3, 1e5);
-  require_in_range(p + ".min_progress", min_progress_m, 0.0, 1e3);
-  require_in_range(p + ".roam_radius", roam_radius_m, 1e-3, 1e5);
-}
+void GainDesignSettings::validate(const std::string& p) const { validate_fields(*this, p); }
 
-void MetricSettings::validate(const std::string& p) const {
-  require_in_range(p + ".convergence_radius", convergence_radius_m, 1e-3, 1e3);
-}
+void StallSettings::validate(const std::string& p) const { validate_fields(*this, p); }
+
+void MetricSettings::validate(const std::string& p) const { validate_fields(*this, p); }
 
 int SimulationSettings::substeps() const {
   return static_cast<int>(std::lround(control_dt() / dt_s));
@@ -85,12 +71,7 @@ void Scenario::validate() const {
   state_noise.validate("noise.state");
   // The design's own bounds on K_omega (design::VariableBounds): a value outside them has no
   // solution (and far outside it, e.g. 1e6, the solver diverges).
-  if (gain_design.fixed_K_omega_attitude)
-    require_in_range("design.fixed_K_omega_attitude", *gain_design.fixed_K_omega_attitude,
-                     design::kDesignVariableLower, design::kDesignVariableUpper);
-  if (gain_design.fixed_K_omega_thrust)
-    require_in_range("design.fixed_K_omega_thrust", *gain_design.fixed_K_omega_thrust,
-                     design::kDesignVariableLower, design::kDesignVariableUpper);
+  gain_design.validate("design");
   for (int i = 0; i < 3; ++i) {
     require_in_range("mission.start[" + std::to_string(i) + "]", start_W[i],
                      -world::kMaxCoordinate_m, world::kMaxCoordinate_m);

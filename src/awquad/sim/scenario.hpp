@@ -10,6 +10,7 @@
 #include "awquad/actuation/allocator.hpp"
 #include "awquad/control/awc_controller.hpp"
 #include "awquad/control/controller_registry.hpp"
+#include "awquad/design/conditions.hpp"
 #include "awquad/guidance/guidance.hpp"
 #include "awquad/model/aerodynamics.hpp"
 #include "awquad/model/rotor_dynamics.hpp"
@@ -36,6 +37,29 @@ struct SimulationSettings {
   double max_rate_rad_s = 200.0;    ///< runaway bound on |omega| [rad/s] -> outcome diverged
   double max_distance_m = 1000.0;   ///< runaway bound on |p - start| [m] -> outcome diverged
 
+  /// The [simulation] keys (math/params.hpp).
+  static constexpr auto fields() {
+    using S = SimulationSettings;
+    return std::tuple{
+        field("dt", &S::dt_s, "s", Range::closed(1e-6, 0.1), "RK4 step of the plant"),
+        field("control_rate_hz", &S::control_rate_hz, "Hz", Range::closed(1.0, 1e6),
+              "rate of guidance, controller and actuators"),
+        field("duration", &S::duration_s, "s", Range::closed(1e-6, 1e5), "simulated time"),
+        field("arrival_radius", &S::arrival_radius_m, "m", Range::closed(0.0, 1e3),
+              "arrived when |p - goal| <= this"),
+        field("stop_at_arrival", &S::stop_at_arrival, "end the run at arrival"),
+        field("collision_radius", &S::collision_radius_m, "m", Range::closed(0.0, 1e3),
+              "the vehicle radius"),
+        field("max_speed", &S::max_speed_m_s, "m/s", Range::half_open(0.0, 1e6),
+              "runaway bound on |v|"),
+        field("max_rate", &S::max_rate_rad_s, "rad/s", Range::half_open(0.0, 1e6),
+              "runaway bound on |omega|"),
+        field("max_distance", &S::max_distance_m, "m",
+              Range::half_open(0.0, 10.0 * world::kMaxCoordinate_m),
+              "runaway bound on |p - start|"),
+    };
+  }
+
   void validate(const std::string& prefix = "simulation") const;
   /// Number of RK4 steps per control period.
   int substeps() const;
@@ -56,6 +80,20 @@ struct StallSettings {
   /// Moving farther than this from where the window began restarts it: a detour is not a
   /// stall [m] (docs/course.md, "Choosing the stall rule").
   double roam_radius_m = 1.0;
+
+  /// The [stall] keys (math/params.hpp).
+  static constexpr auto fields() {
+    using S = StallSettings;
+    return std::tuple{
+        field("enabled", &S::enabled, "detect stalls"),
+        field("window", &S::window_s, "s", Range::closed(1e-3, 1e5),
+              "time allowed without progress"),
+        field("min_progress", &S::min_progress_m, "m", Range::closed(0.0, 1e3),
+              "how much nearer the goal counts as progress"),
+        field("roam_radius", &S::roam_radius_m, "m", Range::closed(1e-3, 1e5),
+              "moving farther than this from where the window began restarts it"),
+    };
+  }
 
   /// Throws InputError "<prefix>.window = ...: expected ..." for a value out of range.
   void validate(const std::string& prefix = "stall") const;
@@ -96,6 +134,24 @@ struct GainDesignSettings {
   GainSource source = GainSource::Scenario;
   std::optional<double> fixed_K_omega_attitude;  ///< fix K_omega_i in (21), e.g. 0.9605
   std::optional<double> fixed_K_omega_thrust;    ///< fix K_omega (z) in (40), e.g. 0.9019
+
+  /// The [design] keys (math/params.hpp); the K_omega ranges are the design's own bounds
+  /// (design::VariableBounds): outside them (21) and (40) have no solution.
+  static constexpr auto fields() {
+    using G = GainDesignSettings;
+    constexpr Range bounds =
+        Range::closed(design::kDesignVariableLower, design::kDesignVariableUpper);
+    return std::tuple{
+        choice("gains", &G::source, "the [gains] section, or designed by LMIs (21) and (40)",
+               {{"scenario", GainSource::Scenario}, {"design", GainSource::Design}}),
+        field("fixed_K_omega_attitude", &G::fixed_K_omega_attitude, "N m s/rad", bounds,
+              "fix K_omega_i in (21)"),
+        field("fixed_K_omega_thrust", &G::fixed_K_omega_thrust, "1/s", bounds,
+              "fix K_omega of (40)"),
+    };
+  }
+  /// Throws InputError "<prefix>.<field> = <value>: expected ..." for a value out of range.
+  void validate(const std::string& prefix = "design") const;
 };
 
 /// A pluggable part named by a scenario: `[controller] kind = "..."` with `[controller.params]`
