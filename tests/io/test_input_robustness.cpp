@@ -15,6 +15,7 @@
 #include "awquad/sim/trace.hpp"
 #include "awquad/math/error.hpp"
 #include "awquad/math/user_text.hpp"
+#include "support/errors.hpp"
 #include "support/files.hpp"
 
 namespace awquad::io {
@@ -22,14 +23,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(no InputError)";
-}
+std::string error_of(const std::function<void()>& f) { return test::input_error_of(f, "(no InputError)"); }
 
 std::string paper_error(const std::vector<std::string>& sets) {
   std::vector<Override> ov;

@@ -19,6 +19,7 @@
 #include "awquad/run/memory_plan.hpp"
 #include "awquad/run/outputs.hpp"
 #include "awquad/sim/trace.hpp"
+#include "support/errors.hpp"
 #include "support/files.hpp"
 
 namespace awquad::run {
@@ -26,14 +27,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+std::string error_of(const std::function<void()>& f) { return test::input_error_of(f, ""); }
 
 sim::Scenario short_paper(double duration_s = 2.0) {
   return io::paper_scenario({{"simulation.duration", format_value(duration_s)}});
