@@ -568,6 +568,15 @@ TEST(Bench, ProbesDoTheirWorkAndReportTheUnitsCounted) {
   testing::internal::CaptureStdout();
   EXPECT_EQ(awquad::study::run_probe("paper-ray"), 0);
   EXPECT_EQ(testing::internal::GetCapturedStdout(), "units 756504\n");
+  // The planner's probe flies the bench scene's case 3 with grid_astar for the whole 30 s
+  // (30 001 control steps: no fault ends it early) and counts those steps.
+  testing::internal::CaptureStdout();
+  testing::internal::CaptureStderr();
+  EXPECT_EQ(awquad::study::run_probe("planner-step"), 0);
+  EXPECT_EQ(testing::internal::GetCapturedStdout(), "units 30001\n");
+  EXPECT_NE(testing::internal::GetCapturedStderr().find("probe planner-step"), std::string::npos);
+  const sim::Scenario planner = awquad::study::planner_scenario();
+  EXPECT_EQ(planner.guidance_choice.kind, "grid_astar");
   testing::internal::CaptureStderr();
   EXPECT_EQ(awquad::study::run_probe("no-such-probe"), 2);
   EXPECT_NE(testing::internal::GetCapturedStderr().find("unknown probe"), std::string::npos);

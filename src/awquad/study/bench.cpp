@@ -19,6 +19,7 @@
 
 #include "awquad/actuation/mixer.hpp"
 #include "awquad/control/awc_controller.hpp"
+#include "awquad/guidance/grid_planner.hpp"
 #include "awquad/io/outputs.hpp"
 #include "awquad/io/scenario_file.hpp"
 #include "awquad/io/trace_files.hpp"
@@ -146,10 +147,18 @@ sim::Scenario clutter_scenario(int n, std::uint64_t seed) {
   return sc;
 }
 
+sim::Scenario planner_scenario() {
+  sim::Scenario sc = io::paper_pillar_scenario();
+  sc.guidance_choice = {guidance::kGridPlannerKind, {}};
+  sc.name = "planner";
+  sc.validate();
+  return sc;
+}
+
 const std::vector<std::string>& probe_names() {
   static const std::vector<std::string> names = {
-      "paper-step",        "paper-ray",        "clutter1000-step",
-      "clutter1000-ray",   "clutter10000-step", "clutter10000-ray"};
+      "paper-step",      "planner-step",      "paper-ray",       "clutter1000-step",
+      "clutter1000-ray", "clutter10000-step", "clutter10000-ray"};
   return names;
 }
 
@@ -160,7 +169,8 @@ int run_probe(const std::string& name) {
   }
   const sim::Scenario sc = name.rfind("clutter10000-", 0) == 0  ? clutter_scenario(10000)
                            : name.rfind("clutter1000-", 0) == 0 ? clutter_scenario(1000)
-                                                                 : io::paper_pillar_scenario();
+                           : name.rfind("planner-", 0) == 0     ? planner_scenario()
+                                                                : io::paper_pillar_scenario();
   const sim::CaseSpec& case3 = sc.cases.at(2);
   double units = 0.0;
   const std::string what = name.substr(name.find('-') + 1);
@@ -241,11 +251,12 @@ std::vector<Figure> count_instructions(const std::string& exe, bool verbose) {
       if (f.name == "instructions: " + probe) return f.best;
     return std::nan("");
   };
-  for (const char* n : {"clutter1000", "clutter10000"}) {
+  for (const char* n : {"planner", "clutter1000", "clutter10000"}) {
     Figure f;
     f.name = fmt::format("instructions: {}-step / paper-step", n);
     f.unit = "x";
     f.best = f.median = per(std::string(n) + "-step") / per("paper-step");
+    if (std::string(n) == "planner") f.note = "target: under 3";
     out.push_back(f);
   }
   return out;
@@ -426,6 +437,34 @@ void bench_clutter(const BenchScene& b, const BenchOptions& opt, std::vector<Fig
   }
 }
 
+/// (f) The planner: case 3 (30 s) of the bench scene flown with `[guidance] kind = "grid_astar"`
+/// (planner_scenario()) against the paper's guidance, the two runs interleaved within each
+/// repetition; ratio of the time per control step (best against best, median against median).
+void bench_planner(const BenchScene& b, const BenchOptions& opt, std::vector<Figure>& out) {
+  const sim::Scenario planner = planner_scenario();
+  const sim::Scenario* scenes[2] = {&b.sc, &planner};
+  std::vector<double> per_step[2];
+  sim::RunMetrics last[2];
+  for (int r = 0; r < opt.repeats; ++r)
+    for (int i = 0; i < 2; ++i) {
+      const auto t0 = Clock::now();
+      const sim::RunResult res = sim::run_case(*scenes[i], scenes[i]->cases.at(2), b.no_trace);
+      per_step[i].push_back(seconds_since(t0) / static_cast<double>(res.metrics.control_steps));
+      last[i] = res.metrics;
+    }
+  for (auto& v : per_step) std::sort(v.begin(), v.end());
+  Figure f;
+  f.name = "(f) planner: grid_astar against the paper's guidance, time per control step";
+  f.unit = "x";
+  f.best = per_step[1].front() / per_step[0].front();
+  f.median = per_step[1][per_step[1].size() / 2] / per_step[0][per_step[0].size() / 2];
+  f.note =
+      fmt::format("case 3: grid_astar {} control steps, {}; paper {} steps, {}; target: under 3",
+                  last[1].control_steps, sim::to_string(last[1].outcome), last[0].control_steps,
+                  sim::to_string(last[0].outcome));
+  out.push_back(f);
+}
+
 /// The paper run: three 30 s cases, default sensor, no traces and no figures.
 void bench_paper_run(const BenchScene& b, const BenchOptions& opt, std::vector<Figure>& out) {
   const sim::Scenario& sc = b.sc;
@@ -511,6 +550,8 @@ std::vector<Figure> run_benchmarks(const BenchOptions& opt, bool verbose) {
   bench_trace_writing(b, opt, out);
   say("clutter (1,000 and 10,000 obstacles)");
   bench_clutter(b, opt, out);
+  say("planner (grid_astar)");
+  bench_planner(b, opt, out);
   say("paper run");
   bench_paper_run(b, opt, out);
   const int jobs = opt.jobs > 0 ? opt.jobs : tbb::info::default_concurrency();

@@ -31,7 +31,9 @@ struct BenchOptions {
 /// (c) the full closed loop with sensing and guidance, the paper run (three cases, in
 /// parallel as `awquad paper --no-trace --no-figures` does, and one after another), (d) the
 /// trace step (case 3's rows written to trace.csv and trace.h5, MB/s of doubles), and the sweep
-/// throughput over `jobs` threads. Progress goes to stderr when `verbose`.
+/// throughput over `jobs` threads; (e) and (f) are ratios of the time per control step: the
+/// clutter scenes, and the planner (planner_scenario()), against the bench scene. Progress goes
+/// to stderr when `verbose`.
 std::vector<Figure> run_benchmarks(const BenchOptions& opt, bool verbose);
 
 /// The bench scene with `n` obstacles (a third each boxes, cylinders, spheres, 0.1-0.8 m
@@ -40,10 +42,15 @@ std::vector<Figure> run_benchmarks(const BenchOptions& opt, bool verbose);
 /// besides the paper's pillar (obstacle 0). Seeded: the same scene every time.
 sim::Scenario clutter_scenario(int n, std::uint64_t seed = 15);
 
+/// The bench scene flown with the sensor-based planner: io::paper_pillar_scenario() with
+/// `[guidance] kind = "grid_astar"` and its default parameters (docs/guidance.md).
+sim::Scenario planner_scenario();
+
 /// The instruction probes: each runs one fixed piece of work inside the function
 /// `awquad_probe_region`, which callgrind counts alone (`--toggle-collect`). Names:
-/// "paper-step" (paper case 3, 30 s, run_case; unit: control steps) and "paper-ray" (the 1501
-/// scans of that run, replayed at its poses; unit: rays); "clutter1000-step",
+/// "paper-step" (paper case 3, 30 s, run_case; unit: control steps), "planner-step" (the same
+/// in planner_scenario()) and "paper-ray" (the 1501 scans of the paper run, replayed at its
+/// poses; unit: rays); "clutter1000-step",
 /// "clutter10000-step", "clutter1000-ray" and "clutter10000-ray", the same in
 /// clutter_scenario(1000) and clutter_scenario(10000).
 const std::vector<std::string>& probe_names();
@@ -55,7 +62,8 @@ int run_probe(const std::string& name);
 
 /// Counts instructions per unit of every probe: runs `exe bench --probe NAME` under
 /// `valgrind --tool=callgrind --collect-atstart=no --toggle-collect=awquad_probe_region` and
-/// reads the event total of its output file. Empty if valgrind is not on PATH.
+/// reads the event total of its output file; then the ratios planner-step, clutter1000-step and
+/// clutter10000-step / paper-step. Empty if valgrind is not on PATH.
 std::vector<Figure> count_instructions(const std::string& exe, bool verbose);
 
 /// The machine: CPU model (/proc/cpuinfo), cores, load average (/proc/loadavg).
