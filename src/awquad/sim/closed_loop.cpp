@@ -270,32 +270,26 @@ void ClosedLoop::start_observers() {
   started_ = true;
 }
 
-const StepView& ClosedLoop::step() {
-  AWQUAD_ASSERT(!done_, "ClosedLoop::step() after the run ended");
-  if (!started_) start_observers();
-  const Model& md = *model_;
-  State& s = *st_;
-  const Scenario& sc = md.sc;
-  const CaseSpec& cs = md.cs;
+// ---- the phases of one step, in the order step() runs them ----
+// Each is called once per step from step() alone and is forced inline: the step stays one
+// function to the compiler (the same code, the same instruction count), named phases to the
+// reader.
+
+/// Phase 1, faults at t_k: the progress counter and the stop poll (every 256 steps), then
+/// divergence (state not finite, speed, rate, distance from the start), collision (clearance
+/// to the obstacles and the ground below collision_radius), flip (R_WB(2,2) <= 0 or a Euler
+/// angle at +-pi/2) and stall ([stall]). Writes the clearance, goal and path distances and the
+/// fault into v. A fault ends the run; the row at t_k is still recorded.
+[[gnu::always_inline]] inline std::optional<Outcome> ClosedLoop::detect_fault(StepView& v,
+                                                                              const Mat3& R_WB) {
+  const Scenario& sc = model_->sc;
   const SimulationSettings& S = sc.simulation;
-  const double dt_c = md.control_dt;
-  const int nsub = md.substeps;
-  const double dt = dt_c / nsub;  // exactly commensurate with the control period
-  const long n_steps = md.control_steps;
-  const long k = k_;
-  view_i_ = state_i_;
-  StepView& v = views_[view_i_];
-  const model::RigidBodyState& x = v.x;  // the true state at t_k (v.x is the loop's state)
-
-  const double t = static_cast<double>(k) * dt_c;
-  const Mat3 R_WB = x.R_WB();
-  const Vec3 Phi = euler_from_rotation(R_WB);
-  v.k = k;
-  v.t = t;
-  v.Phi = Phi;
-
-  // 1. Faults at t_k end the run; the row at t_k is still recorded.
-  double clearance = md.world.signed_distance(x.p_W, s.nearest);  // bit for bit signed_distance(p)
+  State& s = *st_;
+  const model::RigidBodyState& x = v.x;
+  const Vec3& Phi = v.Phi;
+  const long k = v.k;
+  double clearance =
+      model_->world.signed_distance(x.p_W, s.nearest);  // bit for bit signed_distance(p)
   if (sc.ground.enabled) clearance = std::min(clearance, sc.ground.clearance_m(x.p_W));
   const double goal_distance = (x.p_W - sc.goal_W).norm();
   std::optional<Outcome> fault;
@@ -312,15 +306,23 @@ const StepView& ClosedLoop::step() {
     fault = Outcome::Flipped;
   else if (sc.stall.enabled && !metrics_obs_.arrival_time_s() &&
            goal_distance > S.arrival_radius_m &&
-           s.stall.update(t, goal_distance, x.p_W, sc.stall, S.arrival_radius_m))
+           s.stall.update(v.t, goal_distance, x.p_W, sc.stall, S.arrival_radius_m))
     fault = Outcome::Stalled;
   v.clearance_m = clearance;
   v.goal_distance_m = goal_distance;
   v.distance_m = s.dist;
   v.fault = fault;
+  return fault;
+}
 
-  // 2. Sense. What the vehicle knows of itself: the true state, or a noisy measurement of it.
-  // (References: without state noise nothing is copied.)
+/// Phase 2, sense: what the vehicle knows of itself (the true state, or a noisy measurement
+/// of it: without state noise nothing is copied), a range scan when one is due (rays cast from
+/// the true pose at the sensor's own rate; hits kept in W using the vehicle's own pose
+/// estimate), and the points that can lie in the outer ellipsoid E_o of (48) re-expressed in B.
+[[gnu::always_inline]] inline ClosedLoop::Sensed ClosedLoop::sense(StepView& v, const Mat3& R_WB) {
+  const Model& md = *model_;
+  State& s = *st_;
+  const model::RigidBodyState& x = v.x;
   const bool noisy_state = md.noisy_state;
   if (noisy_state) {
     s.x_meas = s.state_noise.measure(x);
@@ -329,29 +331,34 @@ const StepView& ClosedLoop::step() {
   const model::RigidBodyState& x_meas = noisy_state ? s.x_meas : x;
   const Mat3& R_meas = noisy_state ? s.R_meas : R_WB;
 
-  // Sensing at its own rate (rays cast from the true pose); hits are kept in W using the
-  // vehicle's own pose estimate and re-expressed in B at every step.
-  if (t + 1e-12 >= s.next_scan_t) {
+  if (v.t + 1e-12 >= s.next_scan_t) {
     md.sensor.scan(md.world, x.p_W, R_WB, s.hits_B, s.scan_work);
     if (md.range_noise) s.range_noise.apply(s.hits_B, s.scan_index);
     ++s.scan_index;
     s.points_W.clear();
     for (const Vec3& h : s.hits_B) s.points_W.push_back(x_meas.p_W + R_meas * h);
-    s.next_scan_t += 1.0 / sc.sensor.rate_hz;
+    s.next_scan_t += 1.0 / md.sc.sensor.rate_hz;
     s.near.invalidate();
   }
-  // Only points that can lie in the outer ellipsoid E_o matter to (48): a point farther than
-  // its largest semi-axis is outside whatever the attitude (the margin covers rounding), so
-  // the guidance result is bit-identical and far points are not re-expressed. The test runs
-  // over the points that can pass it near here (NearPoints: the same points pass).
+  // Only points that can lie in E_o matter to (48): a point farther than its largest
+  // semi-axis is outside whatever the attitude (the margin covers rounding), so the guidance
+  // result is bit-identical and far points are not re-expressed. The test runs over the
+  // points that can pass it near here (NearPoints: the same points pass).
   const double far_m = guidance_->sensing_radius_m();
   points_in_body(s.near.candidates(s.points_W, x_meas.p_W, far_m), x_meas.p_W, R_meas, far_m,
                  s.points_B);
+  return {x_meas, R_meas};
+}
 
-  // Disturbances held over the period.
+/// Phase 3, disturbances held over the control period: the constant wind force, the Dryden
+/// turbulence velocity ([turbulence]) and the 1-cosine gust ([gust_1cos], as a force or as
+/// a wind velocity); written into v (f_ext_W [N], wind_velocity_W [m/s]).
+[[gnu::always_inline]] inline void ClosedLoop::disturb(StepView& v) {
+  const Scenario& sc = model_->sc;
+  const double t = v.t;
   Vec3 f_ext_W = sc.wind.force_W(t);
   Vec3 wind_velocity_W = Vec3::Zero();
-  if (sc.turbulence.enabled) wind_velocity_W += s.turbulence.step();
+  if (sc.turbulence.enabled) wind_velocity_W += st_->turbulence.step();
   if (sc.gust_1cos.enabled) {
     if (sc.gust_1cos.acts_as == world::OneCosineGust::ActsAs::Force)
       f_ext_W += sc.gust_1cos.force_W(t);
@@ -360,47 +367,63 @@ const StepView& ClosedLoop::step() {
   }
   v.f_ext_W = f_ext_W;
   v.wind_velocity_W = wind_velocity_W;
+}
 
-  // 3.-5. Guidance (45) -> controller (9), (27) -> rotors (54), (55).
-  const actuation::Mixer& mixer = md.mixer;
-  if (!fault) {
-    guidance_->command({t, x_meas.p_W, R_meas, sc.goal_W, s.points_B, &x_meas.v_W}, v.guidance);
-    // Ideal accelerometer: the plant's own acceleration at t_k (its eq. (3) with the wind, the
-    // drag and the thrust it sees now: the rotors' state with rotor dynamics, else the thrust
-    // applied over the last period).
-    const double thrust_now_N =
-        md.rotor_dynamics ? (mixer.M() * s.rotors.s_rad2_s2())[0] : s.last_thrust_N;
-    v.accel_meas_W = model::plant_acceleration_W(
-        sc.vehicle, x, R_WB,
-        {thrust_now_N, Vec3::Zero(), f_ext_W, md.drag,
-         wind_velocity_W});
-    control::ControlInput& in = s.control_in;
-    in.t_s = t;
-    in.x = x_meas;
-    in.vel_c_W = v.guidance.vel_c_W;
-    in.accel_meas_W = v.accel_meas_W;
-    // The attitude of x_meas, converted once per step (ControlInput::R_WB, ::Phi).
-    if (noisy_state) s.Phi_meas = euler_from_rotation(R_meas);
-    const Vec3& Phi_meas = noisy_state ? s.Phi_meas : Phi;
-    in.R_WB = &R_meas;
-    in.Phi = &Phi_meas;
-    ctrl_->step(in, v.control);
-    in.R_WB = nullptr;
-    in.Phi = nullptr;
-    md.allocator->apply(v.control.u_cmd, v.actuators);
-    ctrl_->commit(v.actuators);
-    s.last_thrust_N = v.actuators.u_app[0];
-  } else {
-    v.guidance = guidance::GuidanceCommand{};
-    v.accel_meas_W.setZero();
-    v.control = control::ControlOutput{};
-    v.actuators = actuation::ActuatorOutput{};
-  }
-  v.regimes = classify_step(sc, cs, v);
+/// Phase 4, guide: the velocity command (45) from the measured pose and velocity, the goal and
+/// the obstacle points in B (the scenario's [guidance] kind), into v.guidance.
+[[gnu::always_inline]] inline void ClosedLoop::guide(StepView& v, const Sensed& m) {
+  guidance_->command({v.t, m.x.p_W, m.R_WB, model_->sc.goal_W, st_->points_B, &m.x.v_W},
+                     v.guidance);
+}
+
+/// Phase 5, control: the ideal accelerometer, i.e. the plant's own acceleration at t_k (its
+/// eq. (3) with the wind, the drag and the thrust it sees now: the rotors' state with rotor
+/// dynamics (55), else the thrust applied over the last period), then the controller's
+/// thrust and torques (9), (27) from the guidance command and the measured state, into
+/// v.control.
+[[gnu::always_inline]] inline void ClosedLoop::control(StepView& v, const Sensed& m,
+                                                       const Mat3& R_WB) {
+  const Model& md = *model_;
+  State& s = *st_;
+  const double thrust_now_N =
+      md.rotor_dynamics ? (md.mixer.M() * s.rotors.s_rad2_s2())[0] : s.last_thrust_N;
+  v.accel_meas_W = model::plant_acceleration_W(
+      md.sc.vehicle, v.x, R_WB,
+      {thrust_now_N, Vec3::Zero(), v.f_ext_W, md.drag, v.wind_velocity_W});
+  control::ControlInput& in = s.control_in;
+  in.t_s = v.t;
+  in.x = m.x;
+  in.vel_c_W = v.guidance.vel_c_W;
+  in.accel_meas_W = v.accel_meas_W;
+  // The attitude of the measured state, converted once per step (ControlInput::R_WB, ::Phi).
+  if (md.noisy_state) s.Phi_meas = euler_from_rotation(m.R_WB);
+  const Vec3& Phi_meas = md.noisy_state ? s.Phi_meas : v.Phi;
+  in.R_WB = &m.R_WB;
+  in.Phi = &Phi_meas;
+  ctrl_->step(in, v.control);
+  in.R_WB = nullptr;
+  in.Phi = nullptr;
+}
+
+/// Phase 6, allocate: rotor speeds and the applied thrust and torques (54)-(55) through the
+/// case's allocator (deadzone Dz = u_cmd - u_app), into v.actuators; the controller is told
+/// the result (Controller::commit, the AWC loop's input).
+[[gnu::always_inline]] inline void ClosedLoop::allocate(StepView& v) {
+  model_->allocator->apply(v.control.u_cmd, v.actuators);
+  ctrl_->commit(v.actuators);
+  st_->last_thrust_N = v.actuators.u_app[0];
+}
+
+/// Phase 7, observe: the regimes of the step (sectors (16)/(34), Remarks 1 and 2), then the
+/// metrics, regime and attached observers see v. Sets the outcome and done_; on the last step
+/// the attached observers get on_finish. Returns done_.
+[[gnu::always_inline]] inline bool ClosedLoop::observe(StepView& v,
+                                                       const std::optional<Outcome>& fault) {
+  const long k = v.k;
+  const long n_steps = model_->control_steps;
+  v.regimes = classify_step(model_->sc, model_->cs, v);
   // Each control interval [t_k, t_k+1) counts once; the final row has no interval after it.
   v.opens_interval = !fault && k < n_steps;
-
-  // 6. Observe.
   metrics_obs_.on_step(v);
   regime_obs_.on_step(v);
   for (StepObserver* o : observers_) o->on_step(v);
@@ -411,37 +434,70 @@ const StepView& ClosedLoop::step() {
     done_ = true;
   } else {
     outcome_ = arrived ? Outcome::Arrived : Outcome::Timeout;
-    done_ = k == n_steps || (S.stop_at_arrival && arrived);
+    done_ = k == n_steps || (model_->sc.simulation.stop_at_arrival && arrived);
   }
-  if (done_) {
-    if (!observers_.empty()) {
-      const RunMetrics& final_metrics = metrics();
-      for (StepObserver* o : observers_) o->on_finish(final_metrics);
-    }
-    return v;
+  if (done_ && !observers_.empty()) {
+    const RunMetrics& final_metrics = metrics();
+    for (StepObserver* o : observers_) o->on_finish(final_metrics);
   }
+  return done_;
+}
 
-  // 7. Plant: RK4 substeps with the inputs held over the control period.
-  model::PlantInput u{v.actuators.u_app[0], v.actuators.u_app.tail<3>(), f_ext_W, md.drag,
-                      wind_velocity_W};
-  // The next state goes into the other record (the last step's, no longer needed): this
-  // step's record keeps x at t_k, as returned.
+/// Phase 8, integrate: control_dt/dt RK4 substeps of the plant (3)-(8) to t_k+1 with the
+/// applied thrust, torques, wind and drag held over the control period (zero-order hold);
+/// with rotor dynamics the rotors approach the allocated speeds and the plant sees their
+/// state at the start of each substep (55: u_app = M s; docs/models.md section 2). The path
+/// length advances by the trapezoid on |v|. The next state goes into the other record (the
+/// last step's, no longer needed): v keeps x at t_k, as returned.
+[[gnu::always_inline]] inline void ClosedLoop::integrate(const StepView& v) {
+  const Model& md = *model_;
+  State& s = *st_;
+  const int nsub = md.substeps;
+  const double dt = md.control_dt / nsub;  // exactly commensurate with the control period
+  const model::RigidBodyState& x = v.x;
+  model::PlantInput u{v.actuators.u_app[0], v.actuators.u_app.tail<3>(), v.f_ext_W, md.drag,
+                      v.wind_velocity_W};
   model::RigidBodyState& x_next = views_[state_i_ ^ 1].x;
   for (int i = 0; i < nsub; ++i) {
     if (md.rotor_dynamics) {
-      // The rotors approach the allocated speeds; the plant sees their state at the start of
-      // the substep, held over it (eq. 55: u_app = M s; docs/models.md section 2).
-      const Vec4 u_rotor = mixer.M() * s.rotors.s_rad2_s2();
+      const Vec4 u_rotor = md.mixer.M() * s.rotors.s_rad2_s2();
       u.thrust_N = u_rotor[0];
       u.tau_B = u_rotor.tail<3>();
       s.rotors.step(v.actuators.w_app, dt);
     }
     const double speed0 = s.speed_m_s;
-    model::rk4_step_into(sc.vehicle, i == 0 ? x : x_next, u, dt, x_next);
+    model::rk4_step_into(md.sc.vehicle, i == 0 ? x : x_next, u, dt, x_next);
     s.speed_m_s = x_next.v_W.norm();
     s.dist += 0.5 * (speed0 + s.speed_m_s) * dt;  // trapezoid on |v|
   }
   state_i_ ^= 1;
+}
+
+const StepView& ClosedLoop::step() {
+  AWQUAD_ASSERT(!done_, "ClosedLoop::step() after the run ended");
+  if (!started_) start_observers();
+  view_i_ = state_i_;
+  StepView& v = views_[view_i_];
+  const Mat3 R_WB = v.x.R_WB();  // v.x is the true state at t_k (the loop's state)
+  v.k = k_;
+  v.t = static_cast<double>(k_) * model_->control_dt;
+  v.Phi = euler_from_rotation(R_WB);
+
+  const std::optional<Outcome> fault = detect_fault(v, R_WB);
+  const Sensed m = sense(v, R_WB);
+  disturb(v);
+  if (!fault) {
+    guide(v, m);
+    control(v, m, R_WB);
+    allocate(v);
+  } else {  // a fault row runs nothing else: zero commands
+    v.guidance = guidance::GuidanceCommand{};
+    v.accel_meas_W.setZero();
+    v.control = control::ControlOutput{};
+    v.actuators = actuation::ActuatorOutput{};
+  }
+  if (observe(v, fault)) return v;
+  integrate(v);
   return v;
 }
 

@@ -9,16 +9,19 @@
 /// points by odometry) and re-expressed in B at every control step.
 ///
 /// Data flow of one ClosedLoop::step() at t_k (docs/architecture.md):
-///   1. faults at t_k (stop request, divergence, collision, flip); a fault row runs nothing else;
+///   1. detect_fault: stop request, divergence, collision, flip, stall at t_k; a fault row
+///      runs no guidance, control or allocation (zero commands);
 ///   2. sense: the state the vehicle knows (true or noisy), a range scan when one is due;
-///   3. guide: velocity command (45) from the goal and the obstacle points;
-///   4. control: thrust and torques (9), (27) from the command, state and accelerometer;
-///   5. allocate: rotor speeds (54)-(55) through the allocator; the controller is told the result;
-///   6. observe: metrics, regimes and any attached observers see the StepView;
-///   7. integrate: RK4 substeps to t_k+1 with the inputs held (unless the run ends here).
+///   3. disturb: wind force, turbulence and gust held over the period;
+///   4. guide: velocity command (45) from the goal and the obstacle points;
+///   5. control: accelerometer (3), thrust and torques (9), (27) from command and state;
+///   6. allocate: rotor speeds (54)-(55) through the allocator; the controller is told the result;
+///   7. observe: regimes (16)/(34), metrics and any attached observers see the StepView;
+///   8. integrate: RK4 substeps of (3)-(8) to t_k+1, inputs held (unless the run ends here).
 #include <atomic>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "awquad/actuation/mixer.hpp"
@@ -99,7 +102,21 @@ class ClosedLoop {
  private:
   struct Model;  // immutable: scenario copy, world, sensor, parts
   struct State;  // mutable: rotors, noise, buffers (the controller resets itself)
+  /// What the vehicle knows of itself at t_k (sense()): the true state or its measurement.
+  struct Sensed {
+    const model::RigidBodyState& x;  ///< the measured state [SI, W z down]
+    const Mat3& R_WB;                ///< its attitude (body to world)
+  };
   void start_observers();
+  // The phases of step(), in order (each defined, and used, in closed_loop.cpp only).
+  inline std::optional<Outcome> detect_fault(StepView& v, const Mat3& R_WB);
+  inline Sensed sense(StepView& v, const Mat3& R_WB);
+  inline void disturb(StepView& v);
+  inline void guide(StepView& v, const Sensed& m);
+  inline void control(StepView& v, const Sensed& m, const Mat3& R_WB);
+  inline void allocate(StepView& v);
+  inline bool observe(StepView& v, const std::optional<Outcome>& fault);
+  inline void integrate(const StepView& v);
   std::unique_ptr<Model> model_;
   std::unique_ptr<State> st_;
   std::unique_ptr<control::Controller> owned_ctrl_;  ///< null when the caller's is used
