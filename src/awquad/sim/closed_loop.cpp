@@ -280,16 +280,12 @@ void ClosedLoop::start_observers() {
 /// to the obstacles and the ground below collision_radius), flip (R_WB(2,2) <= 0 or a Euler
 /// angle at +-pi/2) and stall ([stall]). Writes the clearance, goal and path distances and the
 /// fault into v. A fault ends the run; the row at t_k is still recorded.
-[[gnu::always_inline]] inline std::optional<Outcome> ClosedLoop::detect_fault(StepView& v,
-                                                                              const Mat3& R_WB) {
-  const Scenario& sc = model_->sc;
+[[gnu::always_inline]] inline std::optional<Outcome> ClosedLoop::detect_fault(
+    const Model& md, State& s, StepView& v, long k, double t, const Mat3& R_WB, const Vec3& Phi) {
+  const Scenario& sc = md.sc;
   const SimulationSettings& S = sc.simulation;
-  State& s = *st_;
   const model::RigidBodyState& x = v.x;
-  const Vec3& Phi = v.Phi;
-  const long k = v.k;
-  double clearance =
-      model_->world.signed_distance(x.p_W, s.nearest);  // bit for bit signed_distance(p)
+  double clearance = md.world.signed_distance(x.p_W, s.nearest);  // bit for bit signed_distance(p)
   if (sc.ground.enabled) clearance = std::min(clearance, sc.ground.clearance_m(x.p_W));
   const double goal_distance = (x.p_W - sc.goal_W).norm();
   std::optional<Outcome> fault;
@@ -306,7 +302,7 @@ void ClosedLoop::start_observers() {
     fault = Outcome::Flipped;
   else if (sc.stall.enabled && !metrics_obs_.arrival_time_s() &&
            goal_distance > S.arrival_radius_m &&
-           s.stall.update(v.t, goal_distance, x.p_W, sc.stall, S.arrival_radius_m))
+           s.stall.update(t, goal_distance, x.p_W, sc.stall, S.arrival_radius_m))
     fault = Outcome::Stalled;
   v.clearance_m = clearance;
   v.goal_distance_m = goal_distance;
@@ -319,9 +315,9 @@ void ClosedLoop::start_observers() {
 /// of it: without state noise nothing is copied), a range scan when one is due (rays cast from
 /// the true pose at the sensor's own rate; hits kept in W using the vehicle's own pose
 /// estimate), and the points that can lie in the outer ellipsoid E_o of (48) re-expressed in B.
-[[gnu::always_inline]] inline ClosedLoop::Sensed ClosedLoop::sense(StepView& v, const Mat3& R_WB) {
-  const Model& md = *model_;
-  State& s = *st_;
+[[gnu::always_inline]] inline ClosedLoop::Sensed ClosedLoop::sense(const Model& md, State& s,
+                                                                   const StepView& v, double t,
+                                                                   const Mat3& R_WB) {
   const model::RigidBodyState& x = v.x;
   const bool noisy_state = md.noisy_state;
   if (noisy_state) {
@@ -331,7 +327,7 @@ void ClosedLoop::start_observers() {
   const model::RigidBodyState& x_meas = noisy_state ? s.x_meas : x;
   const Mat3& R_meas = noisy_state ? s.R_meas : R_WB;
 
-  if (v.t + 1e-12 >= s.next_scan_t) {
+  if (t + 1e-12 >= s.next_scan_t) {
     md.sensor.scan(md.world, x.p_W, R_WB, s.hits_B, s.scan_work);
     if (md.range_noise) s.range_noise.apply(s.hits_B, s.scan_index);
     ++s.scan_index;
@@ -353,12 +349,12 @@ void ClosedLoop::start_observers() {
 /// Phase 3, disturbances held over the control period: the constant wind force, the Dryden
 /// turbulence velocity ([turbulence]) and the 1-cosine gust ([gust_1cos], as a force or as
 /// a wind velocity); written into v (f_ext_W [N], wind_velocity_W [m/s]).
-[[gnu::always_inline]] inline void ClosedLoop::disturb(StepView& v) {
-  const Scenario& sc = model_->sc;
-  const double t = v.t;
+[[gnu::always_inline]] inline void ClosedLoop::disturb(const Model& md, State& s, StepView& v,
+                                                       double t) {
+  const Scenario& sc = md.sc;
   Vec3 f_ext_W = sc.wind.force_W(t);
   Vec3 wind_velocity_W = Vec3::Zero();
-  if (sc.turbulence.enabled) wind_velocity_W += st_->turbulence.step();
+  if (sc.turbulence.enabled) wind_velocity_W += s.turbulence.step();
   if (sc.gust_1cos.enabled) {
     if (sc.gust_1cos.acts_as == world::OneCosineGust::ActsAs::Force)
       f_ext_W += sc.gust_1cos.force_W(t);
@@ -371,9 +367,9 @@ void ClosedLoop::start_observers() {
 
 /// Phase 4, guide: the velocity command (45) from the measured pose and velocity, the goal and
 /// the obstacle points in B (the scenario's [guidance] kind), into v.guidance.
-[[gnu::always_inline]] inline void ClosedLoop::guide(StepView& v, const Sensed& m) {
-  guidance_->command({v.t, m.x.p_W, m.R_WB, model_->sc.goal_W, st_->points_B, &m.x.v_W},
-                     v.guidance);
+[[gnu::always_inline]] inline void ClosedLoop::guide(const Model& md, State& s, StepView& v,
+                                                     double t, const Sensed& m) {
+  guidance_->command({t, m.x.p_W, m.R_WB, md.sc.goal_W, s.points_B, &m.x.v_W}, v.guidance);
 }
 
 /// Phase 5, control: the ideal accelerometer, i.e. the plant's own acceleration at t_k (its
@@ -381,23 +377,22 @@ void ClosedLoop::start_observers() {
 /// dynamics (55), else the thrust applied over the last period), then the controller's
 /// thrust and torques (9), (27) from the guidance command and the measured state, into
 /// v.control.
-[[gnu::always_inline]] inline void ClosedLoop::control(StepView& v, const Sensed& m,
-                                                       const Mat3& R_WB) {
-  const Model& md = *model_;
-  State& s = *st_;
+[[gnu::always_inline]] inline void ClosedLoop::control(const Model& md, State& s, StepView& v,
+                                                       double t, const Sensed& m, const Mat3& R_WB,
+                                                       const Vec3& Phi) {
   const double thrust_now_N =
       md.rotor_dynamics ? (md.mixer.M() * s.rotors.s_rad2_s2())[0] : s.last_thrust_N;
   v.accel_meas_W = model::plant_acceleration_W(
       md.sc.vehicle, v.x, R_WB,
       {thrust_now_N, Vec3::Zero(), v.f_ext_W, md.drag, v.wind_velocity_W});
   control::ControlInput& in = s.control_in;
-  in.t_s = v.t;
+  in.t_s = t;
   in.x = m.x;
   in.vel_c_W = v.guidance.vel_c_W;
   in.accel_meas_W = v.accel_meas_W;
   // The attitude of the measured state, converted once per step (ControlInput::R_WB, ::Phi).
   if (md.noisy_state) s.Phi_meas = euler_from_rotation(m.R_WB);
-  const Vec3& Phi_meas = md.noisy_state ? s.Phi_meas : v.Phi;
+  const Vec3& Phi_meas = md.noisy_state ? s.Phi_meas : Phi;
   in.R_WB = &m.R_WB;
   in.Phi = &Phi_meas;
   ctrl_->step(in, v.control);
@@ -408,20 +403,19 @@ void ClosedLoop::start_observers() {
 /// Phase 6, allocate: rotor speeds and the applied thrust and torques (54)-(55) through the
 /// case's allocator (deadzone Dz = u_cmd - u_app), into v.actuators; the controller is told
 /// the result (Controller::commit, the AWC loop's input).
-[[gnu::always_inline]] inline void ClosedLoop::allocate(StepView& v) {
-  model_->allocator->apply(v.control.u_cmd, v.actuators);
+[[gnu::always_inline]] inline void ClosedLoop::allocate(const Model& md, State& s, StepView& v) {
+  md.allocator->apply(v.control.u_cmd, v.actuators);
   ctrl_->commit(v.actuators);
-  st_->last_thrust_N = v.actuators.u_app[0];
+  s.last_thrust_N = v.actuators.u_app[0];
 }
 
 /// Phase 7, observe: the regimes of the step (sectors (16)/(34), Remarks 1 and 2), then the
 /// metrics, regime and attached observers see v. Sets the outcome and done_; on the last step
 /// the attached observers get on_finish. Returns done_.
-[[gnu::always_inline]] inline bool ClosedLoop::observe(StepView& v,
+[[gnu::always_inline]] inline bool ClosedLoop::observe(const Model& md, StepView& v, long k,
                                                        const std::optional<Outcome>& fault) {
-  const long k = v.k;
-  const long n_steps = model_->control_steps;
-  v.regimes = classify_step(model_->sc, model_->cs, v);
+  const long n_steps = md.control_steps;
+  v.regimes = classify_step(md.sc, md.cs, v);
   // Each control interval [t_k, t_k+1) counts once; the final row has no interval after it.
   v.opens_interval = !fault && k < n_steps;
   metrics_obs_.on_step(v);
@@ -434,7 +428,7 @@ void ClosedLoop::start_observers() {
     done_ = true;
   } else {
     outcome_ = arrived ? Outcome::Arrived : Outcome::Timeout;
-    done_ = k == n_steps || (model_->sc.simulation.stop_at_arrival && arrived);
+    done_ = k == n_steps || (md.sc.simulation.stop_at_arrival && arrived);
   }
   if (done_ && !observers_.empty()) {
     const RunMetrics& final_metrics = metrics();
@@ -449,9 +443,8 @@ void ClosedLoop::start_observers() {
 /// state at the start of each substep (55: u_app = M s; docs/models.md section 2). The path
 /// length advances by the trapezoid on |v|. The next state goes into the other record (the
 /// last step's, no longer needed): v keeps x at t_k, as returned.
-[[gnu::always_inline]] inline void ClosedLoop::integrate(const StepView& v) {
-  const Model& md = *model_;
-  State& s = *st_;
+[[gnu::always_inline]] inline void ClosedLoop::integrate(const Model& md, State& s,
+                                                         const StepView& v) {
   const int nsub = md.substeps;
   const double dt = md.control_dt / nsub;  // exactly commensurate with the control period
   const model::RigidBodyState& x = v.x;
@@ -476,28 +469,33 @@ void ClosedLoop::start_observers() {
 const StepView& ClosedLoop::step() {
   AWQUAD_ASSERT(!done_, "ClosedLoop::step() after the run ended");
   if (!started_) start_observers();
+  const Model& md = *model_;
+  State& s = *st_;
+  const long k = k_;
   view_i_ = state_i_;
   StepView& v = views_[view_i_];
+  const double t = static_cast<double>(k) * md.control_dt;
   const Mat3 R_WB = v.x.R_WB();  // v.x is the true state at t_k (the loop's state)
-  v.k = k_;
-  v.t = static_cast<double>(k_) * model_->control_dt;
-  v.Phi = euler_from_rotation(R_WB);
+  const Vec3 Phi = euler_from_rotation(R_WB);
+  v.k = k;
+  v.t = t;
+  v.Phi = Phi;
 
-  const std::optional<Outcome> fault = detect_fault(v, R_WB);
-  const Sensed m = sense(v, R_WB);
-  disturb(v);
+  const std::optional<Outcome> fault = detect_fault(md, s, v, k, t, R_WB, Phi);
+  const Sensed m = sense(md, s, v, t, R_WB);
+  disturb(md, s, v, t);
   if (!fault) {
-    guide(v, m);
-    control(v, m, R_WB);
-    allocate(v);
+    guide(md, s, v, t, m);
+    control(md, s, v, t, m, R_WB, Phi);
+    allocate(md, s, v);
   } else {  // a fault row runs nothing else: zero commands
     v.guidance = guidance::GuidanceCommand{};
     v.accel_meas_W.setZero();
     v.control = control::ControlOutput{};
     v.actuators = actuation::ActuatorOutput{};
   }
-  if (observe(v, fault)) return v;
-  integrate(v);
+  if (observe(md, v, k, fault)) return v;
+  integrate(md, s, v);
   return v;
 }
 

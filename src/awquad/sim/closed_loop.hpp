@@ -108,15 +108,19 @@ class ClosedLoop {
     const Mat3& R_WB;                ///< its attitude (body to world)
   };
   void start_observers();
-  // The phases of step(), in order (each defined, and used, in closed_loop.cpp only).
-  inline std::optional<Outcome> detect_fault(StepView& v, const Mat3& R_WB);
-  inline Sensed sense(StepView& v, const Mat3& R_WB);
-  inline void disturb(StepView& v);
-  inline void guide(StepView& v, const Sensed& m);
-  inline void control(StepView& v, const Sensed& m, const Mat3& R_WB);
-  inline void allocate(StepView& v);
-  inline bool observe(StepView& v, const std::optional<Outcome>& fault);
-  inline void integrate(const StepView& v);
+  // The phases of step(), in order (each defined, and used, in closed_loop.cpp only). The
+  // model, state, t_k [s], attitude and step index are passed in, so the step keeps them at
+  // hand (not reloaded after every call).
+  inline std::optional<Outcome> detect_fault(const Model& md, State& s, StepView& v, long k,
+                                             double t, const Mat3& R_WB, const Vec3& Phi);
+  inline Sensed sense(const Model& md, State& s, const StepView& v, double t, const Mat3& R_WB);
+  inline void disturb(const Model& md, State& s, StepView& v, double t);
+  inline void guide(const Model& md, State& s, StepView& v, double t, const Sensed& m);
+  inline void control(const Model& md, State& s, StepView& v, double t, const Sensed& m,
+                      const Mat3& R_WB, const Vec3& Phi);
+  inline void allocate(const Model& md, State& s, StepView& v);
+  inline bool observe(const Model& md, StepView& v, long k, const std::optional<Outcome>& fault);
+  inline void integrate(const Model& md, State& s, const StepView& v);
   std::unique_ptr<Model> model_;
   std::unique_ptr<State> st_;
   std::unique_ptr<control::Controller> owned_ctrl_;  ///< null when the caller's is used
