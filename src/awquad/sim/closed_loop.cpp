@@ -271,9 +271,10 @@ void ClosedLoop::start_observers() {
 }
 
 // ---- the phases of one step, in the order step() runs them ----
-// Each is called once per step from step() alone and is forced inline: the step stays one
-// function to the compiler (the same code, the same instruction count), named phases to the
-// reader.
+// Each is called once per step from step() alone and is forced inline, with the model, state,
+// t_k and attitude passed in: the step stays one function to the compiler (about 5
+// instructions per step more than the unsplit step; docs/performance.md), named phases to
+// the reader.
 
 /// Phase 1, faults at t_k: the progress counter and the stop poll (every 256 steps), then
 /// divergence (state not finite, speed, rate, distance from the start), collision (clearance
