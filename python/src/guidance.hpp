@@ -211,7 +211,7 @@ class PyLoopGuidance final : public guidance::Guidance {
 /// loop can. command() returns the dict of vel_c_W, rep_W, attr_W and n_e.
 class PaperGuidance final : public PyGuidance {
  public:
-  explicit PaperGuidance(const guidance::GuidanceParams& gp) : g_(gp) {}
+  PaperGuidance(const guidance::GuidanceParams& gp, double control_dt_s) : g_(gp, control_dt_s) {}
   void reset() override { g_.reset(); }
   py::object command(const py::dict& inp) override {
     const GuidanceInputDict::Values x = GuidanceInputDict::read(inp);

@@ -481,7 +481,8 @@ PYBIND11_MODULE(_core, m) {
       .def("sensing_radius_m", &python::PyGuidance::sensing_radius_m);
   py::class_<python::PaperGuidance, python::PyGuidance>(m, "PaperGuidance")
       .def(py::init([](const PyScenario& s) {
-             return std::make_unique<python::PaperGuidance>(s.for_run().guidance);
+             const sim::Scenario sc = s.for_run();
+             return std::make_unique<python::PaperGuidance>(sc.guidance, sc.simulation.control_dt());
            }),
            py::arg("scenario"));
   m.def(

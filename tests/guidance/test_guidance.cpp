@@ -242,7 +242,7 @@ TEST(GuidanceParams, Validation) {
 // the vehicle.
 TEST(VelocityCommand, IntoARecordEqualsTheReturnedCommandBitForBit) {
   const GuidanceParams gp;
-  awquad::guidance::PotentialFieldGuidance g(gp);
+  awquad::guidance::PotentialFieldGuidance g(gp, 1e-3);
   std::mt19937 rng(19);
   std::uniform_real_distribution<double> U(-1.0, 1.0);
   const auto same = [](const awquad::guidance::GuidanceCommand& a,

@@ -176,5 +176,34 @@ TEST(GridPlannerRuns, ParameterErrorsNameTheFileAndLine) {
   }
 }
 
+TEST(CommandShaping, ThePapersRunFliesACommandWithinItsLimits) {
+  const double a_max = 4.0;
+  const Scenario sc = io::paper_scenario({io::parse_override("guidance.max_accel=4.0"),
+                                          io::parse_override("guidance.max_jerk=40.0")});
+  const RunResult r = run_case(sc, sc.cases.at(0));
+  const double dt = sc.simulation.control_dt();
+  double worst = 0.0;
+  for (std::size_t k = 1; k < r.trace.size(); ++k) {
+    const TraceRow &a = r.trace[k - 1], &b = r.trace[k];
+    const double dt_rows = b.t - a.t;
+    if (dt_rows <= 0.0) continue;
+    const Vec3 dv(b.u_c - a.u_c, b.v_c - a.v_c, b.w_c - a.w_c);
+    worst = std::max(worst, dv.norm() / std::max(dt_rows, dt));
+  }
+  EXPECT_LE(worst, a_max * (1.0 + 1e-6));
+  EXPECT_EQ(r.metrics.outcome, Outcome::Arrived);
+  // The paper's command, unshaped, jumps faster than that: the check can fail.
+  const Scenario paper = io::paper_scenario({});
+  const RunResult p = run_case(paper, paper.cases.at(0));
+  double worst_paper = 0.0;
+  for (std::size_t k = 1; k < p.trace.size(); ++k) {
+    const TraceRow &a = p.trace[k - 1], &b = p.trace[k];
+    if (b.t - a.t <= 0.0) continue;
+    const Vec3 dv(b.u_c - a.u_c, b.v_c - a.v_c, b.w_c - a.w_c);
+    worst_paper = std::max(worst_paper, dv.norm() / std::max(b.t - a.t, dt));
+  }
+  EXPECT_GT(worst_paper, 10.0 * a_max);
+}
+
 }  // namespace
 }  // namespace awquad::sim

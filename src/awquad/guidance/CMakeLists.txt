@@ -1,1 +1,1 @@
-awquad_add_library(guidance SOURCES guidance.cpp grid_planner.cpp DEPS awquad::math)
+awquad_add_library(guidance SOURCES guidance.cpp command_shaping.cpp grid_planner.cpp DEPS awquad::math)

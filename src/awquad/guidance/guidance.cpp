@@ -17,6 +17,9 @@ void GuidanceParams::validate(const std::string& p) const {
                        "the inner one (" + ax[i] + "_o > " + ax[i] + "_i = " +
                        format_value(inner_axes_m[i]) + ")");
   }
+  if (max_jerk_m_s3 && !max_accel_m_s2)
+    throw InputError(p + ".max_jerk = " + format_value(*max_jerk_m_s3) +
+                     ": a jerk limit needs an acceleration limit; give " + p + ".max_accel too");
 }
 
 namespace {
@@ -121,7 +124,7 @@ GuidanceRegistry& guidance_registry() {
             "the paper's potential field, eqs. (45)-(50); settings in [guidance]",
             {},
             [](const GuidanceSettings& s) -> std::unique_ptr<Guidance> {
-              return std::make_unique<PotentialFieldGuidance>(s.potential_field);
+              return std::make_unique<PotentialFieldGuidance>(s.potential_field, s.control_dt_s);
             }});
     r->add({kGridPlannerKind,
             "a sensor-based planner: occupancy grid of the sensed points, A*, carrot pursuit "

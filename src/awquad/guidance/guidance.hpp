@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "awquad/guidance/command_shaping.hpp"
 #include "awquad/math/params.hpp"
 #include "awquad/math/registry.hpp"
 #include "awquad/math/rotation.hpp"
@@ -27,6 +28,14 @@ struct GuidanceParams {
   std::optional<double> terminal_radius_m;
   /// Terminal speed per distance to the goal [1/s]; unset: s_d / d_s.
   std::optional<double> terminal_gain_1_s;
+  /// Command shaping (not from the paper; docs/guidance.md): the command's acceleration at
+  /// most this [m/s^2]. Unset: off, the paper's command (45) as it is.
+  std::optional<double> max_accel_m_s2;
+  /// The command's jerk at most this [m/s^3] (needs max_accel). Unset: acceleration limit only.
+  std::optional<double> max_jerk_m_s3;
+
+  /// The shaping limits of these settings.
+  CommandLimits command_limits() const { return {max_accel_m_s2, max_jerk_m_s3}; }
 
   /// The [guidance] keys of the potential field (math/params.hpp).
   static constexpr auto fields() {
@@ -43,6 +52,10 @@ struct GuidanceParams {
               "terminal mode within this distance of the goal (unset: off)"),
         field("terminal_gain", &G::terminal_gain_1_s, "1/s", Range::closed(1e-3, 1e3),
               "terminal speed per distance to the goal (unset: s_d / d_s)"),
+        field("max_accel", &G::max_accel_m_s2, "m/s^2", Range::closed(1e-3, 1e3),
+              "command shaping: the command's acceleration limit (unset: off)"),
+        field("max_jerk", &G::max_jerk_m_s3, "m/s^3", Range::closed(1e-3, 1e6),
+              "command shaping: the command's jerk limit (unset: none; needs max_accel)"),
     };
   }
 
@@ -127,15 +140,21 @@ inline GuidanceCommand command(Guidance& g, const GuidanceInput& in) {
   return out;
 }
 
-/// The paper's guidance: eq. (45) with (47)-(50).
+/// The paper's guidance: eq. (45) with (47)-(50), optionally with the terminal mode and the
+/// command shaping (both off by default).
 class PotentialFieldGuidance final : public Guidance {
  public:
-  explicit PotentialFieldGuidance(const GuidanceParams& gp) : gp_(gp) {}
+  /// control_dt_s [s]: the period command() is called at (used by the command shaping).
+  PotentialFieldGuidance(const GuidanceParams& gp, double control_dt_s)
+      : gp_(gp), shaper_(control_dt_s, gp.command_limits()) {}
+  void reset() override { shaper_.reset(); }
   void command(const GuidanceInput& in, GuidanceCommand& out) override {
     if (gp_.terminal_radius_m && (in.goal_W - in.p_W).norm() <= *gp_.terminal_radius_m)
       terminal_command(gp_, in.p_W, in.R_WB, in.goal_W, in.points_B, out);
     else
       velocity_command_eq45(gp_, in.p_W, in.R_WB, in.goal_W, in.points_B, out);
+    // rep_W and attr_W stay the law's terms; the controller gets the shaped sum.
+    if (shaper_.active()) out.vel_c_W = shaper_.step(out.vel_c_W);
   }
   /// A point farther than the largest semi-axis of the outer ellipsoid E_o is outside it
   /// whatever the attitude, so it has no potential (47).
@@ -143,6 +162,7 @@ class PotentialFieldGuidance final : public Guidance {
 
  private:
   GuidanceParams gp_;
+  CommandShaper shaper_;
 };
 
 /// The scenario name of the paper's guidance, the default kind.
