@@ -63,7 +63,7 @@ TEST(CommandShaper, WithJerkAStepIsReachedWithLittleOvershoot) {
     peak = std::max(peak, v.x());
   }
   EXPECT_NEAR((v - target).norm(), 0.0, 1e-6);  // settled within 5 s
-  EXPECT_LE(peak, target.x() * 1.02);             // at most 2 % overshoot
+  EXPECT_LE(peak, target.x() * 1.02);           // at most 2 % overshoot
   s.reset();
   EXPECT_EQ(s.step(Vec3::Zero()), Vec3::Zero());  // reset: at rest again
 }

@@ -15,7 +15,8 @@ Vec3 clip_norm(const Vec3& x, double r) {
 CommandShaper::CommandShaper(double dt_s, const CommandLimits& limits) : dt_(dt_s) {
   AWQUAD_ASSERT(dt_s > 0.0, "command shaper: dt must be positive");
   if (!limits.max_accel_m_s2) {
-    AWQUAD_ASSERT(!limits.max_jerk_m_s3, "command shaper: a jerk limit needs an acceleration limit");
+    AWQUAD_ASSERT(!limits.max_jerk_m_s3,
+                  "command shaper: a jerk limit needs an acceleration limit");
     return;
   }
   a_max_ = *limits.max_accel_m_s2;
