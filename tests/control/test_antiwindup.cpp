@@ -26,7 +26,7 @@ struct Sample {
 };
 
 // MRAW gains the LMI gives for the paper's vehicle (MrawLmi.PaperVehicleGainsAreCertified,
-// sim::resolve_mraw_gains on scenarios/antiwindup.toml), rounded.
+// sim::resolve_mraw_gains on scenarios/antiwindup_potential_field.toml), rounded.
 PartParamValues mraw_gains() {
   return {{"mraw_k_rate_1", 0.0679}, {"mraw_k_rate_2", 0.0670}, {"mraw_k_rate_3", 0.0199},
           {"mraw_k_vel", 1.307}};

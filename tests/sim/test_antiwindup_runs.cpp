@@ -1,7 +1,8 @@
 // The cascaded controller and its anti-windup schemes in closed loop (docs/antiwindup.md):
 // without saturation every scheme flies the same run bit for bit (no deadzone, nothing for a
 // scheme to do); the paper scenario flown by the cascaded controller arrives without
-// collision in case 1; the MRAW gains reach the controller through sim::resolve_gains; the
+// collision in case 1; on layouts of the anti-windup benchmark the reference never winds up
+// and no saturated scheme arrives where it does not; the MRAW gains reach the controller through sim::resolve_gains; the
 // scenario keys `[[cases]] antiwindup` read, write and check as documented.
 #include <gtest/gtest.h>
 
@@ -43,7 +44,7 @@ struct Run {
 };
 
 // The paper's flight with its former single pillar (scenarios/paper_pillar.toml, the layout the
-// cascaded controller's defaults were chosen on, as scenarios/antiwindup.toml flies it).
+// cascaded controller's defaults were chosen on, as scenarios/antiwindup_potential_field.toml flies it).
 Scenario cascaded_paper(std::vector<io::Override> extra = {}) {
   std::vector<io::Override> o{{"controller.kind", "\"cascaded\""}};
   o.insert(o.end(), extra.begin(), extra.end());
@@ -98,6 +99,51 @@ TEST(AntiWindupRuns, RotorsThatNeverClipGiveTheSameRunUnderEveryScheme) {
                       {"vehicle.rotor_speed_max", "2000"},
                       {"simulation.duration", "10"}}),
       1);
+}
+
+// A layout of the anti-windup benchmark (scenarios/antiwindup.toml) as `awquad course` flies
+// it (forest, development seed 1, ground at the band's floor, stall detection), with the rotor
+// limit tightened to 600 rad/s so that the saturated cases do saturate.
+Scenario benchmark_layout(int layout, std::vector<io::Override> extra = {}) {
+  std::vector<io::Override> o{{"obstacles", "[]"},
+                              {"course.enabled", "true"},
+                              {"course.family", "\"forest\""},
+                              {"course.seed", "1"},
+                              {"course.layout", std::to_string(layout)},
+                              {"simulation.stop_at_arrival", "true"},
+                              {"ground.enabled", "true"},
+                              {"ground.z", "5.0"},
+                              {"stall.enabled", "true"},
+                              {"vehicle.rotor_speed_max", "600"}};
+  o.insert(o.end(), extra.begin(), extra.end());
+  return io::load_scenario(std::string(AWQUAD_SOURCE_DIR) + "/scenarios/antiwindup.toml", o);
+}
+
+TEST(AntiWindupBenchmark, TheReferenceNeverWindsUpAndNoSchemeSucceedsWhereItFails) {
+  for (int layout : {0, 1, 2}) {
+    const Scenario sc = benchmark_layout(layout);
+    ASSERT_EQ(sc.cases[0].name, "reference");
+    // No deadzone reaches the reference's integrators: every scheme flies it bit for bit.
+    expect_identical_under_every_scheme(sc, 0);
+    const auto ref = fly(sc, 0, sc.cases[0].antiwindup_scheme());
+    const bool ref_arrived = ref.metrics.outcome == Outcome::Arrived;
+    long saturated = 0;
+    for (std::size_t c = 1; c < sc.cases.size(); ++c) {
+      const auto r = fly(sc, c, sc.cases[c].antiwindup_scheme());
+      saturated += r.saturated_steps;
+      if (r.metrics.outcome == Outcome::Arrived) {
+        EXPECT_TRUE(ref_arrived) << "layout " << layout << ": " << sc.cases[c].name
+                                 << " arrives where the reference does not";
+      }
+    }
+    EXPECT_GT(saturated, 0) << "layout " << layout << ": the saturated cases never saturated";
+  }
+  // The check can fail: with a tilt limit the velocity loop reaches, the reference's own
+  // setpoint limit feeds its integrators a deadzone.
+  EXPECT_GT(fly(benchmark_layout(0, {{"controller.params.tilt_max_deg", "8"}}), 0,
+                AntiWindup::None)
+                .saturated_steps,
+            0);
 }
 
 TEST(AntiWindupRuns, ThePaperScenarioFlownByTheCascadedControllerArrivesInCase1) {

@@ -142,11 +142,11 @@ TEST(Stall, APotentialFieldEquilibriumInFrontOfAWallStalls) {
   EXPECT_FALSE(t.metrics.arrival_time_s.has_value());
 }
 
-// Two layouts of an obstacle course (scenarios/antiwindup.toml, forest seed 11, the course's
+// Two layouts of an obstacle course (scenarios/antiwindup_potential_field.toml, forest seed 11, the course's
 // settings: ground at the band's floor, stop at arrival, stall detection at its defaults).
 Scenario course_layout(int layout, bool stall) {
   return io::load_scenario(
-      std::string(AWQUAD_SOURCE_DIR) + "/scenarios/antiwindup.toml",
+      std::string(AWQUAD_SOURCE_DIR) + "/scenarios/antiwindup_potential_field.toml",
       {parse_override("obstacles=[]"), parse_override("course.enabled=true"),
        parse_override("course.family=\"forest\""), parse_override("course.seed=11"),
        parse_override("course.layout=" + std::to_string(layout)),
