@@ -28,7 +28,9 @@ struct Sample {
 // MRAW gains the LMI gives for the paper's vehicle (MrawLmi.PaperVehicleGainsAreCertified,
 // sim::resolve_mraw_gains on scenarios/antiwindup_potential_field.toml), rounded.
 PartParamValues mraw_gains() {
-  return {{"mraw_k_rate_1", 0.0679}, {"mraw_k_rate_2", 0.0670}, {"mraw_k_rate_3", 0.0199},
+  return {{"mraw_k_rate_1", 0.0679},
+          {"mraw_k_rate_2", 0.0670},
+          {"mraw_k_rate_3", 0.0199},
           {"mraw_k_vel", 1.307}};
 }
 
@@ -69,15 +71,17 @@ Sample frozen_saturation(AntiWindup scheme) {
   s.vel_i_30 = c.state().vel_i_W.norm();
   s.rate_i_30 = c.state().rate_i_B.norm();
   s.saturated_steps = c.state().saturated_steps;
-  std::printf("[ aw ] %-16s |I_vel| %.4g (1 s), %.6g -> %.6g m/s^2, |I_rate| %.4g (1 s), %.6g -> %.6g "
-              "rad/s^2 (t = 20 -> 30 s), saturated steps %ld\n",
-              antiwindup_name(scheme), s.vel_i_pre.norm(), s.vel_i_20, s.vel_i_30, s.rate_i_pre.norm(),
-              s.rate_i_20, s.rate_i_30, s.saturated_steps);
+  std::printf(
+      "[ aw ] %-16s |I_vel| %.4g (1 s), %.6g -> %.6g m/s^2, |I_rate| %.4g (1 s), %.6g -> %.6g "
+      "rad/s^2 (t = 20 -> 30 s), saturated steps %ld\n",
+      antiwindup_name(scheme), s.vel_i_pre.norm(), s.vel_i_20, s.vel_i_30, s.rate_i_pre.norm(),
+      s.rate_i_20, s.rate_i_30, s.saturated_steps);
   return s;
 }
 
 void expect_linear_growth(const Sample& s) {
-  // I = I(1 s) + k_i e (t - 1 s): the same growth from 20 s to 30 s as from 10 s to 20 s, and large.
+  // I = I(1 s) + k_i e (t - 1 s): the same growth from 20 s to 30 s as from 10 s to 20 s, and
+  // large.
   EXPECT_NEAR((s.vel_i_30 - s.vel_i_20) / (s.vel_i_20 - s.vel_i_10), 1.0, 1e-3);
   EXPECT_NEAR((s.rate_i_30 - s.rate_i_20) / (s.rate_i_20 - s.rate_i_10), 1.0, 1e-3);
   EXPECT_GT(s.vel_i_30, 100.0);
@@ -114,7 +118,9 @@ TEST(AntiWindup, WithoutAntiWindupTheIntegratorsGrowLinearlyUnderSaturation) {
 
 TEST(AntiWindup, ClampingKeepsTheIntegratorsBounded) { expect_bounded(AntiWindup::Clamping); }
 
-TEST(AntiWindup, BackCalculationKeepsTheIntegratorsBounded) { expect_bounded(AntiWindup::BackCalculation); }
+TEST(AntiWindup, BackCalculationKeepsTheIntegratorsBounded) {
+  expect_bounded(AntiWindup::BackCalculation);
+}
 
 TEST(AntiWindup, MrawKeepsTheIntegratorsBounded) { expect_bounded(AntiWindup::Mraw); }
 

@@ -2,8 +2,9 @@
 // without saturation every scheme flies the same run bit for bit (no deadzone, nothing for a
 // scheme to do); the paper scenario flown by the cascaded controller arrives without
 // collision in case 1; on layouts of the anti-windup benchmark the reference never winds up
-// and no saturated scheme arrives where it does not; the MRAW gains reach the controller through sim::resolve_gains; the
-// scenario keys `[[cases]] antiwindup` read, write and check as documented.
+// and no saturated scheme arrives where it does not; the MRAW gains reach the controller
+// through sim::resolve_gains; the scenario keys `[[cases]] antiwindup` read, write and check as
+// documented.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -44,11 +45,13 @@ struct Run {
 };
 
 // The paper's flight with its former single pillar (scenarios/paper_pillar.toml, the layout the
-// cascaded controller's defaults were chosen on, as scenarios/antiwindup_potential_field.toml flies it).
+// cascaded controller's defaults were chosen on, as scenarios/antiwindup_potential_field.toml
+// flies it).
 Scenario cascaded_paper(std::vector<io::Override> extra = {}) {
   std::vector<io::Override> o{{"controller.kind", "\"cascaded\""}};
   o.insert(o.end(), extra.begin(), extra.end());
-  Scenario sc = io::load_scenario(std::string(AWQUAD_SOURCE_DIR) + "/scenarios/paper_pillar.toml", o);
+  Scenario sc =
+      io::load_scenario(std::string(AWQUAD_SOURCE_DIR) + "/scenarios/paper_pillar.toml", o);
   return sc;
 }
 
@@ -66,7 +69,8 @@ Run fly(Scenario sc, std::size_t case_index, AntiWindup scheme) {
   Run r;
   r.values = std::move(rec.values);
   r.metrics = loop.metrics();
-  r.saturated_steps = dynamic_cast<control::CascadedController&>(loop.controller()).state().saturated_steps;
+  r.saturated_steps =
+      dynamic_cast<control::CascadedController&>(loop.controller()).state().saturated_steps;
   return r;
 }
 
@@ -94,11 +98,10 @@ TEST(AntiWindupRuns, WithoutSaturationEverySchemeFliesTheSameRun) {
 
 TEST(AntiWindupRuns, RotorsThatNeverClipGiveTheSameRunUnderEveryScheme) {
   // Saturating rotors (case 2's clip allocator) with limits far above what the flight needs.
-  expect_identical_under_every_scheme(
-      cascaded_paper({{"controller.params.tilt_max_deg", "80"},
-                      {"vehicle.rotor_speed_max", "2000"},
-                      {"simulation.duration", "10"}}),
-      1);
+  expect_identical_under_every_scheme(cascaded_paper({{"controller.params.tilt_max_deg", "80"},
+                                                      {"vehicle.rotor_speed_max", "2000"},
+                                                      {"simulation.duration", "10"}}),
+                                      1);
 }
 
 // A layout of the anti-windup benchmark (scenarios/antiwindup.toml) as `awquad course` flies
@@ -140,8 +143,7 @@ TEST(AntiWindupBenchmark, TheReferenceNeverWindsUpAndNoSchemeSucceedsWhereItFail
   }
   // The check can fail: with a tilt limit the velocity loop reaches, the reference's own
   // setpoint limit feeds its integrators a deadzone.
-  EXPECT_GT(fly(benchmark_layout(0, {{"controller.params.tilt_max_deg", "8"}}), 0,
-                AntiWindup::None)
+  EXPECT_GT(fly(benchmark_layout(0, {{"controller.params.tilt_max_deg", "8"}}), 0, AntiWindup::None)
                 .saturated_steps,
             0);
 }
@@ -151,8 +153,9 @@ TEST(AntiWindupRuns, ThePaperScenarioFlownByTheCascadedControllerArrivesInCase1)
   ClosedLoop loop(sc, sc.cases.at(0));
   loop.run();
   const RunMetrics& m = loop.metrics();
-  std::printf("[ cascaded ] case 1: outcome %s, arrival %.3f s, distance %.4f m, min clearance %.3f m\n",
-              to_string(m.outcome), m.arrival_time_s.value_or(-1.0), m.distance_m, m.min_clearance_m);
+  std::printf(
+      "[ cascaded ] case 1: outcome %s, arrival %.3f s, distance %.4f m, min clearance %.3f m\n",
+      to_string(m.outcome), m.arrival_time_s.value_or(-1.0), m.distance_m, m.min_clearance_m);
   EXPECT_TRUE(m.arrival_time_s.has_value());
   EXPECT_GT(m.min_clearance_m, sc.simulation.collision_radius_m);
   EXPECT_NE(m.outcome, Outcome::Collision);
@@ -179,8 +182,8 @@ TEST(AntiWindupRuns, ResolveGainsDesignsTheMrawGainsOnlyWhenACaseFliesMraw) {
 }
 
 TEST(AntiWindupRuns, CaseKeyReadsWritesAndChecks) {
-  Scenario sc = cascaded_paper({{"cases[1].antiwindup", "\"back_calculation\""},
-                                {"cases[2].antiwindup", "\"none\""}});
+  Scenario sc = cascaded_paper(
+      {{"cases[1].antiwindup", "\"back_calculation\""}, {"cases[2].antiwindup", "\"none\""}});
   EXPECT_EQ(sc.cases[1].antiwindup_scheme(), AntiWindup::BackCalculation);
   EXPECT_FALSE(sc.cases[1].awc);
   EXPECT_EQ(sc.cases[2].antiwindup_scheme(), AntiWindup::None);

@@ -20,11 +20,10 @@ using io::parse_override;
 // clipped to w_max on every step, the applied torques are exactly zero, the vehicle stays
 // level and falls with the constant acceleration g - T_max / m.
 Scenario falling(bool ground, double ground_z) {
-  std::vector<io::Override> ov = {parse_override("vehicle.rotor_speed_max=100.0"),
-                                  parse_override("obstacles=[]"),
-                                  parse_override("mission.goal=[0.0, 1.5, 3.0]"),
-                                  parse_override("wind.enabled=false"),
-                                  parse_override("simulation.duration=2.0")};
+  std::vector<io::Override> ov = {
+      parse_override("vehicle.rotor_speed_max=100.0"), parse_override("obstacles=[]"),
+      parse_override("mission.goal=[0.0, 1.5, 3.0]"), parse_override("wind.enabled=false"),
+      parse_override("simulation.duration=2.0")};
   if (ground) {
     ov.push_back(parse_override("ground.enabled=true"));
     ov.push_back(parse_override("ground.z=" + std::to_string(ground_z)));
@@ -43,7 +42,8 @@ TEST(Ground, AFreeFallIntoTheGroundIsACollisionAtTheClosedFormTime) {
   // Collision at the first control step with clearance z_g - z(t_k) < rc.
   const double t_hit = std::sqrt(2.0 * (ground_z - rc - sc.start_W.z()) / a);
   const long k_hit = static_cast<long>(std::floor(t_hit / dt_c)) + 1;
-  ASSERT_GT(static_cast<double>(k_hit) * dt_c - t_hit, 1e-6);  // not on the grid: the oracle is unambiguous
+  ASSERT_GT(static_cast<double>(k_hit) * dt_c - t_hit,
+            1e-6);  // not on the grid: the oracle is unambiguous
   ASSERT_GT(t_hit - static_cast<double>(k_hit - 1) * dt_c, 1e-6);
 
   ClosedLoop loop(sc, cs);
@@ -142,8 +142,8 @@ TEST(Stall, APotentialFieldEquilibriumInFrontOfAWallStalls) {
   EXPECT_FALSE(t.metrics.arrival_time_s.has_value());
 }
 
-// Two layouts of an obstacle course (scenarios/antiwindup_potential_field.toml, forest seed 11, the course's
-// settings: ground at the band's floor, stop at arrival, stall detection at its defaults).
+// Two layouts of an obstacle course (scenarios/antiwindup_potential_field.toml, forest seed 11, the
+// course's settings: ground at the band's floor, stop at arrival, stall detection at its defaults).
 Scenario course_layout(int layout, bool stall) {
   return io::load_scenario(
       std::string(AWQUAD_SOURCE_DIR) + "/scenarios/antiwindup_potential_field.toml",
