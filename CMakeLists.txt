@@ -84,7 +84,7 @@ if(AWQUAD_BUILD_PYTHON)
 endif()
 
 # Dependencies point one way, in this order: each library may use only those before it.  Only io/plot/report know file formats.
-set(AWQUAD_LIBS math model actuation control guidance world design sim io plot report run study app)
+set(AWQUAD_LIBS math model actuation control guidance world linear design sim io plot report run study app)
 set(AWQUAD_SKIP_LIBS "" CACHE STRING "Developer aid: libraries to leave out of the build")
 list(REMOVE_ITEM AWQUAD_LIBS ${AWQUAD_SKIP_LIBS})
 foreach(lib IN LISTS AWQUAD_LIBS)

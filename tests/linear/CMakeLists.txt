@@ -1,0 +1,1 @@
+awquad_add_test(linear SOURCES test_linear.cpp DEPS awquad::linear)
