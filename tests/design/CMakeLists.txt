@@ -1,1 +1,1 @@
-awquad_add_test(design SOURCES test_design.cpp test_mraw.cpp DEPS awquad::design)
+awquad_add_test(design SOURCES test_design.cpp test_mraw.cpp test_regional.cpp DEPS awquad::design)

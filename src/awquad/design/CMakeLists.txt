@@ -36,6 +36,6 @@ list(APPEND AWQUAD_SDPA_DEPS gfortran quadmath)
 find_package(Threads REQUIRED)
 
 awquad_add_library(design
-  SOURCES lmi.cpp sdpa_backend.cpp paper_lmis.cpp sector.cpp mraw_lmi.cpp
-  DEPS awquad::design_conditions ${AWQUAD_SDPA_LIBRARY} ${AWQUAD_SDPA_DEPS} Threads::Threads)
+  SOURCES lmi.cpp sdpa_backend.cpp paper_lmis.cpp sector.cpp mraw_lmi.cpp regional.cpp regional_loop.cpp
+  DEPS awquad::design_conditions awquad::linear ${AWQUAD_SDPA_LIBRARY} ${AWQUAD_SDPA_DEPS} Threads::Threads)
 target_include_directories(awquad_design SYSTEM PRIVATE ${AWQUAD_SDPA_INCLUDE_DIR})

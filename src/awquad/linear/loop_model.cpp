@@ -60,6 +60,10 @@ LoopModel cascade_loop(const model::VehicleParams& vp, const CascadeGains& gains
   L.scale << Eigen::VectorXd::Constant(3, 1.0), Eigen::VectorXd::Constant(3, 0.2),
       Eigen::VectorXd::Constant(3, 1.0), Eigen::VectorXd::Constant(3, 1.0),
       Eigen::VectorXd::Constant(3, 5.0), Eigen::VectorXd::Constant(3, 1.0);
+  L.validity.resize(n);
+  L.validity << Eigen::VectorXd::Constant(3, 2.0), Eigen::VectorXd::Constant(3, 0.3),
+      Eigen::VectorXd::Constant(3, 2.0), Eigen::VectorXd::Constant(3, 2.0),
+      Eigen::VectorXd::Constant(3, 20.0), Eigen::VectorXd::Constant(3, 2.0);
   L.states = {"v_W.x",     "v_W.y",     "v_W.z",     "theta_B.x", "theta_B.y", "theta_B.z",
               "omega_B.x", "omega_B.y", "omega_B.z", "I_v.x",     "I_v.y",     "I_v.z",
               "I_r.x",     "I_r.y",     "I_r.z",     "e_last.x",  "e_last.y",  "e_last.z"};

@@ -32,6 +32,11 @@ struct LoopModel {
   Eigen::VectorXd s_lower;  ///< -s0 (4) [rad^2/s^2]
   Eigen::VectorXd s_upper;  ///< w_max^2 - s0 (4)
   Eigen::VectorXd scale;    ///< a typical magnitude per state (for normalising the design)
+  /// Where the linear model stands for the nonlinear loop (per state; the design keeps its
+  /// region inside): |v| <= 2 m/s, |theta| <= 0.3 rad, |omega| <= 2 rad/s, |I_v| <= 2 m/s^2
+  /// (the tilt limit stays inactive), |I_r| <= 20 rad/s^2, |e_last| <= 2 rad/s (the rate
+  /// limit stays inactive).
+  Eigen::VectorXd validity;
   double dt_s = 0.0;
   std::vector<std::string> states;
   // What it was built from (for the nonlinear simulation).
