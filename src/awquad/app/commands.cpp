@@ -16,6 +16,8 @@
 
 #include "awquad/app/registry.hpp"
 #include "awquad/app/usage.hpp"
+#include "awquad/control/cascaded.hpp"
+#include "awquad/design/regional_loop.hpp"
 #include "awquad/io/outputs.hpp"
 #include "awquad/io/scenario_file.hpp"
 #include "awquad/io/trace_files.hpp"
@@ -305,10 +307,41 @@ void register_core_commands(CLI::App& app, CommandRegistry& reg) {
       ->check(CLI::Range(*kb.lower, *kb.upper));
   des->add_option("--margin", margin, "Require LMI <= -eps I (reported infeasible for eps > 0)")
       ->check(CLI::Range(0.0, design::kMaxDesignMargin));
+  static std::string aw_design;
+  static bool aw_analysis = false;
+  static double aw_speed = 0.0;
+  static int aw_points = 0;
+  des->add_option("--antiwindup", aw_design,
+                  "regional: static anti-windup for the cascaded loop with a certified region of "
+                  "attraction (generalized sector condition on the rotor box; docs/design.md)")
+      ->check(CLI::IsMember({"regional"}));
+  des->add_flag("--analysis", aw_analysis, "With --antiwindup: certify the loop without anti-windup");
+  des->add_option("--speed", aw_speed, "With --antiwindup: trim speed along W x [m/s] (0: hover)")
+      ->check(CLI::Range(0.0, 30.0));
+  des->add_option("--simulate", aw_points,
+                  "With --antiwindup: fly this many seeded points of the region (linear and "
+                  "nonlinear loop)")
+      ->check(CLI::Range(0, 100000));
   reg.add(des, [] {
     InputPhase input;  // reading and the LMI design: SIGINT ends at once
     const sim::Scenario sc =
         design_scenario.empty() ? io::paper_scenario() : io::load_scenario(design_scenario);
+    if (!aw_design.empty()) {
+      design::QuadrotorRegionalRequest q;
+      q.vehicle = sc.vehicle;
+      if (sc.controller_choice.kind == control::kCascadedControllerKind)
+        q.gains = linear::CascadeGains::from_params(sc.controller_params());
+      if (sc.drag.enabled()) q.drag = sc.drag;
+      q.speed_m_s = aw_speed;
+      q.control_dt_s = sc.simulation.control_dt();
+      q.synthesise = !aw_analysis;
+      const design::QuadrotorRegionalDesign d = design::design_quadrotor_regional(q);
+      std::optional<design::RegionSimulation> s;
+      if (aw_points > 0 && d.result.status == design::RegionalAwResult::Status::Designed)
+        s = design::simulate_region(d, aw_points, 2026);
+      std::cout << design::regional_text(d, s ? &*s : nullptr);
+      return d.result.status == design::RegionalAwResult::Status::Designed ? 0 : 1;
+    }
     design::GainDesignRequest req;
     req.mass_kg = sc.vehicle.mass_kg;
     req.attitude.fixed_K_omega = fix_att;

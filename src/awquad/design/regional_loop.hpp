@@ -7,6 +7,7 @@
 /// converges in the nonlinear loop (how conservative the certificate is). docs/design.md.
 #include <cstdint>
 #include <optional>
+#include <string>
 
 #include "awquad/design/regional.hpp"
 #include "awquad/linear/loop_model.hpp"
@@ -54,5 +55,11 @@ RegionSimulation simulate_region(const QuadrotorRegionalDesign& design, int poin
 /// no margin beyond the certificate, c_max that the search hit its cap.
 double largest_converging_scale(const QuadrotorRegionalDesign& design, int directions,
                                 std::uint64_t seed, double horizon_s = 15.0, double c_max = 64.0);
+
+/// A plain-text report of a design: the trim, the compensator E (per rotor deadzone, in the
+/// integrators' units), the certificate (eta, radius, the region's extent per state) and the
+/// independent check; with sim (optional) the simulation check.
+std::string regional_text(const QuadrotorRegionalDesign& design,
+                          const RegionSimulation* sim = nullptr);
 
 }  // namespace awquad::design
