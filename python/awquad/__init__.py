@@ -332,6 +332,49 @@ def design(scenario=None, fix_K_omega_attitude=None, fix_K_omega_thrust=None, ma
     return d
 
 
+def _regional_aw(A, B_psi, K, u_lower, u_upper, R=None, *, state_scale=None, shape=None,
+                 state_bound=None, discrete=True, synthesise=None, global_design=False) -> dict:
+    """`awquad.design.regional_aw`: static anti-windup synthesis with a certified region of
+    attraction (generalized sector condition; docs/design.md) for your own loop
+    x+ = A x + (B_psi + R E) psi(K x) (or x' = ... with discrete=False), psi the deadzone of the
+    box u_lower < 0 < u_upper. numpy arrays in, a dict out: status ("Designed", "Infeasible",
+    "SolverFailure", "InvalidInput"), message, P, E, G, T, eta, radius, check (the independent
+    eigenvalue check). Without R (or synthesise=False) it certifies the loop as it is."""
+    import numpy as np
+
+    def mat(x):
+        return None if x is None else np.atleast_2d(np.asarray(x, dtype=float))
+
+    def vec(x):
+        return None if x is None else np.asarray(x, dtype=float).reshape(-1)
+
+    syn = (R is not None) if synthesise is None else bool(synthesise)
+    return _core._design_regional_aw(mat(A), mat(B_psi), mat(K), mat(R), vec(u_lower), vec(u_upper),
+                                     vec(state_scale), mat(shape), vec(state_bound), bool(discrete),
+                                     syn, bool(global_design))
+
+
+def _quadrotor_regional(scenario=None, speed=0.0, analysis=False, simulate=0) -> dict:
+    """`awquad.design.quadrotor_regional`: `awquad design --antiwindup regional` as a dict: the
+    loop model (A, B_psi, K, R, u_lower, u_upper as numpy arrays), the result of regional_aw,
+    "text" (the CLI's printout) and, with simulate > 0, the simulation check."""
+    toml = None if scenario is None else _scenario_of(scenario).to_toml()
+    return _core._design_quadrotor_regional(toml, float(speed), bool(analysis), int(simulate))
+
+
+def _linear_plant(scenario=None, speed=0.0) -> dict:
+    """`awquad.design.linear_plant`: the rigid body linearised at hover (speed 0) or a trimmed
+    level flight at `speed` m/s along W x (with the scenario's drag): A (12 x 12), B (12 x 4,
+    rotor squared speeds in), the trim."""
+    toml = None if scenario is None else _scenario_of(scenario).to_toml()
+    return _core._linear_plant(toml, float(speed))
+
+
+design.regional_aw = _regional_aw
+design.quadrotor_regional = _quadrotor_regional
+design.linear_plant = _linear_plant
+
+
 # ---- Sweeps -------------------------------------------------------------------------------------
 
 class SweepResult:

@@ -37,6 +37,7 @@
 #include "awquad/version.hpp"
 #include "allocators.hpp"
 #include "controllers.hpp"
+#include "design.hpp"
 #include "guidance.hpp"
 
 namespace py = pybind11;
@@ -520,6 +521,7 @@ PYBIND11_MODULE(_core, m) {
 
   m.def("_design", &design_py, py::arg("scenario"), py::arg("fix_K_omega_attitude"),
         py::arg("fix_K_omega_thrust"), py::arg("margin"));
+  python::register_design_bindings(m);
 
   py::class_<study::StudyDefinition>(m, "Study")
       .def(py::init<>())

@@ -103,43 +103,49 @@ std::string regional_text(const QuadrotorRegionalDesign& d, const RegionSimulati
     return out;
   }
   const linear::Trim& t = d.loop.trim;
-  out += fmt::format("Trim: v_W = ({:.3g}, {:.3g}, {:.3g}) m/s, T0 = {:.6g} N, s0 = {:.6g} rad^2/s^2, "
-                     "rotor box s0 + [{:.6g}, {:.6g}]\n",
-                     t.v_W.x(), t.v_W.y(), t.v_W.z(), t.thrust_N, t.s_rad2_s2[0],
-                     d.loop.s_lower.minCoeff(), d.loop.s_upper.minCoeff());
-  out += fmt::format("Loop: 18 states (v, theta, omega, I_v, I_r, e_last), control period {} s, "
-                     "unsaturated spectral radius {:.9f}\n",
-                     d.loop.dt_s, d.loop.A.eigenvalues().cwiseAbs().maxCoeff());
+  out += fmt::format(
+      "Trim: v_W = ({:.3g}, {:.3g}, {:.3g}) m/s, T0 = {:.6g} N, s0 = {:.6g} rad^2/s^2, "
+      "rotor box s0 + [{:.6g}, {:.6g}]\n",
+      t.v_W.x(), t.v_W.y(), t.v_W.z(), t.thrust_N, t.s_rad2_s2[0], d.loop.s_lower.minCoeff(),
+      d.loop.s_upper.minCoeff());
+  out += fmt::format(
+      "Loop: 18 states (v, theta, omega, I_v, I_r, e_last), control period {} s, "
+      "unsaturated spectral radius {:.9f}\n",
+      d.loop.dt_s, d.loop.A.eigenvalues().cwiseAbs().maxCoeff());
   if (r.status != RegionalAwResult::Status::Designed) {
     out += "  " + r.message + "\n";
     return out;
   }
   if (d.request.synthesise) {
-    out += "Compensator: I_v+ += E_v psi, I_r+ += E_r psi, psi = s_cmd - clip(s_cmd) "
-           "[rad^2/s^2] per rotor\n";
+    out +=
+        "Compensator: I_v+ += E_v psi, I_r+ += E_r psi, psi = s_cmd - clip(s_cmd) "
+        "[rad^2/s^2] per rotor\n";
     const char* rows[6] = {"I_v.x", "I_v.y", "I_v.z", "I_r.x", "I_r.y", "I_r.z"};
     for (int i = 0; i < 6; ++i)
       out += fmt::format("  E[{}] = [{: .6e} {: .6e} {: .6e} {: .6e}]\n", rows[i], r.E(i, 0),
                          r.E(i, 1), r.E(i, 2), r.E(i, 3));
   }
-  out += fmt::format("Certificate: E(P) = {{x' P x <= 1}} contains the scaled ball of radius {:.6g} "
-                     "(eta = {:.6g}; SDP optimum {:.6g}), {} by the LMI layer's eigenvalues\n",
-                     r.radius, r.eta, r.eta_optimum,
-                     to_string((r.certificate.found_point() ? r.certificate : r.optimum).status));
+  out += fmt::format(
+      "Certificate: E(P) = {{x' P x <= 1}} contains the scaled ball of radius {:.6g} "
+      "(eta = {:.6g}; SDP optimum {:.6g}), {} by the LMI layer's eigenvalues\n",
+      r.radius, r.eta, r.eta_optimum,
+      to_string((r.certificate.found_point() ? r.certificate : r.optimum).status));
   const Eigen::MatrixXd Pinv = r.P.inverse();
   out += "  Extent of E(P) per state (sqrt of (P^-1)_ii) / scale of the ball:\n";
   for (int i = 0; i < linear::kLoopStates; ++i)
-    out += fmt::format("    {:<10} {:>12.6g}  (scale {:g})\n", d.loop.states[static_cast<std::size_t>(i)],
-                       std::sqrt(Pinv(i, i)), d.loop.scale[i]);
+    out += fmt::format("    {:<10} {:>12.6g}  (scale {:g})\n",
+                       d.loop.states[static_cast<std::size_t>(i)], std::sqrt(Pinv(i, i)),
+                       d.loop.scale[i]);
   out += "Independent check (physical units, no LMI variable): " + r.check.message + "\n";
   out += fmt::format("Solve time: {:.3f} s (SDPA {}, {} iterations)\n", r.solve_seconds,
                      r.optimum.solver_phase, r.optimum.iterations);
   if (sim)
-    out += fmt::format("Simulation check: {} points uniform in E(P): saturated linear loop {} "
-                       "converged ({} with V non-increasing), nonlinear loop {} converged, {} "
-                       "runs saturated a rotor ({:.2f} s)\n",
-                       sim->points, sim->linear_converged, sim->linear_monotone,
-                       sim->nonlinear_converged, sim->saturated, sim->seconds);
+    out += fmt::format(
+        "Simulation check: {} points uniform in E(P): saturated linear loop {} "
+        "converged ({} with V non-increasing), nonlinear loop {} converged, {} "
+        "runs saturated a rotor ({:.2f} s)\n",
+        sim->points, sim->linear_converged, sim->linear_monotone, sim->nonlinear_converged,
+        sim->saturated, sim->seconds);
   return out;
 }
 
