@@ -69,10 +69,9 @@ void install_signal_handlers() {
 }
 
 int interrupted_exit() {
-  std::cerr << fmt::format(
-      "awquad: interrupted by signal {}: the run did not finish and no "
-      "output was kept\n",
-      g_signal.load());
+  std::cerr << fmt::format("awquad: interrupted by signal {}: the run did not finish and no "
+                           "output was kept\n",
+                           g_signal.load());
   return 1;
 }
 
@@ -85,10 +84,10 @@ struct RunArgs {
   std::string trace_columns;  // --trace-columns: names and groups; empty = every column
   bool no_trace = false;
   std::vector<std::string> sets;
-  std::string gains;                 // empty, "scenario" or "design"
-  bool no_figures = false;           // skip figures and report.html
-  std::string video;                 // --video FILE.mp4 ("" = none)
-  std::string format = "csv";        // csv | mat | both
+  std::string gains;  // empty, "scenario" or "design"
+  bool no_figures = false;       // skip figures and report.html
+  std::string video;             // --video FILE.mp4 ("" = none)
+  std::string format = "csv";    // csv | mat | both
   std::string trace_format = "csv";  // csv | hdf5 | both: the per-case trace files
   bool quiet = false;
   int jobs = 0;  // threads running cases and formatting traces; 0: all cores
@@ -107,8 +106,7 @@ std::vector<io::Override> overrides_of(const RunArgs& a) {
 std::string default_out_dir(const std::string& scenario_name) {
   const bool plain =
       !scenario_name.empty() && scenario_name.size() <= 64 && scenario_name[0] != '.' &&
-      scenario_name[0] != '-' &&
-      std::all_of(scenario_name.begin(), scenario_name.end(), [](char ch) {
+      scenario_name[0] != '-' && std::all_of(scenario_name.begin(), scenario_name.end(), [](char ch) {
         return std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '-' || ch == '.';
       });
   return plain ? "out/" + scenario_name : std::string("out/run");
@@ -121,8 +119,8 @@ int run_scenario(RunArgs a) {
   InputPhase input;  // until the runs start, SIGINT ends at once (nothing written yet)
   // The figures, report.html and results.mat are made from the traces.
   if (a.no_trace && a.format != "csv")
-    throw InputError(fmt::format(
-        "--format {} writes the traces: it cannot be combined with --no-trace", a.format));
+    throw InputError(fmt::format("--format {} writes the traces: it cannot be combined with --no-trace",
+                                 a.format));
   if (!a.video.empty()) {  // before any work: what --video needs
     if (a.no_trace) throw InputError("--video needs the traces: drop --no-trace");
     io::check_output_file_path(a.video, "--video");
@@ -198,12 +196,11 @@ int run_scenario(RunArgs a) {
 }
 
 void add_run_options(CLI::App* cmd, RunArgs& a) {
-  cmd->add_option(
-         "--out", a.out_dir,
-         a.out_dir.empty() ? "Output directory (default: out/<scenario name>)" : "Output directory")
+  cmd->add_option("--out", a.out_dir,
+                  a.out_dir.empty() ? "Output directory (default: out/<scenario name>)"
+                                    : "Output directory")
       ->check(non_empty_dir());
-  cmd->add_option("-j,--jobs", a.jobs,
-                  "Threads running cases and formatting traces (default: all cores)")
+  cmd->add_option("-j,--jobs", a.jobs, "Threads running cases and formatting traces (default: all cores)")
       ->check(CLI::Range(1, 4096));
   cmd->add_option("--trace-every", a.trace_every, "Write every N-th trace row (thins long runs)")
       ->check(CLI::Range(1, 1000000));
@@ -290,9 +287,8 @@ void register_core_commands(CLI::App& app, CommandRegistry& reg) {
       "compare", "Run a set of cases (saturation, allocation, AWC) side by side into one table");
   compare->add_option("scenario", compare_args.scenario_path, "Scenario TOML file (its [[cases]])")
       ->required();
-  compare
-      ->add_option("--cases", compare_args.case_list,
-                   "Cases to compare, comma separated (default: all of the scenario's)")
+  compare->add_option("--cases", compare_args.case_list,
+                      "Cases to compare, comma separated (default: all of the scenario's)")
       ->delimiter(',');
   add_run_options(compare, compare_args);
   reg.add(compare, [] { return run_scenario(compare_args); });
@@ -300,10 +296,8 @@ void register_core_commands(CLI::App& app, CommandRegistry& reg) {
   static std::string design_scenario, design_out = "out/design";
   static std::optional<double> fix_att, fix_thr;
   static double margin = 0.0;
-  CLI::App* des =
-      app.add_subcommand("design", "Solve the paper's LMIs (21) and (40) for the gains");
-  des->add_option("scenario", design_scenario,
-                  "Scenario TOML (vehicle mass); default: the paper's");
+  CLI::App* des = app.add_subcommand("design", "Solve the paper's LMIs (21) and (40) for the gains");
+  des->add_option("scenario", design_scenario, "Scenario TOML (vehicle mass); default: the paper's");
   des->add_option("--out", design_out, "Output directory (design.json)")->check(non_empty_dir());
   // Ranges: the design's bounds on K_omega (design::VariableBounds) and kMaxDesignMargin.
   const design::VariableBounds kb;
@@ -321,8 +315,7 @@ void register_core_commands(CLI::App& app, CommandRegistry& reg) {
                   "regional: static anti-windup for the cascaded loop with a certified region of "
                   "attraction (generalized sector condition on the rotor box; docs/design.md)")
       ->check(CLI::IsMember({"regional"}));
-  des->add_flag("--analysis", aw_analysis,
-                "With --antiwindup: certify the loop without anti-windup");
+  des->add_flag("--analysis", aw_analysis, "With --antiwindup: certify the loop without anti-windup");
   des->add_option("--speed", aw_speed, "With --antiwindup: trim speed along W x [m/s] (0: hover)")
       ->check(CLI::Range(0.0, 30.0));
   des->add_option("--simulate", aw_points,
@@ -401,8 +394,7 @@ int run_cli(int argc, char** argv) {
   CLI::App app{"awquad: anti-windup guidance and control of quadrotors (Shahbazzadeh & Richards)"};
   app.require_subcommand(1);
   app.option_defaults()->always_capture_default();  // --help shows every default
-  app.set_version_flag("--version", std::string("awquad ") + kVersion,
-                       "Print the version and exit");
+  app.set_version_flag("--version", std::string("awquad ") + kVersion, "Print the version and exit");
   CommandRegistry reg;
   install_signal_handlers();
   register_core_commands(app, reg);
