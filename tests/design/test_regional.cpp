@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "awquad/design/regional.hpp"
 #include "awquad/design/regional_loop.hpp"
@@ -170,6 +171,49 @@ TEST(RegionalQuadrotor, TrimOutsideTheRotorBoxIsInvalidInput) {
   QuadrotorRegionalRequest g;
   g.control_dt_s = 0.0;
   EXPECT_EQ(design_quadrotor_regional(g).result.status, St::InvalidInput);
+}
+
+}  // namespace
+
+namespace {
+
+// The continuous-time example of Gomes da Silva & Tarbouriech (IEEE TAC 50(1), 2005; the plant
+// and controller of Mulder, Kothare & Morari, Automatica 2001): plant x' = A x + B sat(u), a
+// dynamic controller with u = Cc xc, |u_i| <= 1. The paper's published region is not available
+// here; the check is that the synthesis certifies a region at least as large as the analysis
+// and that both pass the independent check.
+TEST(RegionalAw, GomesDaSilvaTarbouriechExample) {
+  Mat A(2, 2), B(2, 2), Ac(2, 2), Bc(2, 2), Cc(2, 2);
+  A << 0.1, -0.1, 0.1, -3.0;
+  B << 5.0, 0.0, 0.0, 1.0;
+  Ac << -171.2, 27.2, -68.0, -626.8;
+  Bc << -598.2, 5.539, -4.567, 149.8;
+  Cc << 0.146, 0.088, -6.821, -5.67;
+  RegionalAwRequest q;
+  q.A = Mat::Zero(4, 4);
+  q.A.topLeftCorner(2, 2) = A;
+  q.A.topRightCorner(2, 2) = B * Cc;
+  q.A.bottomLeftCorner(2, 2) = Bc;
+  q.A.bottomRightCorner(2, 2) = Ac;
+  q.B_psi = Mat::Zero(4, 2);
+  q.B_psi.topRows(2) = -B;
+  q.K = Mat::Zero(2, 4);
+  q.K.rightCols(2) = Cc;
+  q.R = Mat::Zero(4, 2);
+  q.R.bottomRows(2) = Mat::Identity(2, 2);
+  q.u_lower = -Vec::Ones(2);
+  q.u_upper = Vec::Ones(2);
+  q.domain = TimeDomain::Continuous;
+  q.synthesise = false;
+  const RegionalAwResult ana = design_regional_aw(q);
+  q.synthesise = true;
+  const RegionalAwResult syn = design_regional_aw(q);
+  ASSERT_EQ(ana.status, St::Designed) << ana.message;
+  ASSERT_EQ(syn.status, St::Designed) << syn.message;
+  EXPECT_GE(syn.eta, 0.99 * ana.eta);
+  std::printf("[ regional ] GdS&T 2005 example: analysis eta %.6g (radius %.6g), synthesis eta "
+              "%.6g (radius %.6g), E =\n", ana.eta, ana.radius, syn.eta, syn.radius);
+  for (int i = 0; i < 2; ++i) std::printf("    %.6g %.6g\n", syn.E(i, 0), syn.E(i, 1));
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -44,11 +45,19 @@ QuadrotorRegionalDesign design_quadrotor_regional(const QuadrotorRegionalRequest
   return d;
 }
 
+int horizon_steps(const linear::LoopModel& loop, double horizon_s) {
+  if (horizon_s > 0.0) return static_cast<int>(std::lround(horizon_s / loop.dt_s));
+  // Long enough for the slowest mode of the unsaturated loop to shrink V by 1e-6.
+  const double rho = loop.A.eigenvalues().cwiseAbs().maxCoeff();
+  const double k = std::log(1e-6) / (2.0 * std::log(rho));
+  return std::max(static_cast<int>(std::lround(15.0 / loop.dt_s)), static_cast<int>(std::ceil(k)));
+}
+
 RegionSimulation simulate_region(const QuadrotorRegionalDesign& d, int points, std::uint64_t seed,
                                  double horizon_s, double level) {
   const auto t0 = std::chrono::steady_clock::now();
   RegionSimulation s;
-  const int steps = static_cast<int>(std::lround(horizon_s / d.loop.dt_s));
+  const int steps = horizon_steps(d.loop, horizon_s);
   const Eigen::MatrixXd E = d.request.synthesise ? d.result.E : Eigen::MatrixXd();
   for (int i = 0; i < points; ++i) {
     const Eigen::VectorXd x0 = linear::sample_in_ellipsoid(
@@ -57,7 +66,7 @@ RegionSimulation simulate_region(const QuadrotorRegionalDesign& d, int points, s
     const linear::LoopRun non = linear::simulate_nonlinear_loop(d.loop, E, d.result.P, x0, steps);
     ++s.points;
     s.linear_converged += lin.converged;
-    s.linear_monotone += lin.converged && lin.monotone;
+    s.linear_monotone += lin.monotone;
     s.nonlinear_converged += non.converged;
     s.saturated += non.saturated;
   }
@@ -67,7 +76,7 @@ RegionSimulation simulate_region(const QuadrotorRegionalDesign& d, int points, s
 
 double largest_converging_scale(const QuadrotorRegionalDesign& d, int directions,
                                 std::uint64_t seed, double horizon_s, double c_max) {
-  const int steps = static_cast<int>(std::lround(horizon_s / d.loop.dt_s));
+  const int steps = horizon_steps(d.loop, horizon_s);
   const Eigen::MatrixXd E = d.request.synthesise ? d.result.E : Eigen::MatrixXd();
   std::vector<Eigen::VectorXd> boundary;
   for (int i = 0; i < directions; ++i) {
@@ -142,7 +151,7 @@ std::string regional_text(const QuadrotorRegionalDesign& d, const RegionSimulati
   if (sim)
     out += fmt::format(
         "Simulation check: {} points uniform in E(P): saturated linear loop {} "
-        "converged ({} with V non-increasing), nonlinear loop {} converged, {} "
+        "converged ({} with V non-increasing at every step), nonlinear loop {} converged, {} "
         "runs saturated a rotor ({:.2f} s)\n",
         sim->points, sim->linear_converged, sim->linear_monotone, sim->nonlinear_converged,
         sim->saturated, sim->seconds);

@@ -40,21 +40,23 @@ QuadrotorRegionalDesign design_quadrotor_regional(const QuadrotorRegionalRequest
 struct RegionSimulation {
   int points = 0;
   int linear_converged = 0;     ///< saturated linear loop: V below 1e-4 at the end
-  int linear_monotone = 0;      ///< ... with V non-increasing at every step
+  int linear_monotone = 0;      ///< saturated linear loop: V non-increasing at every step
   int nonlinear_converged = 0;  ///< nonlinear loop
   int saturated = 0;            ///< runs (nonlinear) in which some rotor hit the box
   double seconds = 0.0;
 };
 
-/// `points` initial conditions uniform in {x'Px <= level} (seeded), each flown for horizon_s.
+/// `points` initial conditions uniform in {x'Px <= level} (seeded), each flown for horizon_s
+/// (0: at least 15 s, and long enough for the unsaturated loop's slowest mode to shrink V by
+/// 1e-6).
 RegionSimulation simulate_region(const QuadrotorRegionalDesign& design, int points,
-                                 std::uint64_t seed, double horizon_s = 15.0, double level = 1.0);
+                                 std::uint64_t seed, double horizon_s = 0.0, double level = 1.0);
 
 /// The largest c such that every one of `directions` seeded points on the boundary of
 /// {x'Px <= c^2} converges in the nonlinear loop (bisection on [1, c_max], tol 1 %); 1 means
 /// no margin beyond the certificate, c_max that the search hit its cap.
 double largest_converging_scale(const QuadrotorRegionalDesign& design, int directions,
-                                std::uint64_t seed, double horizon_s = 15.0, double c_max = 64.0);
+                                std::uint64_t seed, double horizon_s = 0.0, double c_max = 64.0);
 
 /// A plain-text report of a design: the trim, the compensator E (per rotor deadzone, in the
 /// integrators' units), the certificate (eta, radius, the region's extent per state) and the
