@@ -30,6 +30,7 @@ inline py::dict regional_result_dict(const design::RegionalAwResult& r) {
   d["eta_optimum"] = r.eta_optimum;
   d["radius"] = r.radius;
   d["solve_seconds"] = r.solve_seconds;
+  d["solve_cpu_seconds"] = r.solve_cpu_seconds;
   py::dict c;
   c["passed"] = r.check.passed;
   c["P_min_eigenvalue"] = r.check.P_min_eigenvalue;

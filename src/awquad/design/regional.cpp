@@ -6,6 +6,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <vector>
 
@@ -175,7 +176,7 @@ RegionalAwRequest::RegionalAwRequest() : sdpa(design_sdpa_options()) {
   sdpa.upper_bound = 1e12;
   sdpa.lambda_star = 1e5;
   sdpa.epsilon_star = 1e-6;
-  sdpa.epsilon_dash = 1e-8;
+  sdpa.epsilon_dash = 1e-6;
 }
 
 void RegionalAwRequest::validate() const {
@@ -353,6 +354,7 @@ RegionCheck check_region_certificate(const RegionalAwRequest& q, const Mat& P, c
 
 RegionalAwResult design_regional_aw(const RegionalAwRequest& q) {
   const auto t0 = std::chrono::steady_clock::now();
+  const std::clock_t c0 = std::clock();
   RegionalAwResult r;
   using St = RegionalAwResult::Status;
   try {
@@ -428,6 +430,7 @@ RegionalAwResult design_regional_aw(const RegionalAwRequest& q) {
   }
   r.radius = std::sqrt(r.eta);
   r.solve_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  r.solve_cpu_seconds = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
   if (!r.check.passed) {
     r.status = q.global ? St::Infeasible : St::SolverFailure;
     r.message = (q.global ? global_hint + ". " : std::string()) +

@@ -102,7 +102,8 @@ struct RegionalAwResult {
   /// (1 - backoff) eta_optimum (status SolverFailure with no message when not run)
   LmiResult certificate;
   RegionCheck check;
-  double solve_seconds = 0.0;
+  double solve_seconds = 0.0;      ///< wall time of design_regional_aw() [s]
+  double solve_cpu_seconds = 0.0;  ///< process CPU time over the same call [s]
   std::string message;
 };
 

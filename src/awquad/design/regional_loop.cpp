@@ -136,7 +136,8 @@ std::string regional_text(const QuadrotorRegionalDesign& d, const RegionSimulati
   }
   out += fmt::format(
       "Certificate: E(P) = {{x' P x <= 1}} contains the scaled ball of radius {:.6g} "
-      "(eta = {:.6g}; SDP optimum {:.6g}), {} by the LMI layer's eigenvalues\n",
+      "(eta = {:.6g}; SDP optimum {:.6g}); LMI layer: {} (at the optimum the shape and "
+                     "inclusion LMIs are tight by design)\n",
       r.radius, r.eta, r.eta_optimum,
       to_string((r.certificate.found_point() ? r.certificate : r.optimum).status));
   const Eigen::MatrixXd Pinv = r.P.inverse();
@@ -146,8 +147,9 @@ std::string regional_text(const QuadrotorRegionalDesign& d, const RegionSimulati
                        d.loop.states[static_cast<std::size_t>(i)], std::sqrt(Pinv(i, i)),
                        d.loop.scale[i]);
   out += "Independent check (physical units, no LMI variable): " + r.check.message + "\n";
-  out += fmt::format("Solve time: {:.3f} s (SDPA {}, {} iterations)\n", r.solve_seconds,
-                     r.optimum.solver_phase, r.optimum.iterations);
+  out += fmt::format("Solve time: {:.3f} s wall, {:.3f} s CPU (SDPA {}, {} iterations)\n",
+                     r.solve_seconds, r.solve_cpu_seconds, r.optimum.solver_phase,
+                     r.optimum.iterations);
   if (sim)
     out += fmt::format(
         "Simulation check: {} points uniform in E(P): saturated linear loop {} "
