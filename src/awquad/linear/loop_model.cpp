@@ -15,8 +15,6 @@ namespace awquad::linear {
 
 namespace {
 constexpr int kLoopPlant = 9;  // v, theta, omega
-/// The loop's plant states in the 12-state plant: v, theta, omega (indices 3..11).
-Eigen::MatrixXd loop_plant_rows(const Eigen::MatrixXd& m12) { return m12.bottomRows(kLoopPlant); }
 }  // namespace
 
 LoopModel cascade_loop(const model::VehicleParams& vp, const CascadeGains& gains, const Trim& trim,
@@ -67,7 +65,6 @@ LoopModel cascade_loop(const model::VehicleParams& vp, const CascadeGains& gains
   L.states = {"v_W.x",     "v_W.y",     "v_W.z",     "theta_B.x", "theta_B.y", "theta_B.z",
               "omega_B.x", "omega_B.y", "omega_B.z", "I_v.x",     "I_v.y",     "I_v.z",
               "I_r.x",     "I_r.y",     "I_r.z",     "e_last.x",  "e_last.y",  "e_last.z"};
-  (void)loop_plant_rows;
   return L;
 }
 
