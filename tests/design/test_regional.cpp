@@ -48,6 +48,28 @@ TEST(RegionalAw, ScalarContinuousReachesTheExactRegionOfAttraction) {
   }
 }
 
+// Discrete time, x+ = a x + b sat(k x) with a > 1: the region of attraction is |x| < b/(a - 1)
+// (the equilibrium of x+ = a x - b); the certificate must stay inside it (sound), and for these
+// examples it reaches it.
+TEST(RegionalAw, ScalarDiscreteStaysInsideTheRegionOfAttraction) {
+  for (const auto& [a, b, k] : {std::tuple{1.2, 0.5, -0.8}, std::tuple{1.05, 0.1, -5.0}}) {
+    RegionalAwRequest q;
+    q.A = m1(a + b * k);
+    q.B_psi = m1(-b);
+    q.K = m1(k);
+    q.u_lower = v1(-1.0);
+    q.u_upper = v1(1.0);
+    q.synthesise = false;
+    const RegionalAwResult r = design_regional_aw(q);
+    ASSERT_EQ(r.status, St::Designed) << r.message;
+    const double roa = b / (a - 1.0);
+    EXPECT_LE(r.radius, roa * (1.0 + 1e-9));
+    EXPECT_GE(r.radius, 0.99 * roa);  // and here, as in continuous time, tight
+    std::printf("[ regional ] discrete scalar a=%g b=%g k=%g: certified %.6g of %.6g\n", a, b,
+                k, r.radius, roa);
+  }
+}
+
 TEST(RegionalAw, AsymmetricBoxUsesTheNearerFace) {
   RegionalAwRequest q = scalar_continuous(1.0, 2.0, -1.5);
   q.u_lower = v1(-0.5);  // the nearer face: the exact region on that side is 0.5 b / a
