@@ -248,6 +248,9 @@ void register_study_commands(CLI::App& app, CommandRegistry& reg) {
                      "success (default), arrival, convergence, tracking, energy");
   course->add_option("--family", co.family,
                      "Layout family: forest, wall_gap, corridor, goal_clutter, mixed (default forest)");
+  course->add_option("--trials", co.trials,
+                     "Trials per layout: vehicles drawn by the scenario's [course.vary] "
+                     "(course.vary.trials; default: the scenario's, 1 without it)");
   course->add_option("--density", co.density_per_m2, "Obstacles per m^2 (course.density)");
   course->add_option("--gap", co.gap_m, "Least gap, width of the wall's gap and the corridor [m] (course.gap)");
   course->add_flag("--keep-obstacles", co.keep_obstacles,

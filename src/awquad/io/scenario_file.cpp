@@ -511,6 +511,32 @@ void visit(V& v, sim::CaseSpec& c) {
   if (c.antiwindup) c.awc = *c.antiwindup == control::AntiWindup::StaticAwc;
 }
 
+/// [course.vary] (sim/vary.hpp): `trials` and one [course.vary.<name>] table per varied
+/// parameter (the docs list one table, [course.vary.<name>], for all of them).
+template <class V>
+void visit(V& v, sim::CourseVary& cv) {
+  visit_fields(v, cv);
+  if constexpr (std::is_same_v<V, Describer>) {
+    sim::VaryDistribution d;
+    v.section("<name>", [&](auto& e) { visit_fields(e, d); });
+  } else {
+    for (std::size_t i = 0; i < sim::kVaryParamCount; ++i) {
+      const char* key = sim::vary_params()[i].key;
+      auto& entry = cv.entries[i];
+      if constexpr (std::is_same_v<V, Reader>) {
+        if (!v.table().get(key)) {
+          v.mark_known(key);
+          continue;
+        }
+        entry.emplace();
+      } else if (!entry) {
+        continue;
+      }
+      v.section(key, [&](auto& e) { visit_fields(e, *entry); });
+    }
+  }
+}
+
 template <class V>
 void visit_common(V& v, sim::Scenario& sc) {
   v.section("scenario", [&](auto& s) {
@@ -558,6 +584,7 @@ void visit_common(V& v, sim::Scenario& sc) {
   v.section("course", [&](auto& s) {  // docs/course.md
     visit_fields(s, sc.course);
     visit_fields(s, sc.course.config);
+    s.section("vary", [&](auto& t) { visit(t, sc.course_vary); });
   });
   v.section("design", [&](auto& s) { visit_fields(s, sc.gain_design); });
 }
@@ -855,6 +882,7 @@ sim::Scenario read_scenario(std::string_view text, const std::string& source,
   try {
     sc.validate();
     sim::expand_course(sc);  // after validate: the course's settings are valid
+    sim::apply_course_vary(sc);  // the vehicle of (course.seed, layout, trial)
   } catch (const InputError& e) {
     // Messages start with the key path ("vehicle.mass = ..."): prefix its location.
     const std::string msg = e.what();
@@ -890,9 +918,18 @@ std::vector<SectionSchema> scenario_schema() {
 
 std::string write_scenario(const sim::Scenario& sc_in) {
   sim::Scenario sc = sc_in;
+  if (sc.vary_applied) {  // the scenario's own vehicle: reading it back draws again
+    sc.vehicle = sc.vary_applied->vehicle;
+    sc.rotor = sc.vary_applied->rotor;
+    sc.state_noise = sc.vary_applied->state_noise;
+  }
   toml::table root;
   Writer w(root);
   visit_common(w, sc);
+  if (toml::table* course = root["course"].as_table()) {  // [course.vary], trial: when used
+    if (!sc.course_vary.active()) course->erase("vary");
+    if (sc.course.trial == 0) course->erase("trial");
+  }
   if (!sc.course.enabled) root.erase("course");  // only a scenario with a course says so
   if (!sc.ground.enabled) root.erase("ground");  // nor with a ground or stall detection
   if (!sc.stall.enabled) root.erase("stall");

@@ -67,6 +67,7 @@ void Scenario::validate() const {
   turbulence.validate("turbulence");
   gust_1cos.validate("gust_1cos");
   course.validate("course");
+  validate_course_vary(*this);
   range_noise.validate("noise.range");
   state_noise.validate("noise.state");
   // The design's own bounds on K_omega (design::VariableBounds): a value outside them has no

@@ -16,6 +16,7 @@
 #include "awquad/model/rotor_dynamics.hpp"
 #include "awquad/model/vehicle_params.hpp"
 #include "awquad/sim/metrics.hpp"
+#include "awquad/sim/vary.hpp"
 #include "awquad/world/course.hpp"
 #include "awquad/world/gusts.hpp"
 #include "awquad/world/noise.hpp"
@@ -195,6 +196,11 @@ struct Scenario {
   /// How many of the last `obstacles` expand_course() generated (a written scenario keeps only
   /// the others and the [course] table, so reading it back generates them again).
   std::size_t course_obstacle_count = 0;
+  /// [course.vary]: the vehicle drawn per (layout, trial) of a course (sim/vary.hpp).
+  CourseVary course_vary;
+  /// Set by apply_course_vary(): the scenario's own values it replaced and the drawn values (a
+  /// written scenario keeps the former, so reading it back draws again).
+  std::optional<VaryApplied> vary_applied;
 
   /// Validates every part; also geometry (start/goal outside obstacles).
   void validate() const;

@@ -102,27 +102,41 @@ StudyDefinition course_definition(const CourseOptions& o) {
   if (o.stall_window_s) sets.push_back("stall.window=" + num(*o.stall_window_s));
   if (o.stall_min_progress_m) sets.push_back("stall.min_progress=" + num(*o.stall_min_progress_m));
   if (o.stall_roam_radius_m) sets.push_back("stall.roam_radius=" + num(*o.stall_roam_radius_m));
+  if (o.trials) {
+    if (*o.trials < 1 || *o.trials > 10000)
+      throw InputError(fmt::format("--trials = {}: expected 1 .. 10000 trials per layout", *o.trials));
+    sets.push_back(fmt::format("course.vary.trials={}", *o.trials));
+  }
   sets.push_back(std::string("ground.enabled=") + (o.ground ? "true" : "false"));
+  // The scenario as the runs see it (without a ground, then with the user's overrides): the
+  // floor of the course's band (docs/course.md) and the trials of [course.vary]. Read only when
+  // needed.
+  std::optional<sim::Scenario> seen;
+  const auto scenario = [&]() -> const sim::Scenario& {
+    if (!seen) {
+      std::vector<io::Override> ov;
+      for (const auto& s : sets)
+        if (s.rfind("ground.", 0) != 0) ov.push_back(io::parse_override(s));
+      for (const auto& s : o.sets) ov.push_back(io::parse_override(s));
+      seen = o.scenario.empty() ? io::paper_scenario(ov) : io::load_scenario(o.scenario, ov);
+    }
+    return *seen;
+  };
   if (o.ground) {
     double z = 0.0;
     if (o.ground_z_m) {
       z = *o.ground_z_m;
     } else {
-      // The floor of the course's band (docs/course.md), from the scenario as the runs see it:
-      // read without a ground, then with the user's overrides.
-      std::vector<io::Override> ov;
-      for (const auto& s : sets)
-        if (s.rfind("ground.", 0) != 0) ov.push_back(io::parse_override(s));
-      for (const auto& s : o.sets) ov.push_back(io::parse_override(s));
-      const sim::Scenario sc =
-          o.scenario.empty() ? io::paper_scenario(ov) : io::load_scenario(o.scenario, ov);
+      const sim::Scenario& sc = scenario();
       z = std::max(sc.start_W.z(), sc.goal_W.z()) + sc.course.config.band_margin_m;
     }
     sets.push_back("ground.z=" + num(z));
   }
+  const int trials = o.trials ? *o.trials : scenario().course_vary.trials;
   sets.insert(sets.end(), o.sets.begin(), o.sets.end());
   d.sets = std::move(sets);
   d.params = {fmt::format("course.layout=0:1:{}", o.count - 1)};
+  if (trials > 1) d.params.push_back(fmt::format("course.trial=0:1:{}", trials - 1));
   if (o.seeds)
     d.params.insert(d.params.begin(),
                     fmt::format("course.seed={}:1:{}", o.seeds->first, o.seeds->second));
@@ -149,10 +163,16 @@ PrimaryMetric course_primary(const StudyDefinition& def) {
 }
 
 bool is_course(const StudyDefinition& def) {
-  if (def.random > 0 || def.params.empty() || def.params.size() > 2) return false;
+  if (def.random > 0 || def.params.empty() || def.params.size() > 3) return false;
   try {
-    if (parse_param(def.params.back()).key != "course.layout") return false;
-    return def.params.size() == 1 || parse_param(def.params[0]).key == "course.seed";
+    std::vector<std::string> keys;
+    for (const std::string& p : def.params) keys.push_back(parse_param(p).key);
+    std::size_t i = 0;
+    if (keys[i] == "course.seed") ++i;
+    if (i >= keys.size() || keys[i] != "course.layout") return false;
+    ++i;
+    if (i < keys.size() && keys[i] == "course.trial") ++i;
+    return i == keys.size();
   } catch (const InputError&) {
     return false;
   }
@@ -222,7 +242,7 @@ namespace {
 
 /// One run of results.csv, as the summary needs it.
 struct Row {
-  std::string seed, layout, case_name;
+  std::string seed, layout, trial, case_name;  // trial: "" without a course.trial column
   std::size_t outcome = 0;
   double distance = 0.0, time = 0.0, saturated = 0.0;  // distance and time: arrivals only
   std::vector<std::optional<double>> metric;           // per course_metrics()
@@ -261,7 +281,7 @@ CourseSummary summarize_rows(const std::vector<Row>& rows, PrimaryMetric primary
       acc.back().antiwindup = r.antiwindup;
       it = acc.end() - 1;
     }
-    const std::string key = r.seed + "/" + r.layout;
+    const std::string key = r.seed + "/" + r.layout + "/" + r.trial;  // the pairing unit
     layouts.insert(key);
     it->by_layout[key] = &r;
     CaseSummary& s = it->s;
@@ -412,7 +432,8 @@ CourseSummary summarize_course(std::string_view csv, PrimaryMetric primary) {
                     c_outcome = column({"outcome"}), c_time = column({"arrival_time_s"}),
                     c_dist = column({"distance_at_arrival_m"}),
                     c_sat = column({"saturated_percent"});
-  const std::optional<std::size_t> c_seed = find("course.seed"), c_saturation = find("saturation"),
+  const std::optional<std::size_t> c_seed = find("course.seed"), c_trial = find("course.trial"),
+                                   c_saturation = find("saturation"),
                                    c_awc = find("awc"), c_aw = find("antiwindup");
   std::vector<std::optional<std::size_t>> c_metric;
   for (const CourseMetric& m : course_metrics()) c_metric.push_back(find(m.column));
@@ -439,16 +460,18 @@ CourseSummary summarize_course(std::string_view csv, PrimaryMetric primary) {
     Row row;
     row.seed = c_seed ? f[*c_seed] : std::string();
     row.layout = f[c_layout];
+    row.trial = c_trial ? f[*c_trial] : std::string();
     row.case_name = f[c_case];
     const auto& outs = course_outcomes();
     const auto o = std::find(outs.begin(), outs.end(), f[c_outcome]);
     if (o == outs.end()) throw bad(c_outcome, "arrived, collision, stalled, flipped, diverged or timeout");
     row.outcome = static_cast<std::size_t>(o - outs.begin());
-    if (!seen.insert({row.seed + "/" + row.layout, row.case_name}).second)
-      throw InputError(
-          fmt::format("results.csv: line {}: layout {} of case {} is given twice", r + 1,
-                      user_text(row.seed.empty() ? row.layout : row.seed + "/" + row.layout),
-                      user_text(row.case_name)));
+    if (!seen.insert({row.seed + "/" + row.layout + "/" + row.trial, row.case_name}).second)
+      throw InputError(fmt::format(
+          "results.csv: line {}: layout {}{} of case {} is given twice", r + 1,
+          user_text(row.seed.empty() ? row.layout : row.seed + "/" + row.layout),
+          row.trial.empty() ? std::string() : " trial " + user_text(row.trial),
+          user_text(row.case_name)));
     if (row.outcome == 0) {
       row.distance = number(c_dist);
       row.time = number(c_time);
@@ -467,6 +490,7 @@ CourseSummary summarize_course(std::string_view csv, PrimaryMetric primary) {
   }
 
   CourseSummary out = summarize_rows(rows, primary);
+  out.trials = c_trial.has_value();
   std::vector<std::string> seeds;
   for (const Row& r : rows)
     if (std::find(seeds.begin(), seeds.end(), r.seed) == seeds.end()) seeds.push_back(r.seed);
@@ -597,12 +621,16 @@ std::string course_table_md(const CourseSummary& s, const StudyDefinition& def) 
                        course_metrics()[*mi].label)
          : std::string(" (the paired difference of success rates)"));
   m += fmt::format(
-      "{} layout(s) x {} case(s){}. Success: the run arrived (within the arrival radius, no "
+      "{} {} x {} case(s){}. Success: the run arrived (within the arrival radius, no "
       "fault). Rates are shares of the runs of the case; the 95 % interval of the success rate "
       "is Wilson's; retention is the share of the layouts the reference solves that the case "
       "solves too; distance, time and the other metrics are medians over the arrivals; "
       "saturated is the mean share of control steps with a rotor clipped (docs/course.md).\n\n",
-      s.layouts, s.cases.size(),
+      s.layouts,
+      s.trials ? "(layout, trial) pair(s) (each trial of a layout a vehicle of [course.vary]; "
+                 "the comparisons pair the cases on each)"
+               : "layout(s)",
+      s.cases.size(),
       s.per_seed.empty() ? "" : fmt::format(", {} seeds pooled", s.per_seed.size()));
   if (s.reference)
     m += "Reference: " + cell(*s.reference) + " (the first case without saturation). ";

@@ -54,6 +54,9 @@ struct CourseOptions {
   std::optional<double> ground_z_m;   ///< ground.z; default: the floor of the course's band
   bool stall = true;                  ///< stall.enabled
   std::optional<double> stall_window_s, stall_min_progress_m, stall_roam_radius_m;
+  /// --trials K: trials (vehicle draws of [course.vary]) per layout, course.vary.trials; unset:
+  /// the scenario's (1 without [course.vary]).
+  std::optional<int> trials;
   std::vector<std::string> sets;      ///< the user's --set, applied after the course's own
   std::vector<std::string> cases;     ///< --cases
 };
@@ -64,7 +67,9 @@ std::pair<std::uint64_t, std::uint64_t> parse_seed_range(const std::string& text
 /// The sweep of a course: name "course_<family>", sets (obstacles=[] unless keep_obstacles,
 /// course.enabled/family/seed/density/gap, simulation.stop_at_arrival, ground, stall, then
 /// the user's), params = ["course.layout=0:1:<count-1>"] (with --seeds, ["course.seed=A:1:B",
-/// "course.layout=0:1:<count-1>"] and no course.seed set). The description ends with
+/// "course.layout=0:1:<count-1>"] and no course.seed set; with K > 1 trials, course.vary.trials
+/// = K and "course.trial=0:1:<K-1>" last, so the trials of a layout are adjacent samples).
+/// The description ends with
 /// "; primary metric: <name>" (course_primary reads it back, from sweep.toml too). Reads the
 /// scenario once (with the sets) for the default ground height: max(start z, goal z) +
 /// course.band_margin, the floor the course's pillars stand on. Throws InputError.
@@ -73,8 +78,8 @@ StudyDefinition course_definition(const CourseOptions& opt);
 /// The primary metric a course's definition declares (its description); success if none.
 PrimaryMetric course_primary(const StudyDefinition& def);
 
-/// True for a sweep over course layouts alone (one --param, on course.layout, or two: course.seed
-/// then course.layout): its outputs get the course tables (write_course_files).
+/// True for a sweep over course layouts alone: --params course.layout, optionally after
+/// course.seed and before course.trial: its outputs get the course tables (write_course_files).
 bool is_course(const StudyDefinition& def);
 
 /// z_{0.975} of the standard normal distribution: two-sided 95 % intervals.
@@ -162,7 +167,8 @@ struct PairedComparison {
 
 struct CourseSummary {
   PrimaryMetric primary = PrimaryMetric::Success;
-  std::size_t layouts = 0;               ///< distinct (seed, layout) in the results
+  std::size_t layouts = 0;               ///< distinct (seed, layout, trial) in the results
+  bool trials = false;                   ///< the results have a course.trial column
   std::optional<std::string> reference;  ///< the first case without saturation (saturation = 0)
   std::optional<std::string> none;       ///< the first saturated case with antiwindup none
   std::vector<CaseSummary> cases;        ///< in the order the cases first appear

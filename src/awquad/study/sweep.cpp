@@ -344,6 +344,8 @@ Sweep::Sweep(StudyDefinition def, int jobs, const Shard& validate) : def_(std::m
   }
   for (const std::string& s : def_.sets) sets_.push_back(io::parse_override(s));
   base_ = io::read_scenario(scenario_text_, scenario_source_, sets_);
+  if (base_.vary_applied)
+    for (const auto& [column, value] : base_.vary_applied->drawn) vary_columns_.push_back(column);
 
   // Cases.
   if (def_.cases.empty())
@@ -575,11 +577,13 @@ std::string Sweep::csv_header() const {
   for (const ParamSpec& p : params_) cols.push_back(p.key);
   cols.push_back("case");
   for (const auto& c : metric_columns()) cols.push_back(c);
+  for (const auto& c : vary_columns_) cols.push_back(c);
   return csv_line(cols);
 }
 
 std::string Sweep::csv_row(std::size_t sample, std::size_t case_index,
-                           const std::vector<Value>& values, const sim::RunMetrics& m) const {
+                           const std::vector<Value>& values, const sim::RunMetrics& m,
+                           const sim::Scenario* sc) const {
   const auto opt = [](const std::optional<double>& v) {
     return v ? fmt::format("{}", *v) : std::string();
   };
@@ -619,6 +623,13 @@ std::string Sweep::csv_row(std::size_t sample, std::size_t case_index,
   f.push_back(opt(w.vel_integrator_rms));
   f.push_back(opt(w.rate_integrator_peak));
   f.push_back(opt(w.rate_integrator_rms));
+  for (const std::string& column : vary_columns_) {  // the draws of [course.vary]
+    std::optional<double> v;
+    if (sc && sc->vary_applied)
+      for (const auto& [c, x] : sc->vary_applied->drawn)
+        if (c == column) v = x;
+    f.push_back(opt(v));
+  }
   return csv_line(f);
 }
 
@@ -637,6 +648,7 @@ std::string Sweep::sweep_toml(const Shard& shard, const std::vector<std::string>
   for (const ParamSpec& p : params_) columns.push_back(p.key);
   columns.push_back("case");
   for (const auto& c : metric_columns()) columns.push_back(c);
+  for (const auto& c : vary_columns_) columns.push_back(c);
 
   std::string s;
   s += "# awquad sweep definition. Rerun with: awquad sweep --study sweep.toml\n";
@@ -703,7 +715,7 @@ std::vector<std::string> run_sweep(const Sweep& sweep, const RunSettings& rs) {
       const sim::Scenario sc = sweep.sample_scenario(it.sample);
       const sim::RunResult res = sim::run_case(sc, sc.cases[sweep.case_index(it.c)], opt);
       if (res.metrics.outcome == sim::Outcome::Interrupted) throw SweepInterrupted();
-      rows[k] = sweep.csv_row(it.sample, it.c, sweep.sample_values(it.sample), res.metrics);
+      rows[k] = sweep.csv_row(it.sample, it.c, sweep.sample_values(it.sample), res.metrics, &sc);
       if (rs.journal) rs.journal->append(it.sample, it.c, rows[k]);
     } catch (const SweepInterrupted&) {
       throw;

@@ -84,9 +84,13 @@ class Sweep {
 
   /// results.csv header line (with '\n').
   std::string csv_header() const;
-  /// One results.csv line (with '\n').
+  /// One results.csv line (with '\n'). sc: the sample's scenario, for the drawn values of a
+  /// course's [course.vary] (the columns vary.<key> after the metrics; empty without sc).
   std::string csv_row(std::size_t sample, std::size_t case_index, const std::vector<Value>& values,
-                      const sim::RunMetrics& m) const;
+                      const sim::RunMetrics& m, const sim::Scenario* sc = nullptr) const;
+  /// The results.csv columns of the base scenario's [course.vary] draws ("vary.<key>"), after
+  /// the metric columns; empty without [course.vary] entries.
+  const std::vector<std::string>& vary_columns() const { return vary_columns_; }
   /// The resolved base scenario (io::write_scenario of the scenario with the --set overrides).
   std::string base_scenario_toml() const;
   /// sweep.toml: the definition, a [record] of what the rows depend on, and the shard (of a
@@ -104,6 +108,7 @@ class Sweep {
   std::vector<io::Override> sets_;
   sim::Scenario base_;
   std::vector<std::size_t> case_indices_;
+  std::vector<std::string> vary_columns_;
   std::vector<sim::CaseSpec> cases_;
   std::vector<ParamSpec> params_;
   SamplePlan plan_ = SamplePlan::grid({});

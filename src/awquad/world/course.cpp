@@ -407,6 +407,7 @@ void CourseConfig::validate(const std::string& prefix) const {
 }
 
 void CourseSettings::validate(const std::string& prefix) const {
+  validate_fields(*this, prefix);
   if (enabled) config.validate(prefix);
 }
 

@@ -101,6 +101,8 @@ struct CourseSettings {
   CourseConfig config;
   std::uint64_t seed = 1;    ///< the course's seed
   std::uint64_t layout = 0;  ///< which layout of the course
+  /// Which trial of the layout: the vehicle draw of [course.vary] (sim/vary.hpp); 0 without one.
+  int trial = 0;
 
   /// The keys of [course] besides config's (math/params.hpp).
   static constexpr auto fields() {
@@ -109,10 +111,12 @@ struct CourseSettings {
         field("enabled", &C::enabled, "generate the layout"),
         field("seed", &C::seed, "the course's seed"),
         field("layout", &C::layout, "which layout of the course"),
+        field("trial", &C::trial, "1", Range::closed(0.0, 9999.0),
+              "which trial (vehicle draw of [course.vary]) of the layout"),
     };
   }
 
-  /// config.validate(prefix) when enabled.
+  /// The fields' ranges; config.validate(prefix) when enabled.
   void validate(const std::string& prefix = "course") const;
 };
 
