@@ -515,3 +515,112 @@ def sweep(study, client=None, shards=None, jobs: int = 0) -> SweepResult:
     # sort on the sample index keeps each sample's case order.
     rows = sorted((r for _, rs, _ in parts for r in rs), key=lambda r: int(r.split(",", 1)[0]))
     return SweepResult(st, header, rows, scen)
+
+
+# ---- Courses ------------------------------------------------------------------------------------
+
+def _frame(csv_text):
+    """A CSV text as a pandas DataFrame, or, without pandas, a numpy structured array (one
+    field per column; empty cells are NaN in float columns)."""
+    import io
+    try:
+        import pandas as pd
+    except ImportError:
+        import numpy as np
+        return np.genfromtxt(io.StringIO(csv_text), delimiter=",", names=True, dtype=None,
+                             encoding="utf-8", deletechars="", replace_space="_")
+    return pd.read_csv(io.StringIO(csv_text))
+
+
+class CourseResult(SweepResult):
+    """A finished course: as a SweepResult (`csv` == the CLI's results.csv byte for byte,
+    `header`, `rows`), plus `table_md`, `table_csv`, `summary_json` (== the CLI's table.md,
+    table.csv, summary.json) and `summary` (that JSON as a dict); `results` and `table` are
+    results.csv and table.csv as pandas DataFrames (numpy structured arrays without pandas).
+    `write(dir)` writes every file `awquad course --no-plots` writes."""
+
+    def __init__(self, study, header, rows, scenario_toml):
+        super().__init__(study, header, rows, scenario_toml)
+        self.table_md, self.table_csv, self.summary_json = _core._course_tables(study, self.csv)
+        self.summary = json.loads(self.summary_json)
+        self.results = _frame(self.csv)
+        self.table = _frame(self.table_csv)
+
+    def write(self, out_dir):
+        """results.csv, scenario.toml, table.md, table.csv, summary.json and sweep.toml (last)
+        into out_dir, each atomically as SweepResult.write does."""
+        out_dir = os.fspath(out_dir)
+        files = [("results.csv", self.csv), ("scenario.toml", self.scenario_toml),
+                 ("table.md", self.table_md), ("table.csv", self.table_csv),
+                 ("summary.json", self.summary_json),
+                 ("sweep.toml", _core._sweep_toml(self.study, self.rows))]
+        try:
+            os.makedirs(out_dir, exist_ok=True)
+            dir_fd = os.open(out_dir, os.O_RDONLY | os.O_DIRECTORY | os.O_CLOEXEC)
+        except OSError as e:
+            raise OutputError(f"{out_dir}: cannot create or open the directory: {e.strerror}") from e
+        try:
+            for name, text in files:
+                _write_file_atomic(dir_fd, out_dir, name, text.encode("utf-8"))
+        finally:
+            os.close(dir_fd)
+
+    def __repr__(self):
+        return self.table_md
+
+
+def _seed_range(seeds):
+    if seeds is None:
+        return None
+    if isinstance(seeds, str):
+        return seeds
+    if isinstance(seeds, range) and seeds.step == 1 and len(seeds) > 0:
+        return f"{seeds.start}:{seeds.stop - 1}"
+    if (isinstance(seeds, (tuple, list)) and len(seeds) == 2
+            and all(isinstance(x, int) and not isinstance(x, bool) for x in seeds)):
+        return f"{seeds[0]}:{seeds[1]}"
+    raise InputError(f"seeds = {seeds!r}: expected \"A:B\", (A, B) or range(A, B + 1)")
+
+
+def course_study(scenario=None, count: int = 200, seed: int = 1, seeds=None, cases=None,
+                 family: str = "forest", density=None, gap=None, trials=None,
+                 primary: str = "success", sets=None, stall: bool = True, ground: bool = True,
+                 keep_obstacles: bool = False) -> Study:
+    """The sweep `awquad course` runs for these options (an awquad.Study): the same C++
+    definition (study::course_definition), for awquad.sweep or a cluster of your own."""
+    if scenario is not None and not isinstance(scenario, (str, os.PathLike)):
+        raise TypeError("scenario: expected a scenario file path or None (the paper's)")
+    scen = "" if scenario is None else os.fspath(scenario)
+    case_list = [] if cases is None else [str(c) for c in cases]
+    set_list = [] if sets is None else list(sets)
+    if isinstance(sets, dict):
+        set_list = [f"{k}={_value_text(k, v)}" for k, v in sets.items()]
+    return _core._course_definition(scen, count, seed, _seed_range(seeds), family, density, gap,
+                                    trials, primary, case_list, set_list, stall, ground,
+                                    keep_obstacles)
+
+
+def course(scenario=None, count: int = 200, seed: int = 1, seeds=None, cases=None,
+           family: str = "forest", density=None, gap=None, trials=None, primary: str = "success",
+           sets=None, stall: bool = True, ground: bool = True, keep_obstacles: bool = False,
+           jobs: int = 0, client=None, shards=None, out=None) -> CourseResult:
+    """Runs the obstacle-course benchmark, as `awquad course` (docs/course.md), and returns
+    its per-run results and tables (CourseResult).
+
+    scenario: a scenario file path (None: the paper's); count, seed, seeds ("A:B", (A, B) or a
+    range), cases (names or 1-based indices), family, density, gap, trials ([course.vary]),
+    primary, sets (a list of "KEY=VALUE" or a dict), stall, ground, keep_obstacles: the CLI's
+    options of the same names. jobs, client, shards: as awquad.sweep (client: a
+    dask.distributed.Client, the layouts sharded over its workers and merged as `awquad merge`
+    does). out: a directory to write the files into (as `awquad course --no-plots --out`).
+    """
+    st = course_study(scenario, count, seed, seeds, cases, family, density, gap, trials, primary,
+                      sets, stall, ground, keep_obstacles)
+    res = sweep(st, client=client, shards=shards, jobs=jobs)
+    result = CourseResult(res.study, res.header, res.rows, res.scenario_toml)
+    if out is not None:
+        result.write(out)
+    return result
+
+
+__all__ += ["CourseResult", "course", "course_study"]

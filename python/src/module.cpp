@@ -33,7 +33,9 @@
 #include "awquad/sim/closed_loop.hpp"
 #include "awquad/sim/resolve_gains.hpp"
 #include "awquad/sim/trace.hpp"
+#include "awquad/study/course.hpp"
 #include "awquad/study/sweep.hpp"
+#include "awquad/world/course.hpp"
 #include "awquad/version.hpp"
 #include "allocators.hpp"
 #include "controllers.hpp"
@@ -365,6 +367,45 @@ std::string sweep_toml_py(const study::StudyDefinition& def, const std::vector<s
   return sweep.sweep_toml(study::Shard{}, rows);
 }
 
+// ---- Courses ------------------------------------------------------------------------------------
+
+/// The sweep of `awquad course` for these options (study::course_definition): the same
+/// StudyDefinition the CLI builds, so the course runs as a sweep (locally or as shards).
+study::StudyDefinition course_definition_py(const std::string& scenario, std::uint64_t count,
+                                            std::uint64_t seed,
+                                            const std::optional<std::string>& seeds,
+                                            const std::string& family,
+                                            std::optional<double> density, std::optional<double> gap,
+                                            std::optional<int> trials, const std::string& primary,
+                                            const std::vector<std::string>& cases,
+                                            const std::vector<std::string>& sets, bool stall,
+                                            bool ground, bool keep_obstacles) {
+  study::CourseOptions o;
+  o.scenario = scenario;
+  o.count = count;
+  o.seed = seed;
+  if (seeds) o.seeds = study::parse_seed_range(*seeds);
+  world::parse_course_family("family", family);  // the names, as --family checks them
+  o.family = family;
+  o.density_per_m2 = density;
+  o.gap_m = gap;
+  o.trials = trials;
+  o.primary = study::parse_primary("primary", primary);
+  o.cases = cases;
+  o.sets = sets;
+  o.stall = stall;
+  o.ground = ground;
+  o.keep_obstacles = keep_obstacles;
+  return study::course_definition(o);
+}
+
+/// table.md, table.csv and summary.json of a course's results.csv (what the CLI writes).
+py::tuple course_tables_py(const study::StudyDefinition& def, const std::string& csv) {
+  const study::CourseSummary s = study::summarize_course(csv, study::course_primary(def));
+  return py::make_tuple(study::course_table_md(s, def), study::course_table_csv(s),
+                        study::course_summary_json(s, def));
+}
+
 }  // namespace
 
 PYBIND11_MODULE(_core, m) {
@@ -552,4 +593,9 @@ PYBIND11_MODULE(_core, m) {
   m.def("_run_shard", &run_shard_py, py::arg("study"), py::arg("index"), py::arg("count"),
         py::arg("jobs") = 0);
   m.def("_sweep_toml", &sweep_toml_py, py::arg("study"), py::arg("rows"));
+  m.def("_course_definition", &course_definition_py, py::arg("scenario"), py::arg("count"),
+        py::arg("seed"), py::arg("seeds"), py::arg("family"), py::arg("density"), py::arg("gap"),
+        py::arg("trials"), py::arg("primary"), py::arg("cases"), py::arg("sets"), py::arg("stall"),
+        py::arg("ground"), py::arg("keep_obstacles"));
+  m.def("_course_tables", &course_tables_py, py::arg("study"), py::arg("csv"));
 }
