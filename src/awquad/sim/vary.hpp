@@ -50,12 +50,12 @@ struct VaryDistribution {
     return std::tuple{
         choice("dist", &D::dist, "the distribution",
                {{"uniform", VaryDist::Uniform}, {"normal", VaryDist::Normal}}),
-        field("low", &D::low, "", Range::finite(),
+        field("low", &D::low, "param", Range::finite(),
               "lower bound (uniform) or truncation bound (normal); required"),
-        field("high", &D::high, "", Range::finite(),
+        field("high", &D::high, "param", Range::finite(),
               "upper bound (uniform) or truncation bound (normal); required, >= low"),
-        field("mean", &D::mean, "", Range::finite(), "mean of a normal"),
-        field("std", &D::std_dev, "", Range::positive(), "standard deviation of a normal"),
+        field("mean", &D::mean, "param", Range::finite(), "mean of a normal"),
+        field("std", &D::std_dev, "param", Range::positive(), "standard deviation of a normal"),
         field("relative", &D::relative, "the draw multiplies the scenario's value"),
     };
   }
