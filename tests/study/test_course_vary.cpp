@@ -172,6 +172,8 @@ TEST(VaryInput, ABadEntryNamesItsKeyAndTheRange) {
   EXPECT_TRUE(has(e, "course.trial = 2: expected a trial in 0 .. course.vary.trials - 1 = 0")) << e;
   e = error_of({"course.vary.trials=0"});
   EXPECT_TRUE(has(e, "course.vary.trials = 0: expected a value in [1, 10000]")) << e;
+  e = error_of({"course.vary.trials=3"});
+  EXPECT_TRUE(has(e, "course.vary.trials = 3: expected an entry in [course.vary] to draw")) << e;
   e = error_of({"course.vary.rotor_tau={low=0, high=20}"});
   EXPECT_TRUE(has(e, "course.vary.rotor_tau.high = 20: gives rotor.time_constant = 20")) << e;
   EXPECT_TRUE(has(e, "[0, 10]")) << e;

@@ -99,6 +99,11 @@ double nominal_value(const Scenario& sc, VaryParam p) {
 void validate_course_vary(const Scenario& sc) {
   const CourseVary& v = sc.course_vary;
   validate_fields(v, "course.vary");
+  if (v.trials > 1 && !v.any())
+    throw InputError(fmt::format("course.vary.trials = {}: expected an entry in [course.vary] to "
+                                 "draw (without one every trial flies the same vehicle, and the "
+                                 "statistics would count each run {} times)",
+                                 v.trials, v.trials));
   if (sc.course.trial >= v.trials)
     throw InputError(fmt::format("course.trial = {}: expected a trial in 0 .. course.vary.trials "
                                  "- 1 = {}",
