@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <filesystem>
 #include <map>
 #include <set>
 
@@ -18,6 +19,12 @@
 #include "awquad/study/course.hpp"
 #include "awquad/study/sweep.hpp"
 #include "awquad/study/table.hpp"
+#include "support/files.hpp"
+#include "support/session.hpp"
+
+#ifndef AWQUAD_BIN
+#define AWQUAD_BIN ""
+#endif
 
 using namespace awquad;
 using namespace awquad::study;
@@ -265,4 +272,41 @@ TEST(CourseVary, OffByDefault) {
   EXPECT_TRUE(sw.vary_columns().empty());
   EXPECT_EQ(sw.csv_header().find("vary"), std::string::npos);
   EXPECT_EQ(sw.csv_header().find("trial"), std::string::npos);
+}
+
+// The command line: -j 1 and two shards merged by `awquad merge` give the same files (the
+// vary.<key> columns pass the merge's column check).
+TEST(CourseVary, CommandLineShardsMergeToTheSameFiles) {
+  ASSERT_STRNE(AWQUAD_BIN, "") << "built without the awquad binary";
+  namespace fs = std::filesystem;
+  const fs::path dir = awquad::test::fresh_temp_path("test_course_vary", "shards");
+  fs::create_directories(dir);
+  const auto run = [&](std::vector<std::string> args) {
+    args.insert(args.begin(), AWQUAD_BIN);
+    const auto r = awquad::test::run_in_session(args, 120);
+    EXPECT_EQ(r.status, 0) << r.err;
+  };
+  const std::vector<std::string> base = {"course", "--count", "3", "--trials", "2", "--cases",
+                                         "1,3", "--set", "simulation.duration=0.5", "--set",
+                                         kMass, "--no-plots", "-q"};
+  const auto course = [&](const std::string& out, std::vector<std::string> extra) {
+    std::vector<std::string> a = base;
+    a.insert(a.end(), extra.begin(), extra.end());
+    a.push_back("--out");
+    a.push_back((dir / out).string());
+    run(a);
+  };
+  course("j1", {"-j", "1"});
+  course("s0", {"-j", "2", "--shard", "0/2"});
+  course("s1", {"-j", "1", "--shard", "1/2"});
+  run({"merge", (dir / "s0").string(), (dir / "s1").string(), "--out", (dir / "m").string(),
+       "--no-plots", "-q"});
+  for (const char* f : {"results.csv", "table.md", "table.csv", "summary.json", "sweep.toml"}) {
+    const std::string want = awquad::test::read_text(dir / "j1" / f);
+    ASSERT_FALSE(want.empty()) << f;
+    EXPECT_EQ(awquad::test::read_text(dir / "m" / f), want) << f;
+  }
+  EXPECT_NE(awquad::test::read_text(dir / "j1" / "results.csv").find(",vary.mass\n"),
+            std::string::npos);
+  fs::remove_all(dir);
 }

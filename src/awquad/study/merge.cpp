@@ -361,7 +361,13 @@ MergedSweep merge_shards(const std::vector<std::string>& dirs) {
   const SamplePlan plan = m.definition.random > 0
                               ? SamplePlan::random(specs, m.definition.random, m.definition.seed)
                               : SamplePlan::grid(specs);
-  if (plan.size() != samples || columns.size() != col_case + 1 + metric_columns().size())
+  // After the metrics, only the drawn values of a course's [course.vary] ("vary.<key>").
+  const std::size_t fixed = col_case + 1 + metric_columns().size();
+  const bool extra_ok =
+      columns.size() >= fixed &&
+      std::all_of(columns.begin() + static_cast<std::ptrdiff_t>(fixed), columns.end(),
+                  [](const std::string& c) { return c.rfind("vary.", 0) == 0; });
+  if (plan.size() != samples || !extra_ok)
     throw InputError(
         fmt::format("{}/sweep.toml: record.samples = {} and record.columns do not "
                     "match the plan of [study] ({} samples)",
