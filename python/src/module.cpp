@@ -371,15 +371,12 @@ std::string sweep_toml_py(const study::StudyDefinition& def, const std::vector<s
 
 /// The sweep of `awquad course` for these options (study::course_definition): the same
 /// StudyDefinition the CLI builds, so the course runs as a sweep (locally or as shards).
-study::StudyDefinition course_definition_py(const std::string& scenario, std::uint64_t count,
-                                            std::uint64_t seed,
-                                            const std::optional<std::string>& seeds,
-                                            const std::string& family,
-                                            std::optional<double> density, std::optional<double> gap,
-                                            std::optional<int> trials, const std::string& primary,
-                                            const std::vector<std::string>& cases,
-                                            const std::vector<std::string>& sets, bool stall,
-                                            bool ground, bool keep_obstacles) {
+study::StudyDefinition course_definition_py(
+    const std::string& scenario, std::uint64_t count, std::uint64_t seed,
+    const std::optional<std::string>& seeds, const std::string& family,
+    std::optional<double> density, std::optional<double> gap, std::optional<int> trials,
+    const std::string& primary, const std::vector<std::string>& cases,
+    const std::vector<std::string>& sets, bool stall, bool ground, bool keep_obstacles) {
   study::CourseOptions o;
   o.scenario = scenario;
   o.count = count;

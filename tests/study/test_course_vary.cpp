@@ -3,9 +3,8 @@
 // the other entries), the payload's closed forms, the input checks (key and range named), a
 // written scenario that draws again, and a course with trials (the same vehicle for every case
 // of a (layout, trial), the same rows for any -j, the summary pairing by (layout, trial)).
-#include <gtest/gtest.h>
-
 #include <fmt/format.h>
+#include <gtest/gtest.h>
 
 #include <cmath>
 #include <filesystem>
@@ -54,8 +53,7 @@ std::string error_of(std::vector<std::string> sets) {
 }
 
 const char* kMass = "course.vary.mass={dist=\"uniform\", low=0.9, high=1.1, relative=true}";
-const char* kWmax =
-    "course.vary.w_max={dist=\"normal\", mean=600, std=20, low=570, high=640}";
+const char* kWmax = "course.vary.w_max={dist=\"normal\", mean=600, std=20, low=570, high=640}";
 
 }  // namespace
 
@@ -114,7 +112,8 @@ TEST(VaryDraws, MomentsOfTheUniformAndTheTruncatedNormal) {
   EXPECT_NEAR(mu, 3.5, 0.02);
   EXPECT_NEAR(vu, 9.0 / 12.0, 0.02);
   EXPECT_NEAR(mn, 10.0, 0.02);
-  const double phi1 = std::exp(-0.5) / std::sqrt(2.0 * M_PI), Phi1 = 0.5 * std::erfc(-1.0 / std::sqrt(2.0));
+  const double phi1 = std::exp(-0.5) / std::sqrt(2.0 * M_PI),
+               Phi1 = 0.5 * std::erfc(-1.0 / std::sqrt(2.0));
   EXPECT_NEAR(vn, 4.0 * (1.0 - 2.0 * phi1 / (2.0 * Phi1 - 1.0)), 0.02);
 }
 
@@ -189,8 +188,8 @@ TEST(VaryInput, ABadEntryNamesItsKeyAndTheRange) {
 }
 
 TEST(VaryScenario, AWrittenScenarioKeepsTheScenariosVehicleAndDrawsAgain) {
-  const sim::Scenario a = with({"course.layout=4", kMass,
-                                "course.vary.inertia={low=0.8, high=1.2, relative=true}"});
+  const sim::Scenario a =
+      with({"course.layout=4", kMass, "course.vary.inertia={low=0.8, high=1.2, relative=true}"});
   ASSERT_TRUE(a.vary_applied);
   const std::string text = io::write_scenario(a);
   EXPECT_NE(text.find("[course.vary.mass]"), std::string::npos) << text;
@@ -244,9 +243,8 @@ TEST(CourseVary, EveryCaseOfALayoutTrialFliesTheSameVehicleForAnyJobs) {
     masses.insert(f[c_mass]);
     // The drawn value is the one the scenario of that (layout, trial) reads.
     if (fresh) {
-      const sim::Scenario sc =
-          with({"course.layout=" + f[c_layout], "course.vary.trials=2",
-                "course.trial=" + f[c_trial], kMass});
+      const sim::Scenario sc = with({"course.layout=" + f[c_layout], "course.vary.trials=2",
+                                     "course.trial=" + f[c_trial], kMass});
       EXPECT_EQ(fmt::format("{}", sc.vehicle.mass_kg), f[c_mass]);
     }
   }
@@ -286,9 +284,11 @@ TEST(CourseVary, CommandLineShardsMergeToTheSameFiles) {
     const auto r = awquad::test::run_in_session(args, 120);
     EXPECT_EQ(r.status, 0) << r.err;
   };
-  const std::vector<std::string> base = {"course", "--count", "3", "--trials", "2", "--cases",
-                                         "1,3", "--set", "simulation.duration=0.5", "--set",
-                                         kMass, "--no-plots", "-q"};
+  const std::vector<std::string> base = {"course",   "--count", "3",
+                                         "--trials", "2",       "--cases",
+                                         "1,3",      "--set",   "simulation.duration=0.5",
+                                         "--set",    kMass,     "--no-plots",
+                                         "-q"};
   const auto course = [&](const std::string& out, std::vector<std::string> extra) {
     std::vector<std::string> a = base;
     a.insert(a.end(), extra.begin(), extra.end());

@@ -39,10 +39,8 @@ const std::array<VaryParamInfo, kVaryParamCount>& vary_params() {
       {"attitude_sigma", "rad", "noise.state.attitude_sigma", Range::closed(0.0, 1.0), true, true},
       {"rate_sigma", "rad/s", "noise.state.rate_sigma", Range::closed(0.0, 100.0), true, true},
       {"payload_mass", "kg", "an added point mass", Range::closed(0.0, 1e4), false, true},
-      {"payload_x", "m", "the payload's offset along x_B", Range::closed(-10.0, 10.0), false,
-       true},
-      {"payload_y", "m", "the payload's offset along y_B", Range::closed(-10.0, 10.0), false,
-       true},
+      {"payload_x", "m", "the payload's offset along x_B", Range::closed(-10.0, 10.0), false, true},
+      {"payload_y", "m", "the payload's offset along y_B", Range::closed(-10.0, 10.0), false, true},
   }};
   return p;
 }
@@ -61,7 +59,8 @@ std::uint64_t vary_seed(std::uint64_t course_seed, std::uint64_t layout, std::ui
 double draw_vary(const VaryDistribution& d, std::uint64_t seed) {
   AWQUAD_ASSERT(d.low && d.high && *d.low <= *d.high, "draw_vary: a validated distribution");
   std::mt19937_64 rng(seed);
-  if (d.dist == VaryDist::Uniform) return *d.low == *d.high ? *d.low : uniform(rng, *d.low, *d.high);
+  if (d.dist == VaryDist::Uniform)
+    return *d.low == *d.high ? *d.low : uniform(rng, *d.low, *d.high);
   AWQUAD_ASSERT(d.mean && d.std_dev && *d.std_dev > 0.0, "draw_vary: a validated normal");
   for (int i = 0; i < kMaxRejections; ++i) {
     // Box-Muller (the cosine branch) from two portable uniforms; 1 - u in (0, 1] for the log.
@@ -79,17 +78,26 @@ namespace {
 /// The scenario's own value of parameter p (what a relative draw multiplies).
 double nominal_value(const Scenario& sc, VaryParam p) {
   switch (p) {
-    case VaryParam::WMax: return sc.vehicle.rotor_speed_max;
-    case VaryParam::Mass: return sc.vehicle.mass_kg;
-    case VaryParam::Inertia: return 1.0;
-    case VaryParam::RotorTau: return sc.rotor.time_constant_s;
-    case VaryParam::PositionSigma: return sc.state_noise.position_sigma_m;
-    case VaryParam::VelocitySigma: return sc.state_noise.velocity_sigma_m_s;
-    case VaryParam::AttitudeSigma: return sc.state_noise.attitude_sigma_rad;
-    case VaryParam::RateSigma: return sc.state_noise.rate_sigma_rad_s;
+    case VaryParam::WMax:
+      return sc.vehicle.rotor_speed_max;
+    case VaryParam::Mass:
+      return sc.vehicle.mass_kg;
+    case VaryParam::Inertia:
+      return 1.0;
+    case VaryParam::RotorTau:
+      return sc.rotor.time_constant_s;
+    case VaryParam::PositionSigma:
+      return sc.state_noise.position_sigma_m;
+    case VaryParam::VelocitySigma:
+      return sc.state_noise.velocity_sigma_m_s;
+    case VaryParam::AttitudeSigma:
+      return sc.state_noise.attitude_sigma_rad;
+    case VaryParam::RateSigma:
+      return sc.state_noise.rate_sigma_rad_s;
     case VaryParam::PayloadMass:
     case VaryParam::PayloadX:
-    case VaryParam::PayloadY: return 0.0;
+    case VaryParam::PayloadY:
+      return 0.0;
   }
   return 0.0;
 }
@@ -100,14 +108,16 @@ void validate_course_vary(const Scenario& sc) {
   const CourseVary& v = sc.course_vary;
   validate_fields(v, "course.vary");
   if (v.trials > 1 && !v.any())
-    throw InputError(fmt::format("course.vary.trials = {}: expected an entry in [course.vary] to "
-                                 "draw (without one every trial flies the same vehicle, and the "
-                                 "statistics would count each run {} times)",
-                                 v.trials, v.trials));
+    throw InputError(
+        fmt::format("course.vary.trials = {}: expected an entry in [course.vary] to "
+                    "draw (without one every trial flies the same vehicle, and the "
+                    "statistics would count each run {} times)",
+                    v.trials, v.trials));
   if (sc.course.trial >= v.trials)
-    throw InputError(fmt::format("course.trial = {}: expected a trial in 0 .. course.vary.trials "
-                                 "- 1 = {}",
-                                 sc.course.trial, v.trials - 1));
+    throw InputError(
+        fmt::format("course.trial = {}: expected a trial in 0 .. course.vary.trials "
+                    "- 1 = {}",
+                    sc.course.trial, v.trials - 1));
   for (std::size_t i = 0; i < kVaryParamCount; ++i) {
     if (!v.entries[i]) continue;
     const VaryDistribution& d = *v.entries[i];
@@ -115,32 +125,35 @@ void validate_course_vary(const Scenario& sc) {
     const std::string key = fmt::format("course.vary.{}", info.key);
     validate_fields(d, key);
     if (d.relative && !info.relative_ok)
-      throw InputError(fmt::format("{}.relative = true: expected relative = false ({} has no "
-                                   "scenario value to scale: give its value in {})",
-                                   key, info.key, info.unit));
+      throw InputError(
+          fmt::format("{}.relative = true: expected relative = false ({} has no "
+                      "scenario value to scale: give its value in {})",
+                      key, info.key, info.unit));
     if (!d.relative && !info.absolute_ok)
-      throw InputError(fmt::format("{}.relative = false: expected relative = true ({} is a "
-                                   "factor on {})",
-                                   key, info.key, info.target));
+      throw InputError(
+          fmt::format("{}.relative = false: expected relative = true ({} is a "
+                      "factor on {})",
+                      key, info.key, info.target));
     const char* dist = d.dist == VaryDist::Uniform ? "uniform" : "normal";
     if (!d.low || !d.high)
-      throw InputError(fmt::format("{}: expected both low and high (the {} support{}), e.g. "
-                                   "{{ dist = \"{}\", low = 0.9, high = 1.1, relative = true }}",
-                                   key, dist, d.dist == VaryDist::Normal ? ": its truncation" : "",
-                                   dist));
+      throw InputError(
+          fmt::format("{}: expected both low and high (the {} support{}), e.g. "
+                      "{{ dist = \"{}\", low = 0.9, high = 1.1, relative = true }}",
+                      key, dist, d.dist == VaryDist::Normal ? ": its truncation" : "", dist));
     if (*d.low > *d.high)
       throw InputError(fmt::format("{}.low = {}: expected low <= high = {}", key,
                                    format_value(*d.low), format_value(*d.high)));
     if (d.dist == VaryDist::Uniform) {
       if (d.mean || d.std_dev)
-        throw InputError(fmt::format("{}.{}: not a key of dist = \"uniform\" (low and high "
-                                     "only; mean and std are a normal's)",
-                                     key, d.mean ? "mean" : "std"));
+        throw InputError(
+            fmt::format("{}.{}: not a key of dist = \"uniform\" (low and high "
+                        "only; mean and std are a normal's)",
+                        key, d.mean ? "mean" : "std"));
     } else {
       if (!d.mean || !d.std_dev)
         throw InputError(fmt::format("{}: expected mean and std with dist = \"normal\"", key));
-      const double mass =
-          normal_cdf((*d.high - *d.mean) / *d.std_dev) - normal_cdf((*d.low - *d.mean) / *d.std_dev);
+      const double mass = normal_cdf((*d.high - *d.mean) / *d.std_dev) -
+                          normal_cdf((*d.low - *d.mean) / *d.std_dev);
       if (!(mass >= kMinTruncatedMass))
         throw InputError(fmt::format(
             "{}.low = {}, high = {}: the truncation interval holds {} of normal(mean = {}, std = "
@@ -154,19 +167,20 @@ void validate_course_vary(const Scenario& sc) {
       const double value = nominal * x;
       if (!info.range.contains(value))
         throw InputError(fmt::format(
-            "{}.{} = {}: gives {} = {}{}; expected draws {} ({} in {})", key, end,
-            format_value(x), info.target, format_value(value),
-            d.relative ? fmt::format(" ({} x the scenario's {})", format_value(x),
-                                     format_value(nominal))
-                       : "",
+            "{}.{} = {}: gives {} = {}{}; expected draws {} ({} in {})", key, end, format_value(x),
+            info.target, format_value(value),
+            d.relative
+                ? fmt::format(" ({} x the scenario's {})", format_value(x), format_value(nominal))
+                : "",
             info.range.text(), info.key, info.unit));
     }
   }
   const auto has = [&](VaryParam p) { return v.entries[static_cast<std::size_t>(p)].has_value(); };
   if ((has(VaryParam::PayloadX) || has(VaryParam::PayloadY)) && !has(VaryParam::PayloadMass))
-    throw InputError(fmt::format("course.vary.{}: a payload offset without a payload: expected a "
-                                 "course.vary.payload_mass entry too",
-                                 has(VaryParam::PayloadX) ? "payload_x" : "payload_y"));
+    throw InputError(
+        fmt::format("course.vary.{}: a payload offset without a payload: expected a "
+                    "course.vary.payload_mass entry too",
+                    has(VaryParam::PayloadX) ? "payload_x" : "payload_y"));
 }
 
 void apply_course_vary(Scenario& sc) {
@@ -177,8 +191,8 @@ void apply_course_vary(Scenario& sc) {
   for (std::size_t i = 0; i < kVaryParamCount; ++i) {
     const auto& d = sc.course_vary.entries[i];
     if (!d) continue;
-    const double x = draw_vary(
-        *d, vary_seed(sc.course.seed, sc.course.layout, static_cast<std::uint64_t>(sc.course.trial), i));
+    const double x = draw_vary(*d, vary_seed(sc.course.seed, sc.course.layout,
+                                             static_cast<std::uint64_t>(sc.course.trial), i));
     value[i] = d->relative ? x * nominal_value(sc, static_cast<VaryParam>(i)) : x;
     set[i] = true;
     applied.drawn.emplace_back(std::string("vary.") + vary_params()[i].key, value[i]);

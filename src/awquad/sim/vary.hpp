@@ -38,9 +38,9 @@ enum class VaryDist {
 /// relative).
 struct VaryDistribution {
   VaryDist dist = VaryDist::Uniform;
-  std::optional<double> low;   ///< uniform: lower bound; normal: lower truncation bound
-  std::optional<double> high;  ///< uniform: upper bound; normal: upper truncation bound
-  std::optional<double> mean;  ///< normal only
+  std::optional<double> low;      ///< uniform: lower bound; normal: lower truncation bound
+  std::optional<double> high;     ///< uniform: upper bound; normal: upper truncation bound
+  std::optional<double> mean;     ///< normal only
   std::optional<double> std_dev;  ///< normal only, > 0
   bool relative = false;
 
@@ -80,8 +80,8 @@ inline constexpr std::size_t kVaryParamCount = 11;
 
 /// The [course.vary] key, unit and target of each VaryParam.
 struct VaryParamInfo {
-  const char* key;     ///< "w_max", ... (the key in [course.vary], the results.csv column vary.<key>)
-  const char* unit;    ///< of the drawn value
+  const char* key;   ///< "w_max", ... (the key in [course.vary], the results.csv column vary.<key>)
+  const char* unit;  ///< of the drawn value
   const char* target;  ///< the scenario key it replaces ("vehicle.rotor_speed_max"), or a note
   Range range;         ///< the values the parameter may take
   bool relative_ok, absolute_ok;

@@ -104,7 +104,8 @@ StudyDefinition course_definition(const CourseOptions& o) {
   if (o.stall_roam_radius_m) sets.push_back("stall.roam_radius=" + num(*o.stall_roam_radius_m));
   if (o.trials) {
     if (*o.trials < 1 || *o.trials > 10000)
-      throw InputError(fmt::format("--trials = {}: expected 1 .. 10000 trials per layout", *o.trials));
+      throw InputError(
+          fmt::format("--trials = {}: expected 1 .. 10000 trials per layout", *o.trials));
     sets.push_back(fmt::format("course.vary.trials={}", *o.trials));
   }
   sets.push_back(std::string("ground.enabled=") + (o.ground ? "true" : "false"));
@@ -433,8 +434,8 @@ CourseSummary summarize_course(std::string_view csv, PrimaryMetric primary) {
                     c_dist = column({"distance_at_arrival_m"}),
                     c_sat = column({"saturated_percent"});
   const std::optional<std::size_t> c_seed = find("course.seed"), c_trial = find("course.trial"),
-                                   c_saturation = find("saturation"),
-                                   c_awc = find("awc"), c_aw = find("antiwindup");
+                                   c_saturation = find("saturation"), c_awc = find("awc"),
+                                   c_aw = find("antiwindup");
   std::vector<std::optional<std::size_t>> c_metric;
   for (const CourseMetric& m : course_metrics()) c_metric.push_back(find(m.column));
 
@@ -467,11 +468,11 @@ CourseSummary summarize_course(std::string_view csv, PrimaryMetric primary) {
     if (o == outs.end()) throw bad(c_outcome, "arrived, collision, stalled, flipped, diverged or timeout");
     row.outcome = static_cast<std::size_t>(o - outs.begin());
     if (!seen.insert({row.seed + "/" + row.layout + "/" + row.trial, row.case_name}).second)
-      throw InputError(fmt::format(
-          "results.csv: line {}: layout {}{} of case {} is given twice", r + 1,
-          user_text(row.seed.empty() ? row.layout : row.seed + "/" + row.layout),
-          row.trial.empty() ? std::string() : " trial " + user_text(row.trial),
-          user_text(row.case_name)));
+      throw InputError(
+          fmt::format("results.csv: line {}: layout {}{} of case {} is given twice", r + 1,
+                      user_text(row.seed.empty() ? row.layout : row.seed + "/" + row.layout),
+                      row.trial.empty() ? std::string() : " trial " + user_text(row.trial),
+                      user_text(row.case_name)));
     if (row.outcome == 0) {
       row.distance = number(c_dist);
       row.time = number(c_time);
