@@ -535,6 +535,15 @@ void visit_common(V& v, sim::Scenario& sc) {
     s("start", sc.start_W);
     s("goal", sc.goal_W);
     s("start_euler", sc.start_euler);
+    // The start's velocity and rates: written only when not at rest (a scenario that starts
+    // at rest, every one before these keys, resolves to the same text).
+    if constexpr (std::is_same_v<std::decay_t<decltype(s)>, Writer>) {
+      if (!sc.start_v_W.isZero(0.0)) s("start_velocity", sc.start_v_W);
+      if (!sc.start_omega_B.isZero(0.0)) s("start_rates", sc.start_omega_B);
+    } else {
+      s("start_velocity", sc.start_v_W);
+      s("start_rates", sc.start_omega_B);
+    }
   });
   v.section("simulation", [&](auto& s) { visit(s, sc.simulation); });
   v.section("ground", [&](auto& s) { visit_fields(s, sc.ground); });

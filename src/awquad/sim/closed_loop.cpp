@@ -236,6 +236,16 @@ void ClosedLoop::add_observer(StepObserver& obs) { observers_.push_back(&obs); }
 
 void ClosedLoop::reset() {
   const Scenario& sc = model_->sc;
+  model::RigidBodyState x0;
+  x0.p_W = sc.start_W;
+  x0.v_W = sc.start_v_W;
+  x0.q_WB = quaternion_from_euler(sc.start_euler);
+  x0.omega_B = sc.start_omega_B;
+  set_state(x0);
+}
+
+void ClosedLoop::set_state(const model::RigidBodyState& x0_in, const std::optional<Vec4>& w0_rad_s) {
+  const Scenario& sc = model_->sc;
   st_ = std::make_unique<State>(*model_);
   st_->last_thrust_N = sc.vehicle.mass_kg * sc.vehicle.gravity;
   for (StepView& v : views_) {
@@ -246,8 +256,13 @@ void ClosedLoop::reset() {
   view_i_ = 1;  // last_step(): zeros
   state_i_ = 0;
   model::RigidBodyState& x0 = views_[state_i_].x;
-  x0.p_W = sc.start_W;
-  x0.q_WB = quaternion_from_euler(sc.start_euler);
+  AWQUAD_ASSERT(std::abs(x0_in.q_WB.squaredNorm() - 1.0) < 1e-9,
+                "ClosedLoop::set_state: q_WB is not a unit quaternion");
+  x0 = x0_in;  // not renormalised: reset()'s start is quaternion_from_euler's, bit for bit
+  if (w0_rad_s) {
+    st_->rotors.reset(*w0_rad_s);
+    st_->last_thrust_N = (model_->mixer.M() * w0_rad_s->cwiseAbs().cwiseProduct(*w0_rad_s))[0];
+  }
   st_->speed_m_s = x0.v_W.norm();
   ctrl_->reset(x0);
   guidance_->reset();

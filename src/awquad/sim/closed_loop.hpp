@@ -66,9 +66,15 @@ class ClosedLoop {
   /// its on_start(); add them before stepping.
   void add_observer(StepObserver& obs);
 
-  /// Back to the initial state of the scenario (start pose at rest, filters at rest, every
-  /// random generator at its seed); the next step() is step 0 of a new run.
+  /// Back to the initial state of the scenario (the [mission] start pose, velocity and rates:
+  /// at rest by default; rotors at hover, filters at rest, every random generator at its
+  /// seed); the next step() is step 0 of a new run.
   void reset();
+  /// A new run from the state x0 [SI, W z down] (q_WB a unit quaternion) and the rotor speeds
+  /// w0_rad_s [rad/s] (unset: hover): reset(), with x0 in place of the scenario's start. The
+  /// controller's reset() sees x0; the rotor speeds are the rotors' state with [rotor]
+  /// dynamics and the thrust the accelerometer sees at step 0 without (u = M w^2, eq. 55).
+  void set_state(const model::RigidBodyState& x0, const std::optional<Vec4>& w0_rad_s = std::nullopt);
   /// One control period (see the file comment). Precondition: !done().
   const StepView& step();
   /// Steps until done(); returns the final metrics.

@@ -80,6 +80,17 @@ void Scenario::validate() const {
     require_in_range("mission.start_euler[" + std::to_string(i) + "]", start_euler[i], -M_PI / 2 + 1e-6,
                      M_PI / 2 - 1e-6);
   }
+  // The start's velocity and rates inside the runaway bounds (else step 0 ends diverged).
+  if (!(start_v_W.norm() < simulation.max_speed_m_s))
+    throw InputError("mission.start_velocity = (" + format_value(start_v_W.x()) + ", " +
+                     format_value(start_v_W.y()) + ", " + format_value(start_v_W.z()) +
+                     ") m/s: expected a speed below simulation.max_speed = " +
+                     format_value(simulation.max_speed_m_s) + " m/s");
+  if (!(start_omega_B.norm() < simulation.max_rate_rad_s))
+    throw InputError("mission.start_rates = (" + format_value(start_omega_B.x()) + ", " +
+                     format_value(start_omega_B.y()) + ", " + format_value(start_omega_B.z()) +
+                     ") rad/s: expected a rate below simulation.max_rate = " +
+                     format_value(simulation.max_rate_rad_s) + " rad/s");
   for (std::size_t i = 0; i < obstacles.size(); ++i)
     world::validate(obstacles[i], "obstacles[" + std::to_string(i) + "]");
   // Start and goal clear of every obstacle; the message names the first one too near (its
