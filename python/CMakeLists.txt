@@ -7,10 +7,10 @@ pybind11_add_module(awquad_python_core MODULE NO_EXTRAS src/module.cpp)
 set_target_properties(awquad_python_core PROPERTIES
   OUTPUT_NAME _core CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON
   LIBRARY_OUTPUT_DIRECTORY ${AWQUAD_PYTHON_BUILD_DIR}/awquad)
-target_link_libraries(awquad_python_core PRIVATE awquad::run awquad::study awquad_warnings)
+target_link_libraries(awquad_python_core PRIVATE awquad::run awquad::study awquad::sim_batch awquad_warnings)
 
 # The pure-Python files, copied next to _core at build time (edits are picked up by a rebuild).
-set(AWQUAD_PY_FILES awquad/__init__.py)
+set(AWQUAD_PY_FILES awquad/__init__.py awquad/env.py)
 set(copied "")
 foreach(f IN LISTS AWQUAD_PY_FILES)
   add_custom_command(OUTPUT ${AWQUAD_PYTHON_BUILD_DIR}/${f}

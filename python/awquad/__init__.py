@@ -28,6 +28,7 @@ __all__ = [
     "SweepResult", "run", "run_cases", "paper", "design", "sweep", "trace_columns", "units",
 ]
 __all__ += ["Guidance", "PaperGuidance", "register_guidance", "guidances"]
+__all__ += ["Batch", "Env", "VectorEnv"]  # many vehicles at once (env.py)
 __version__ = _core.__version__
 
 Scenario = _core.Scenario
@@ -297,12 +298,39 @@ class ClosedLoop:
     def __init__(self, scenario=None, case=3, controller=None):
         key = str(case)
         self._controller = controller
-        self._loop = _core._ClosedLoop(_scenario_of(scenario), key, controller)
-        self.reset = self._loop.reset
+        self._scenario, self._key = _scenario_of(scenario), key
+        self._loop = _core._ClosedLoop(self._scenario, key, controller)
         self.step = self._loop.step
         self.step_n = self._loop.step_n
         self.last_row = self._loop.last_row
         self.last_signals = self._loop.last_signals  # the controller's declared signals: name -> value
+
+    def reset(self, seed=None, options=None):
+        """A new run. seed: the scenario's random generators' seeds are drawn from it (as
+        awquad.Batch(seed=seed).scenario(0); the loop is rebuilt); options: a start state,
+        keys p_W, v_W, q_WB (w, x, y, z), omega_B, rotor_speeds (unset: the scenario's
+        [mission] start; rotors at hover), as set_state()."""
+        if seed is not None:
+            sc = self._scenario.copy()
+            sc._set_toml_many(_core._seed_overrides(self._scenario, int(seed), 0))
+            self._loop = _core._ClosedLoop(sc, self._key, self._controller)
+            self.step, self.step_n = self._loop.step, self._loop.step_n
+            self.last_row, self.last_signals = self._loop.last_row, self._loop.last_signals
+        opts = dict(options or {})
+        allowed = {"p_W", "v_W", "q_WB", "omega_B", "rotor_speeds"}
+        if set(opts) - allowed:
+            raise ValueError(f"options: unknown keys {sorted(set(opts) - allowed)}; expected some of {sorted(allowed)}")
+        if opts:
+            self.set_state(**opts)
+        else:
+            self._loop.reset()
+
+    def set_state(self, p_W=None, v_W=None, q_WB=None, omega_B=None, rotor_speeds=None):
+        """A new run from this state [SI, W z down]: position p_W [m], velocity v_W [m/s],
+        attitude q_WB (w, x, y, z; normalised), body rates omega_B [rad/s], rotor speeds [rad/s]
+        (unset parts: the scenario's start; rotors at hover)."""
+        conv = lambda a: None if a is None else [float(x) for x in a]  # noqa: E731
+        self._loop.set_state(conv(p_W), conv(v_W), conv(q_WB), conv(omega_B), conv(rotor_speeds))
 
     time = property(lambda self: self._loop.time, doc="time of the state [s]")
     done = property(lambda self: self._loop.done)
@@ -515,3 +543,8 @@ def sweep(study, client=None, shards=None, jobs: int = 0) -> SweepResult:
     # sort on the sample index keeps each sample's case order.
     rows = sorted((r for _, rs, _ in parts for r in rs), key=lambda r: int(r.split(",", 1)[0]))
     return SweepResult(st, header, rows, scen)
+
+
+# ---- Many vehicles at once ----------------------------------------------------------------------
+
+from .env import Batch, Env, VectorEnv  # noqa: E402  (env.py uses _scenario_of above)

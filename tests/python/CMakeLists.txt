@@ -1,7 +1,7 @@
 # The Python module's tests (pytest, Debian's python3-pytest), one ctest test per file, label
 # "python". Without the module (AWQUAD_BUILD_PYTHON=OFF: no pybind11, or a sanitizer build) or
 # without pytest they are skipped (exit status 77).
-set(AWQUAD_PY_TESTS scenario run step controller allocator guidance design sweep interrupt examples
+set(AWQUAD_PY_TESTS scenario run step batch env controller allocator guidance design sweep interrupt examples
     pip first_use)
 foreach(t IN LISTS AWQUAD_PY_TESTS)
   if(AWQUAD_BUILD_PYTHON)

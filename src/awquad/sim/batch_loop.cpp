@@ -362,7 +362,7 @@ void BatchLoop::step_one(std::size_t i, const double* action) {
   publish(i);
 }
 
-void BatchLoop::step(const double* actions) {
+void BatchLoop::step(const double* actions, const std::uint8_t* active) {
   AWQUAD_ASSERT(opt_.action == ActionMode::None || actions != nullptr,
                 "BatchLoop::step: an action mode needs actions");
   // Grain 8: enough per task to hide the scheduling, small enough to balance vehicles that
@@ -370,7 +370,7 @@ void BatchLoop::step(const double* actions) {
   arena_->arena.execute([&] {
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n_, 8), [&](const auto& r) {
       for (std::size_t i = r.begin(); i != r.end(); ++i)
-        step_one(i, actions ? actions + i * kActionColumns : nullptr);
+        if (!active || active[i]) step_one(i, actions ? actions + i * kActionColumns : nullptr);
     });
   });
 }

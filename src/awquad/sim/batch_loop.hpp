@@ -122,9 +122,10 @@ class BatchLoop {
   /// The vehicles with mask[i] != 0 back to their start (start[i] when given), the others
   /// untouched; the outputs of the reset vehicles show their start.
   void reset_masked(const std::uint8_t* mask, const StartState* start = nullptr);
-  /// One control period of every vehicle not done, in parallel. actions: N x 4 row-major
-  /// doubles (the mode's units), or nullptr for ActionMode::None (required otherwise).
-  void step(const double* actions);
+  /// One control period of every vehicle not done (and, when `active` is given, active[i] !=
+  /// 0), in parallel. actions: N x 4 row-major doubles (the mode's units), or nullptr for
+  /// ActionMode::None (required otherwise); the rows of skipped vehicles are not read.
+  void step(const double* actions, const std::uint8_t* active = nullptr);
 
   // ---- The outputs, row-major, valid until the next reset or step ----
   static constexpr int kStateColumns = 13;  ///< p_W (3), v_W (3), q_WB (w, x, y, z), omega_B (3)
