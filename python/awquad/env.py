@@ -133,10 +133,18 @@ class Batch:
         """Each vehicle's outcome name so far ("timeout" while flying and not yet arrived)."""
         return _OUTCOME_NAMES[self.outcome_code]
 
-    def step(self, actions=None, active=None):
+    def step(self, actions=None, active=None, steps=1):
         """One control period of every vehicle that is not done (and, when `active` (N,) bool is
-        given, only of those with active[i]). actions: (N, action_dim) float64/float32."""
-        self._b.step(actions, active)
+        given, only of those with active[i]). actions: (N, action_dim) float64/float32.
+        steps > 1: that many periods with the actions held, each vehicle stepping on in turn
+        (the same trajectories as `steps` calls, at less cost per vehicle-step)."""
+        self._b.step(actions, active, int(steps))
+
+    def run(self):
+        """Steps every vehicle to the end of its run (action "none"); returns `outcome`."""
+        while not self.done.all():
+            self._b.step(None, None, max(1, int(self.control_steps) + 1))
+        return self.outcome
 
     def reset(self, mask=None, p_W=None, v_W=None, q_WB=None, omega_B=None, rotor_speeds=None):
         """Vehicles back to their start (mask (N,) bool: only those): the scenario's [mission]

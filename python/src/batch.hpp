@@ -62,7 +62,9 @@ class PyBatch {
     }
   }
 
-  void step(const py::object& actions, const py::object& active) {
+  void step(const py::object& actions, const py::object& active, long steps) {
+    if (steps < 1 || steps > (long{1} << 40))
+      throw InputError("steps = " + std::to_string(steps) + ": expected a count >= 1");
     const std::size_t n = b_->size();
     const std::uint8_t* act = nullptr;
     if (!active.is_none()) {
@@ -84,7 +86,10 @@ class PyBatch {
       copy_actions(actions, n, dim);
     }
     py::gil_scoped_release nogil;
-    b_->step(dim == 0 ? nullptr : actions_.data(), act);
+    if (steps == 1)
+      b_->step(dim == 0 ? nullptr : actions_.data(), act);
+    else
+      b_->step_n(steps, dim == 0 ? nullptr : actions_.data(), act);
   }
 
   /// Resets the vehicles of mask (None: all) to their start, or to the parts given (arrays of
@@ -226,7 +231,8 @@ void register_batch(py::module_& m) {
            }),
            py::arg("scenario"), py::arg("case"), py::arg("n"), py::arg("seed"), py::arg("action"),
            py::arg("invalid_action"), py::arg("jobs"), py::arg("rate_gain"))
-      .def("step", &PyBatch::step, py::arg("actions") = py::none(), py::arg("active") = py::none())
+      .def("step", &PyBatch::step, py::arg("actions") = py::none(), py::arg("active") = py::none(),
+           py::arg("steps") = 1)
       .def("reset", &PyBatch::reset, py::arg("mask") = py::none(), py::arg("p_W") = py::none(),
            py::arg("v_W") = py::none(), py::arg("q_WB") = py::none(), py::arg("omega_B") = py::none(),
            py::arg("rotor_speeds") = py::none())

@@ -132,3 +132,17 @@ def test_closed_loop_set_state_and_reset_options():
     assert np.array_equal(b.state["p_W"], [0.0, 1.5, 3.0]) and np.array_equal(b.state["v_W"], [0, 0, 0])
     with pytest.raises(ValueError, match="p_W"):
         a.set_state(p_W=[0.0, 1.0])
+
+
+def test_step_n_and_run_equal_single_steps():
+    sc = noisy(0.3)
+    a = awquad.Batch(sc, n=5, case=3, seed=2)
+    b = awquad.Batch(sc, n=5, case=3, seed=2)
+    for _ in range(120):
+        a.step()
+    b.step(steps=120)
+    assert np.array_equal(a.state, b.state)
+    assert list(b.run()) == list(a.run())
+    assert np.array_equal(a.state, b.state) and b.done.all()
+    with pytest.raises(ValueError, match="steps = 0"):
+        b.step(steps=0)

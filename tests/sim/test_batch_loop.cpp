@@ -146,6 +146,31 @@ TEST(BatchLoop, EveryVehicleEqualsItsClosedLoop) {
   EXPECT_TRUE(same_state(row_state(same, 1), one.state()));
 }
 
+TEST(BatchLoop, StepNEqualsStepsOneByOne) {
+  const Scenario sc = noisy_paper(0.6);
+  for (ActionMode m : {ActionMode::None, ActionMode::ThrustBodyRates}) {
+    BatchOptions opt;
+    opt.vehicles = 6;
+    opt.seed = 3;
+    opt.jobs = 2;
+    opt.action = m;
+    BatchLoop a(sc, sc.cases[2], opt), b(sc, sc.cases[2], opt);
+    std::vector<double> u(6 * kActionColumns, 0.0);
+    for (std::size_t i = 0; i < 6; ++i) u[i * 4] = sc.vehicle.mass_kg * sc.vehicle.gravity;
+    const double* act = m == ActionMode::None ? nullptr : u.data();
+    const std::uint8_t active[6] = {1, 1, 0, 1, 1, 1};
+    for (int k = 0; k < 250; ++k) a.step(act, active);
+    b.step_n(250, act, active);
+    for (std::size_t i = 0; i < 6; ++i) {
+      ASSERT_TRUE(same_state(row_state(a, i), row_state(b, i))) << to_string(m) << " vehicle " << i;
+      EXPECT_EQ(a.steps_taken()[i], i == 2 ? 0 : 250);
+    }
+    a.step_n(10000, act);  // past the end: every vehicle stops at its last step
+    EXPECT_TRUE(a.done()[0]);
+    EXPECT_EQ(a.steps_taken()[0], 601);
+  }
+}
+
 /// The thrust_torque action's oracle: a controller that commands u_cmd = the given row.
 struct Replay final : control::Controller {
   Vec4 u = Vec4::Zero();

@@ -376,3 +376,22 @@ void BatchLoop::step(const double* actions, const std::uint8_t* active) {
 }
 
 }  // namespace awquad::sim
+
+namespace awquad::sim {
+
+void BatchLoop::step_n(long steps, const double* actions, const std::uint8_t* active) {
+  AWQUAD_ASSERT(opt_.action == ActionMode::None || actions != nullptr,
+                "BatchLoop::step_n: an action mode needs actions");
+  if (steps <= 0) return;
+  arena_->arena.execute([&] {
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n_, 1), [&](const auto& r) {
+      for (std::size_t i = r.begin(); i != r.end(); ++i) {
+        if (active && !active[i]) continue;
+        const double* a = actions ? actions + i * kActionColumns : nullptr;
+        for (long k = 0; k < steps; ++k) step_one(i, a);
+      }
+    });
+  });
+}
+
+}  // namespace awquad::sim

@@ -91,7 +91,8 @@ inline constexpr std::size_t kMaxBatchVehicles = std::size_t{1} << 24;
 /// Bytes one vehicle of a batch holds [bytes]: its ClosedLoop (scenario copy, world, sensor
 /// work arrays: rays x kSensorBytesPerRay + obstacles x kWorldBytesPerObstacle of the run
 /// layer's estimate) plus kBatchVehicleFixedBytes (the loop's fixed state and the output rows;
-/// measured about 40 KiB on the paper scenario, counted as 64 KiB).
+/// measured: 99 KiB a vehicle in all on the bench scene's 504 rays and one obstacle, of which
+/// about 47 KiB is this fixed part, counted as 64 KiB).
 inline constexpr std::uint64_t kBatchVehicleFixedBytes = std::uint64_t{64} << 10;
 std::uint64_t batch_vehicle_bytes(const Scenario& sc);
 
@@ -126,6 +127,11 @@ class BatchLoop {
   /// 0), in parallel. actions: N x 4 row-major doubles (the mode's units), or nullptr for
   /// ActionMode::None (required otherwise); the rows of skipped vehicles are not read.
   void step(const double* actions, const std::uint8_t* active = nullptr);
+  /// steps control periods with the actions held (zero-order hold over all of them), each
+  /// vehicle stepping on while its cache is warm: the vehicles' trajectories are those of
+  /// `steps` calls of step(actions, active), bit for bit, at a lower cost per vehicle-step
+  /// for many vehicles (docs/performance.md). A vehicle stops early when it is done.
+  void step_n(long steps, const double* actions, const std::uint8_t* active = nullptr);
 
   // ---- The outputs, row-major, valid until the next reset or step ----
   static constexpr int kStateColumns = 13;  ///< p_W (3), v_W (3), q_WB (w, x, y, z), omega_B (3)
