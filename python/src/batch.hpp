@@ -25,8 +25,9 @@ namespace py = pybind11;
 
 class PyBatch {
  public:
-  PyBatch(sim::Scenario sc, const std::string& case_key, std::size_t n, std::optional<std::uint64_t> seed,
-          const std::string& action, const std::string& invalid_action, int jobs,
+  PyBatch(sim::Scenario sc, const std::string& case_key, std::size_t n,
+          std::optional<std::uint64_t> seed, const std::string& action,
+          const std::string& invalid_action, int jobs,
           const std::optional<std::vector<double>>& rate_gain)
       : sc_(std::move(sc)), cs_(sc_.find_case(case_key)) {
     sim::BatchOptions opt;
@@ -37,7 +38,8 @@ class PyBatch {
     opt.jobs = jobs;
     if (rate_gain) {
       if (rate_gain->size() != 3)
-        throw InputError("rate_gain: expected 3 gains [1/s], found " + std::to_string(rate_gain->size()));
+        throw InputError("rate_gain: expected 3 gains [1/s], found " +
+                         std::to_string(rate_gain->size()));
       opt.rate_gain_1_s = {(*rate_gain)[0], (*rate_gain)[1], (*rate_gain)[2]};
     }
     opt.memory_budget_bytes = io::memory_budget_bytes();
@@ -56,9 +58,12 @@ class PyBatch {
   /// Columns of an action row the caller passes: 3 for velocity, else 4 (none: 0).
   int action_dim() const {
     switch (b_->options().action) {
-      case sim::ActionMode::None: return 0;
-      case sim::ActionMode::Velocity: return 3;
-      default: return 4;
+      case sim::ActionMode::None:
+        return 0;
+      case sim::ActionMode::Velocity:
+        return 3;
+      default:
+        return 4;
     }
   }
 
@@ -80,9 +85,9 @@ class PyBatch {
         throw py::type_error("Batch.step: action = \"none\" takes no actions (pass None)");
     } else {
       if (actions.is_none())
-        throw py::type_error("Batch.step: action = \"" + std::string(sim::to_string(b_->options().action)) +
-                             "\" needs an array of shape (" + std::to_string(n) + ", " +
-                             std::to_string(dim) + ")");
+        throw py::type_error(
+            "Batch.step: action = \"" + std::string(sim::to_string(b_->options().action)) +
+            "\" needs an array of shape (" + std::to_string(n) + ", " + std::to_string(dim) + ")");
       copy_actions(actions, n, dim);
     }
     py::gil_scoped_release nogil;
@@ -95,15 +100,17 @@ class PyBatch {
   /// Resets the vehicles of mask (None: all) to their start, or to the parts given (arrays of
   /// shape (N, 3), (N, 4) for q_WB (w, x, y, z) and rotor speeds; rows of unmasked vehicles
   /// are ignored).
-  void reset(const py::object& mask, const py::object& p_W, const py::object& v_W, const py::object& q_WB,
-             const py::object& omega_B, const py::object& rotor_speeds) {
+  void reset(const py::object& mask, const py::object& p_W, const py::object& v_W,
+             const py::object& q_WB, const py::object& omega_B, const py::object& rotor_speeds) {
     const std::size_t n = b_->size();
-    const bool any_start = !(p_W.is_none() && v_W.is_none() && q_WB.is_none() && omega_B.is_none() &&
-                             rotor_speeds.is_none());
+    const bool any_start = !(p_W.is_none() && v_W.is_none() && q_WB.is_none() &&
+                             omega_B.is_none() && rotor_speeds.is_none());
     if (any_start) {
       for (auto& s : starts_) s = {};
-      fill_start(p_W, "p_W", 3, n, [](sim::StartState& s, const double* r) { s.p_W = Vec3(r[0], r[1], r[2]); });
-      fill_start(v_W, "v_W", 3, n, [](sim::StartState& s, const double* r) { s.v_W = Vec3(r[0], r[1], r[2]); });
+      fill_start(p_W, "p_W", 3, n,
+                 [](sim::StartState& s, const double* r) { s.p_W = Vec3(r[0], r[1], r[2]); });
+      fill_start(v_W, "v_W", 3, n,
+                 [](sim::StartState& s, const double* r) { s.v_W = Vec3(r[0], r[1], r[2]); });
       fill_start(omega_B, "omega_B", 3, n,
                  [](sim::StartState& s, const double* r) { s.omega_B = Vec3(r[0], r[1], r[2]); });
       fill_start(q_WB, "q_WB", 4, n, [](sim::StartState& s, const double* r) {
@@ -112,8 +119,9 @@ class PyBatch {
           throw InputError("q_WB: expected nonzero finite quaternions (w, x, y, z)");
         s.q_WB = Quat(r[0], r[1], r[2], r[3]).normalized();
       });
-      fill_start(rotor_speeds, "rotor_speeds", 4, n,
-                 [](sim::StartState& s, const double* r) { s.w_rad_s = Vec4(r[0], r[1], r[2], r[3]); });
+      fill_start(rotor_speeds, "rotor_speeds", 4, n, [](sim::StartState& s, const double* r) {
+        s.w_rad_s = Vec4(r[0], r[1], r[2], r[3]);
+      });
     }
     const sim::StartState* start = any_start ? starts_.data() : nullptr;
     if (mask.is_none()) {
@@ -138,7 +146,8 @@ class PyBatch {
                                   {static_cast<py::ssize_t>(sizeof(T))}, data, self)
                       : py::array(py::dtype::of<T>(),
                                   {static_cast<py::ssize_t>(rows), static_cast<py::ssize_t>(cols)},
-                                  {static_cast<py::ssize_t>(cols * sizeof(T)), static_cast<py::ssize_t>(sizeof(T))},
+                                  {static_cast<py::ssize_t>(cols * sizeof(T)),
+                                   static_cast<py::ssize_t>(sizeof(T))},
                                   data, self);
     a.attr("setflags")(py::arg("write") = false);
     return a;
@@ -165,14 +174,15 @@ class PyBatch {
  private:
   void copy_actions(const py::object& actions, std::size_t n, int dim) {
     if (!py::isinstance<py::array>(actions))
-      throw py::type_error("Batch.step: actions: expected a numpy array of shape (" + std::to_string(n) +
-                           ", " + std::to_string(dim) + "), found " +
+      throw py::type_error("Batch.step: actions: expected a numpy array of shape (" +
+                           std::to_string(n) + ", " + std::to_string(dim) + "), found " +
                            std::string(py::str(py::type::of(actions).attr("__name__"))));
     const py::array a = py::reinterpret_borrow<py::array>(actions);
     const char kind = a.dtype().kind();
     if (kind != 'f')
-      throw py::type_error("Batch.step: actions: expected a float64 (or float32) array, found dtype " +
-                           std::string(py::str(a.dtype())));
+      throw py::type_error(
+          "Batch.step: actions: expected a float64 (or float32) array, found dtype " +
+          std::string(py::str(a.dtype())));
     if (a.ndim() != 2 || static_cast<std::size_t>(a.shape(0)) != n || a.shape(1) != dim)
       throw py::value_error("Batch.step: actions: expected shape (" + std::to_string(n) + ", " +
                             std::to_string(dim) + "), found " + shape_text(a));
@@ -188,7 +198,8 @@ class PyBatch {
         double v = 0.0;
         if (j < dim) {
           const char* p = base + static_cast<py::ssize_t>(i) * s0 + j * s1;
-          v = f64 ? *reinterpret_cast<const double*>(p) : static_cast<double>(*reinterpret_cast<const float*>(p));
+          v = f64 ? *reinterpret_cast<const double*>(p)
+                  : static_cast<double>(*reinterpret_cast<const float*>(p));
         }
         actions_[i * sim::kActionColumns + static_cast<std::size_t>(j)] = v;
       }
@@ -203,8 +214,8 @@ class PyBatch {
     if (arr.is_none()) return;
     auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(arr);
     if (!a || a.ndim() != 2 || static_cast<std::size_t>(a.shape(0)) != n || a.shape(1) != cols)
-      throw InputError(std::string(name) + ": expected an array of shape (" + std::to_string(n) + ", " +
-                       std::to_string(cols) + ")");
+      throw InputError(std::string(name) + ": expected an array of shape (" + std::to_string(n) +
+                       ", " + std::to_string(cols) + ")");
     const double* d = a.data();
     for (std::size_t i = 0; i < n * static_cast<std::size_t>(cols); ++i)
       if (!std::isfinite(d[i])) throw InputError(std::string(name) + ": expected finite numbers");
@@ -224,18 +235,20 @@ class PyBatch {
 template <class Scenario>
 void register_batch(py::module_& m) {
   py::class_<PyBatch>(m, "_Batch")
-      .def(py::init([](const Scenario& s, const std::string& key, std::size_t n, std::optional<std::uint64_t> seed,
-                       const std::string& action, const std::string& invalid_action, int jobs,
+      .def(py::init([](const Scenario& s, const std::string& key, std::size_t n,
+                       std::optional<std::uint64_t> seed, const std::string& action,
+                       const std::string& invalid_action, int jobs,
                        const std::optional<std::vector<double>>& rate_gain) {
-             return std::make_unique<PyBatch>(s.for_run(), key, n, seed, action, invalid_action, jobs, rate_gain);
+             return std::make_unique<PyBatch>(s.for_run(), key, n, seed, action, invalid_action,
+                                              jobs, rate_gain);
            }),
            py::arg("scenario"), py::arg("case"), py::arg("n"), py::arg("seed"), py::arg("action"),
            py::arg("invalid_action"), py::arg("jobs"), py::arg("rate_gain"))
       .def("step", &PyBatch::step, py::arg("actions") = py::none(), py::arg("active") = py::none(),
            py::arg("steps") = 1)
       .def("reset", &PyBatch::reset, py::arg("mask") = py::none(), py::arg("p_W") = py::none(),
-           py::arg("v_W") = py::none(), py::arg("q_WB") = py::none(), py::arg("omega_B") = py::none(),
-           py::arg("rotor_speeds") = py::none())
+           py::arg("v_W") = py::none(), py::arg("q_WB") = py::none(),
+           py::arg("omega_B") = py::none(), py::arg("rotor_speeds") = py::none())
       .def("__len__", &PyBatch::size)
       .def_property_readonly("action_dim", &PyBatch::action_dim)
       .def("_vehicle_overrides", &PyBatch::vehicle_overrides, py::arg("i"))
@@ -254,13 +267,15 @@ void register_batch(py::module_& m) {
                                const Vec3& g = b.scenario().goal_W;
                                return std::vector<double>{g.x(), g.y(), g.z()};
                              })
-      .def_property_readonly("control_dt", [](const PyBatch& b) { return b.scenario().simulation.control_dt(); })
-      .def_property_readonly("control_steps",
-                             [](const PyBatch& b) { return b.scenario().simulation.control_steps(); })
+      .def_property_readonly("control_dt",
+                             [](const PyBatch& b) { return b.scenario().simulation.control_dt(); })
+      .def_property_readonly(
+          "control_steps", [](const PyBatch& b) { return b.scenario().simulation.control_steps(); })
       .def_property_readonly("state",
                              [](py::object self) {
                                const auto& b = self.cast<const PyBatch&>();
-                               return PyBatch::view(b.loop().state(), b.size(), sim::BatchLoop::kStateColumns, self);
+                               return PyBatch::view(b.loop().state(), b.size(),
+                                                    sim::BatchLoop::kStateColumns, self);
                              })
       .def_property_readonly("rotor_speeds",
                              [](py::object self) {

@@ -234,13 +234,16 @@ class PyClosedLoop {
   void reset() { loop_->reset(); }
   /// A new run from the given state (unset parts: the scenario's start; rotors at hover unless
   /// given), as sim::ClosedLoop::set_state.
-  void set_state(const std::optional<std::vector<double>>& p_W, const std::optional<std::vector<double>>& v_W,
-                 const std::optional<std::vector<double>>& q_WB, const std::optional<std::vector<double>>& omega_B,
+  void set_state(const std::optional<std::vector<double>>& p_W,
+                 const std::optional<std::vector<double>>& v_W,
+                 const std::optional<std::vector<double>>& q_WB,
+                 const std::optional<std::vector<double>>& omega_B,
                  const std::optional<std::vector<double>>& rotor_speeds) {
-    const auto get = [](const std::optional<std::vector<double>>& a, const char* name, std::size_t n) {
+    const auto get = [](const std::optional<std::vector<double>>& a, const char* name,
+                        std::size_t n) {
       if (a && a->size() != n)
-        throw InputError(std::string(name) + ": expected " + std::to_string(n) + " numbers, found " +
-                         std::to_string(a->size()));
+        throw InputError(std::string(name) + ": expected " + std::to_string(n) +
+                         " numbers, found " + std::to_string(a->size()));
       if (a)
         for (double d : *a)
           if (!std::isfinite(d)) throw InputError(std::string(name) + ": expected finite numbers");
@@ -255,7 +258,8 @@ class PyClosedLoop {
       if (!(q.norm() > 1e-6)) throw InputError("q_WB: expected a nonzero quaternion (w, x, y, z)");
       st.q_WB = q.normalized();
     }
-    if (auto a = get(rotor_speeds, "rotor_speeds", 4)) st.w_rad_s = Vec4((*a)[0], (*a)[1], (*a)[2], (*a)[3]);
+    if (auto a = get(rotor_speeds, "rotor_speeds", 4))
+      st.w_rad_s = Vec4((*a)[0], (*a)[1], (*a)[2], (*a)[3]);
     loop_->set_state(sim::start_state_of(loop_->scenario(), st), st.w_rad_s);
   }
   void step() {
@@ -533,8 +537,9 @@ PYBIND11_MODULE(_core, m) {
   py::class_<PyClosedLoop>(m, "_ClosedLoop")
       .def(py::init<const PyScenario&, const std::string&, const py::object&>())
       .def("reset", &PyClosedLoop::reset)
-      .def("set_state", &PyClosedLoop::set_state, py::arg("p_W") = py::none(), py::arg("v_W") = py::none(),
-           py::arg("q_WB") = py::none(), py::arg("omega_B") = py::none(), py::arg("rotor_speeds") = py::none())
+      .def("set_state", &PyClosedLoop::set_state, py::arg("p_W") = py::none(),
+           py::arg("v_W") = py::none(), py::arg("q_WB") = py::none(),
+           py::arg("omega_B") = py::none(), py::arg("rotor_speeds") = py::none())
       .def("step", &PyClosedLoop::step)
       .def("step_n", &PyClosedLoop::step_n)
       .def_property_readonly("time", &PyClosedLoop::time)

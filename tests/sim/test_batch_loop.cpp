@@ -19,13 +19,14 @@ namespace {
 
 bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
-::testing::AssertionResult same_state(const model::RigidBodyState& a, const model::RigidBodyState& b) {
-  const double x[13] = {a.p_W.x(), a.p_W.y(), a.p_W.z(), a.v_W.x(), a.v_W.y(), a.v_W.z(),
-                        a.q_WB.w(), a.q_WB.x(), a.q_WB.y(), a.q_WB.z(), a.omega_B.x(),
-                        a.omega_B.y(), a.omega_B.z()};
-  const double y[13] = {b.p_W.x(), b.p_W.y(), b.p_W.z(), b.v_W.x(), b.v_W.y(), b.v_W.z(),
-                        b.q_WB.w(), b.q_WB.x(), b.q_WB.y(), b.q_WB.z(), b.omega_B.x(),
-                        b.omega_B.y(), b.omega_B.z()};
+::testing::AssertionResult same_state(const model::RigidBodyState& a,
+                                      const model::RigidBodyState& b) {
+  const double x[13] = {a.p_W.x(),     a.p_W.y(),     a.p_W.z(),    a.v_W.x(),  a.v_W.y(),
+                        a.v_W.z(),     a.q_WB.w(),    a.q_WB.x(),   a.q_WB.y(), a.q_WB.z(),
+                        a.omega_B.x(), a.omega_B.y(), a.omega_B.z()};
+  const double y[13] = {b.p_W.x(),     b.p_W.y(),     b.p_W.z(),    b.v_W.x(),  b.v_W.y(),
+                        b.v_W.z(),     b.q_WB.w(),    b.q_WB.x(),   b.q_WB.y(), b.q_WB.z(),
+                        b.omega_B.x(), b.omega_B.y(), b.omega_B.z()};
   for (int i = 0; i < 13; ++i)
     if (!same_bits(x[i], y[i]))
       return ::testing::AssertionFailure() << "component " << i << ": " << x[i] << " vs " << y[i];
@@ -95,7 +96,8 @@ TEST(StartState, ScenarioKeysRoundTripAndDefaultIsNotWritten) {
 
 TEST(StartState, RotorSpeedsAreTheRotorsState) {
   // With rotor dynamics, the rotors start at the given speeds: a different first thrust.
-  Scenario sc = io::paper_scenario({{"simulation.duration", "0.1"}, {"rotor.time_constant", "0.05"}});
+  Scenario sc =
+      io::paper_scenario({{"simulation.duration", "0.1"}, {"rotor.time_constant", "0.05"}});
   ClosedLoop a(sc, sc.cases[2]), b(sc, sc.cases[2]);
   b.set_state(a.state(), Vec4::Constant(sc.vehicle.hover_rotor_speed()));
   a.step();
@@ -124,7 +126,8 @@ TEST(BatchLoop, EveryVehicleEqualsItsClosedLoop) {
     ++steps;
     for (std::size_t i = 0; i < batch.size(); ++i) {
       if (!ref[i]->done()) ref[i]->step();
-      ASSERT_TRUE(same_state(row_state(batch, i), ref[i]->state())) << "vehicle " << i << " step " << steps;
+      ASSERT_TRUE(same_state(row_state(batch, i), ref[i]->state()))
+          << "vehicle " << i << " step " << steps;
       ASSERT_EQ(batch.steps_taken()[i], ref[i]->steps_taken());
       ASSERT_EQ(batch.done()[i] != 0, ref[i]->done());
       ASSERT_TRUE(same_bits(batch.u_app()[4 * i], ref[i]->last_step().actuators.u_app[0]));
@@ -205,7 +208,8 @@ TEST(BatchLoop, ActionsEqualAReplayingController) {
     }
     batch.step(a.data());
     for (std::size_t i = 0; i < 3; ++i)
-      ASSERT_TRUE(same_state(row_state(batch, i), ref[i]->state())) << "vehicle " << i << " step " << k;
+      ASSERT_TRUE(same_state(row_state(batch, i), ref[i]->state()))
+          << "vehicle " << i << " step " << k;
   }
 }
 
@@ -232,7 +236,8 @@ TEST(BatchLoop, BadActionsEndOnlyTheirVehicle) {
     bad.step(b.data());
     strict.step(b.data());
     for (std::size_t i : {0u, 3u}) {
-      ASSERT_TRUE(same_state(row_state(bad, i), row_state(clean, i))) << "vehicle " << i << " step " << k;
+      ASSERT_TRUE(same_state(row_state(bad, i), row_state(clean, i)))
+          << "vehicle " << i << " step " << k;
       ASSERT_TRUE(same_state(row_state(strict, i), row_state(clean, i)));
     }
   }
@@ -285,14 +290,15 @@ TEST(BatchLoop, ModesFlyAsCommanded) {
   const Scenario sc = io::paper_scenario({{"simulation.duration", "1.0"}});
   const double T = sc.vehicle.mass_kg * sc.vehicle.gravity;
   const double w_h = sc.vehicle.hover_rotor_speed();
-  for (ActionMode m : {ActionMode::MotorSpeeds, ActionMode::ThrustBodyRates, ActionMode::Velocity}) {
+  for (ActionMode m :
+       {ActionMode::MotorSpeeds, ActionMode::ThrustBodyRates, ActionMode::Velocity}) {
     BatchOptions opt;
     opt.vehicles = 2;
     opt.action = m;
     BatchLoop b(sc, sc.cases[0], opt);
-    Vec4 u = m == ActionMode::MotorSpeeds ? Vec4::Constant(w_h)
+    Vec4 u = m == ActionMode::MotorSpeeds       ? Vec4::Constant(w_h)
              : m == ActionMode::ThrustBodyRates ? Vec4(T, 0.0, 0.0, 0.0)
-                                                 : Vec4::Zero();
+                                                : Vec4::Zero();
     std::vector<double> a = {u[0], u[1], u[2], u[3], u[0], u[1], u[2], u[3]};
     for (int k = 0; k < 500; ++k) b.step(a.data());
     EXPECT_LT((row_state(b, 0).p_W - sc.start_W).norm(), 0.02) << to_string(m);

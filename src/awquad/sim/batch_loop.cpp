@@ -19,11 +19,16 @@ namespace awquad::sim {
 
 const char* to_string(ActionMode m) {
   switch (m) {
-    case ActionMode::None: return "none";
-    case ActionMode::MotorSpeeds: return "motor_speeds";
-    case ActionMode::ThrustTorque: return "thrust_torque";
-    case ActionMode::ThrustBodyRates: return "thrust_body_rates";
-    case ActionMode::Velocity: return "velocity";
+    case ActionMode::None:
+      return "none";
+    case ActionMode::MotorSpeeds:
+      return "motor_speeds";
+    case ActionMode::ThrustTorque:
+      return "thrust_torque";
+    case ActionMode::ThrustBodyRates:
+      return "thrust_body_rates";
+    case ActionMode::Velocity:
+      return "velocity";
   }
   return "?";
 }
@@ -59,7 +64,8 @@ ActionBounds action_bounds(ActionMode mode, const Scenario& sc) {
     }
   const double r = sc.simulation.max_rate_rad_s, v = sc.simulation.max_speed_m_s;
   switch (mode) {
-    case ActionMode::None: break;
+    case ActionMode::None:
+      break;
     case ActionMode::MotorSpeeds:
       b.high = Vec4::Constant(sc.vehicle.rotor_speed_max);
       break;
@@ -87,8 +93,8 @@ void BatchOptions::validate() const {
     throw InputError("seed = " + std::to_string(*seed) + ": expected 0 .. 2^63 - 1");
   for (int i = 0; i < 3; ++i)
     if (!(rate_gain_1_s[i] > 0.0 && rate_gain_1_s[i] <= 1e4))
-      throw InputError("rate_gain[" + std::to_string(i) + "] = " + std::to_string(rate_gain_1_s[i]) +
-                       ": expected a gain in (0, 1e4] [1/s]");
+      throw InputError("rate_gain[" + std::to_string(i) + "] = " +
+                       std::to_string(rate_gain_1_s[i]) + ": expected a gain in (0, 1e4] [1/s]");
   if (jobs < 0 || jobs > 4096)
     throw InputError("jobs = " + std::to_string(jobs) + ": expected 0 (all cores) .. 4096");
 }
@@ -133,7 +139,10 @@ class CommandController final : public control::Controller {
  public:
   CommandController(ActionMode mode, const Scenario& sc, const Vec3& K_r,
                     std::unique_ptr<control::Controller> inner)
-      : mode_(mode), M_(actuation::Mixer(sc.vehicle).M()), J_(sc.vehicle.inertia()), K_r_(K_r),
+      : mode_(mode),
+        M_(actuation::Mixer(sc.vehicle).M()),
+        J_(sc.vehicle.inertia()),
+        K_r_(K_r),
         inner_(std::move(inner)) {
     AWQUAD_ASSERT((mode_ == ActionMode::Velocity) == (inner_ != nullptr),
                   "a velocity command needs the scenario's controller, the others none");
@@ -163,7 +172,8 @@ class CommandController final : public control::Controller {
         inner_->step(cmd, out);
         break;
       }
-      case ActionMode::None: AWQUAD_ASSERT(false, "no command controller in mode none");
+      case ActionMode::None:
+        AWQUAD_ASSERT(false, "no command controller in mode none");
     }
   }
   void commit(const actuation::ActuatorOutput& act) override {

@@ -73,7 +73,8 @@ struct StartState {
 struct BatchOptions {
   std::size_t vehicles = 1;  ///< N
   /// Unset: every vehicle flies the scenario's own random draws (its [turbulence], [noise.*]
-  /// seeds). Set: vehicle i's seeds are item_seed(seed, 3 i + j) (math/random.hpp) (vehicle_scenario()).
+  /// seeds). Set: vehicle i's seeds are item_seed(seed, 3 i + j) (math/random.hpp)
+  /// (vehicle_scenario()).
   std::optional<std::uint64_t> seed;
   ActionMode action = ActionMode::None;
   InvalidAction invalid_action = InvalidAction::Clip;
@@ -135,17 +136,17 @@ class BatchLoop {
 
   // ---- The outputs, row-major, valid until the next reset or step ----
   static constexpr int kStateColumns = 13;  ///< p_W (3), v_W (3), q_WB (w, x, y, z), omega_B (3)
-  const double* state() const { return state_.data(); }          ///< N x 13, at time()
-  const double* rotor_speeds() const { return w_.data(); }       ///< N x 4 w_app [rad/s], last step
-  const double* u_app() const { return u_app_.data(); }          ///< N x 4 [N, N m], last step
-  const double* time_s() const { return t_.data(); }             ///< N: time of state() [s]
-  const double* clearance_m() const { return clearance_.data(); }      ///< N, at the last step
-  const double* goal_distance_m() const { return goal_.data(); }       ///< N, at the last step
-  const std::int64_t* steps_taken() const { return steps_.data(); }    ///< N
-  const std::uint8_t* done() const { return done_.data(); }            ///< N: 1 when done
-  const std::uint8_t* saturated() const { return sat_.data(); }        ///< N: a rotor clipped
-  const std::uint8_t* clipped() const { return clipped_.data(); }      ///< N: the action was clipped
-  const std::uint8_t* arrived() const { return arrived_.data(); }      ///< N: goal reached
+  const double* state() const { return state_.data(); }     ///< N x 13, at time()
+  const double* rotor_speeds() const { return w_.data(); }  ///< N x 4 w_app [rad/s], last step
+  const double* u_app() const { return u_app_.data(); }     ///< N x 4 [N, N m], last step
+  const double* time_s() const { return t_.data(); }        ///< N: time of state() [s]
+  const double* clearance_m() const { return clearance_.data(); }    ///< N, at the last step
+  const double* goal_distance_m() const { return goal_.data(); }     ///< N, at the last step
+  const std::int64_t* steps_taken() const { return steps_.data(); }  ///< N
+  const std::uint8_t* done() const { return done_.data(); }          ///< N: 1 when done
+  const std::uint8_t* saturated() const { return sat_.data(); }      ///< N: a rotor clipped
+  const std::uint8_t* clipped() const { return clipped_.data(); }    ///< N: the action was clipped
+  const std::uint8_t* arrived() const { return arrived_.data(); }    ///< N: goal reached
   /// N: Outcome of each vehicle (as an integer, static_cast<int>(Outcome)).
   const std::int8_t* outcome() const { return outcome_.data(); }
   /// Vehicle i's loop (its state, last step, metrics).

@@ -244,7 +244,8 @@ void ClosedLoop::reset() {
   set_state(x0);
 }
 
-void ClosedLoop::set_state(const model::RigidBodyState& x0_in, const std::optional<Vec4>& w0_rad_s) {
+void ClosedLoop::set_state(const model::RigidBodyState& x0_in,
+                           const std::optional<Vec4>& w0_rad_s) {
   const Scenario& sc = model_->sc;
   st_ = std::make_unique<State>(*model_);
   st_->last_thrust_N = sc.vehicle.mass_kg * sc.vehicle.gravity;

@@ -74,7 +74,8 @@ class ClosedLoop {
   /// w0_rad_s [rad/s] (unset: hover): reset(), with x0 in place of the scenario's start. The
   /// controller's reset() sees x0; the rotor speeds are the rotors' state with [rotor]
   /// dynamics and the thrust the accelerometer sees at step 0 without (u = M w^2, eq. 55).
-  void set_state(const model::RigidBodyState& x0, const std::optional<Vec4>& w0_rad_s = std::nullopt);
+  void set_state(const model::RigidBodyState& x0,
+                 const std::optional<Vec4>& w0_rad_s = std::nullopt);
   /// One control period (see the file comment). Precondition: !done().
   const StepView& step();
   /// Steps until done(); returns the final metrics.

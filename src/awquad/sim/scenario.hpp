@@ -175,7 +175,7 @@ struct Scenario {
   Vec3 start_W{0.0, 1.5, 3.0};      ///< [m], z down
   Vec3 goal_W{4.0, 0.0, 1.1};       ///< [m], z down
   Vec3 start_euler{0.0, 0.0, 0.0};  ///< initial (phi, theta, psi) [rad]
-  Vec3 start_v_W{0.0, 0.0, 0.0};      ///< initial velocity in W [m/s] ([mission] start_velocity)
+  Vec3 start_v_W{0.0, 0.0, 0.0};    ///< initial velocity in W [m/s] ([mission] start_velocity)
   Vec3 start_omega_B{0.0, 0.0, 0.0};  ///< initial body rates [rad/s] ([mission] start_rates)
   SimulationSettings simulation;
   world::GroundPlane ground;  ///< [ground]: off by default
