@@ -204,11 +204,14 @@ class Result:
         return self.metrics["distance_m"]
 
     def to_pandas(self):
-        """The trace as a pandas DataFrame (needs pandas), one column per trace column."""
+        """The trace as a pandas DataFrame (needs pandas), one column per trace column; the
+        units travel with it: `df.attrs["units"]` maps each column to its unit (as units())."""
         import pandas as pd
         if self._array is None:
             raise ValueError("this run recorded no trace (trace=False)")
-        return pd.DataFrame(self._array, columns=_core.trace_columns())
+        df = pd.DataFrame(self._array, columns=_core.trace_columns())
+        df.attrs["units"] = dict(self.units)
+        return df
 
     def __repr__(self):
         return (f"<awquad.Result {self.case}: {self.outcome}, distance {self.distance_m:.4f} m, "

@@ -82,6 +82,9 @@ def test_to_pandas():
     df = r.to_pandas()
     assert list(df.columns) == awquad.trace_columns()
     assert np.array_equal(df["T_cmd"].to_numpy(), r.trace["T_cmd"])
+    # the units travel with the frame, one per column, as awquad.units() gives them
+    assert df.attrs["units"] == awquad.units()
+    assert df.attrs["units"]["T_cmd"] == "N" and df.attrs["units"]["t"] == "s"
 
 
 def test_no_trace_and_case_names():
