@@ -11,8 +11,11 @@
 #include <fmt/format.h>
 #include <sdpa_call.h>
 
+#include <dlfcn.h>
+
 #include <Eigen/Eigenvalues>
 #include <cstdio>
+#include <cstring>
 #include <iostream>
 #include <mutex>
 #include <optional>
@@ -237,6 +240,41 @@ void read_result(SDPA& sdpa, const FreeVariables& free, SolverOutput& out) {
   out.dual_error = sdpa.getDualError();
 }
 
+/// One BLAS thread for the length of a solve. OpenBLAS (the BLAS Debian's SDPA runs on) starts
+/// a thread per core and keeps them spinning between calls; on the small dense blocks of these
+/// LMIs that costs more than it gains, and on a machine whose cores are busy (a course or a
+/// sweep on every core) it turned a 0.6 s design into 12-21 s (docs/design.md). The functions
+/// are looked up at run time, so another BLAS (without them) is left as it is, and the
+/// caller's thread count (numpy in the same process shares the library) is restored after.
+class OneBlasThread {
+ public:
+  OneBlasThread() {
+    get_ = lookup<int (*)()>("openblas_get_num_threads");
+    set_ = lookup<void (*)(int)>("openblas_set_num_threads");
+    if (get_ && set_) {
+      saved_ = get_();
+      if (saved_ != 1) set_(1);
+    }
+  }
+  ~OneBlasThread() {
+    if (get_ && set_ && saved_ != 1) set_(saved_);
+  }
+  OneBlasThread(const OneBlasThread&) = delete;
+  OneBlasThread& operator=(const OneBlasThread&) = delete;
+
+ private:
+  template <class F>
+  static F lookup(const char* name) {
+    void* p = dlsym(RTLD_DEFAULT, name);
+    F f = nullptr;
+    if (p) std::memcpy(&f, &p, sizeof f);  // object pointer -> function pointer (POSIX)
+    return f;
+  }
+  int (*get_)() = nullptr;
+  void (*set_)(int) = nullptr;
+  int saved_ = 1;
+};
+
 }  // namespace
 
 SdpaBackend::SdpaBackend(SdpaOptions options) : options_(std::move(options)) {
@@ -274,6 +312,7 @@ LmiResult SdpaBackend::solve(const LmiProblem& problem) const {
 
   static std::mutex sdpa_mutex;
   const std::lock_guard<std::mutex> lock(sdpa_mutex);
+  const OneBlasThread one_blas_thread;
   const CoutSilencer silence(options_.quiet && !options_.verbose);
   SDPA sdpa;
   set_parameters(sdpa, options_);
