@@ -5,7 +5,8 @@
 // The loop calls actuation::Allocator::apply(u_cmd, out) every control period; PyLoopAllocator, the
 // actuation::Allocator the loop holds, fills a preallocated numpy array with u_cmd and calls
 // the Python object's apply(u_cmd), which returns the applied squared rotor speeds s_app
-// [rad^2/s^2]. The rest of the record (s_cmd = M^-1 u_cmd, w_app, u_app = M s_app, the deadzone
+// [rad^2/s^2], one per rotor (N of them). The rest of the record (s_cmd = M^+ u_cmd, w_app,
+// u_app = M s_app, the deadzone
 // u_cmd - u_app, the saturation flag) is derived in C++ as for every allocator. The GIL is
 // taken for the call (the loop may run in a worker thread of a parallel run); a Python
 // exception ends the run and is re-raised.
@@ -28,7 +29,7 @@ namespace py = pybind11;
 class PyAllocator {
  public:
   virtual ~PyAllocator() = default;
-  /// The applied squared rotor speeds s_app, 4 numbers in [0, w_max^2] [rad^2/s^2], for the
+  /// The applied squared rotor speeds s_app, N numbers in [0, w_max^2] [rad^2/s^2], for the
   /// command u_cmd = [T, tau1, tau2, tau3] [N, N m] (a float64 array refilled every call).
   virtual py::object apply(const py::array_t<double>& u_cmd) = 0;
 };
@@ -56,17 +57,19 @@ class PyLoopAllocator final : public actuation::Allocator {
     put(py_->u, u_cmd.data(), 4);
     const py::object r = py_->alloc->apply(py_->u);
     const auto s = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(r);
-    if (!s || s.ndim() != 1 || s.shape(0) != 4)
-      throw std::runtime_error("awquad.Allocator.apply() must return 4 squared rotor speeds, got " +
+    const int n = mixer_.rotor_count();
+    if (!s || s.ndim() != 1 || s.shape(0) != n)
+      throw std::runtime_error("awquad.Allocator.apply() must return " + std::to_string(n) +
+                               " squared rotor speeds (one per rotor), got " +
                                std::string(py::str(r)));
-    const Vec4 s_app = vec4(s);
-    for (int i = 0; i < 4; ++i)
+    const RotorVec s_app = rotor_vec(s, n);
+    for (int i = 0; i < n; ++i)
       if (!std::isfinite(s_app[i]) || s_app[i] < 0.0 || s_app[i] > mixer_.s_max())
         throw std::runtime_error("awquad.Allocator.apply() returned s_app[" + std::to_string(i) +
                                  "] = " + std::to_string(s_app[i]) +
                                  ": expected a squared rotor speed in [0, w_max^2] = [0, " +
                                  std::to_string(mixer_.s_max()) + "] rad^2/s^2");
-    out = mixer_.output(u_cmd, mixer_.M_inv() * u_cmd, s_app, mixer_.M() * s_app);
+    out = mixer_.output(u_cmd, mixer_.mix(u_cmd), s_app, mixer_.channels(s_app));
   }
 
  private:
@@ -87,19 +90,22 @@ class PyLoopAllocator final : public actuation::Allocator {
   actuation::Mixer mixer_;
 };
 
-/// What a Python allocator factory is given: the mixer's M and M^-1 (4x4), w_max [rad/s],
-/// s_max = w_max^2 [rad^2/s^2] and the scenario's actuation.px4_yaw_headroom.
+/// What a Python allocator factory is given: the rotor count N, the mixer's M (4xN, eq. 55)
+/// and its right inverse M_inv (Nx4: M^-1 for N = 4, the pseudo-inverse for N > 4), w_max
+/// [rad/s], s_max = w_max^2 [rad^2/s^2] and the scenario's actuation.px4_yaw_headroom.
 inline py::dict allocator_context(const actuation::AllocatorContext& ctx) {
-  const auto mat = [](const Mat4& m) {
-    py::array_t<double> a({4, 4});
+  const py::ssize_t n = ctx.mixer.rotor_count();
+  const auto mat = [](const auto& m, py::ssize_t rows, py::ssize_t cols) {
+    py::array_t<double> a({rows, cols});
     auto v = a.mutable_unchecked<2>();
-    for (py::ssize_t i = 0; i < 4; ++i)
-      for (py::ssize_t j = 0; j < 4; ++j) v(i, j) = m(i, j);
+    for (py::ssize_t i = 0; i < rows; ++i)
+      for (py::ssize_t j = 0; j < cols; ++j) v(i, j) = m(i, j);
     return a;
   };
   py::dict d;
-  d["M"] = mat(ctx.mixer.M());
-  d["M_inv"] = mat(ctx.mixer.M_inv());
+  d["rotor_count"] = n;
+  d["M"] = mat(ctx.mixer.effectiveness(), 4, n);
+  d["M_inv"] = mat(ctx.mixer.effectiveness_inverse(), n, 4);
   d["s_max"] = ctx.mixer.s_max();
   d["w_max"] = std::sqrt(ctx.mixer.s_max());
   d["px4_yaw_headroom"] = ctx.px4_yaw_headroom;

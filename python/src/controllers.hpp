@@ -33,8 +33,8 @@ class PyController {
   virtual void reset(const py::dict& /*state*/) {}
   /// The command [T, tau1, tau2, tau3] [N, N m] for the period from this state.
   virtual py::object step(const py::dict& state, const py::array_t<double>& vel_c_W) = 0;
-  /// What the rotors achieved for the last command: dict of arrays u_cmd, u_app, deadzone,
-  /// s_cmd, s_app, w_app and the bool any_rotor_saturated.
+  /// What the rotors achieved for the last command: dict of arrays u_cmd, u_app, deadzone (4
+  /// channels each), s_cmd, s_app, w_app (N rotors each) and the bool any_rotor_saturated.
   virtual void commit(const py::dict& /*actuators*/) {}
 };
 
@@ -99,12 +99,22 @@ struct StateDict {
   }
 };
 
-/// The actuators dict passed to commit().
+/// N (>= 1) numbers of a numpy array as a rotor vector (entries N.. zero).
+inline RotorVec rotor_vec(const py::array_t<double>& a, py::ssize_t n) {
+  const double* d = a.data();
+  RotorVec r = RotorVec::Zero();
+  for (py::ssize_t i = 0; i < n; ++i) r[i] = d[i];
+  return r;
+}
+
+/// The actuators dict passed to commit(): the channel arrays hold 4 numbers, the rotor arrays
+/// (s_cmd, s_app, w_app) one per rotor, N.
 struct ActuatorDict {
+  int n;
   py::dict d;
-  py::array_t<double> u_cmd = zeros(4), s_cmd = zeros(4), s_app = zeros(4), w_app = zeros(4),
-                      u_app = zeros(4), dz = zeros(4);
-  ActuatorDict() {
+  py::array_t<double> u_cmd = zeros(4), s_cmd, s_app, w_app, u_app = zeros(4), dz = zeros(4);
+  explicit ActuatorDict(int rotor_count = 4)
+      : n(rotor_count), s_cmd(zeros(n)), s_app(zeros(n)), w_app(zeros(n)) {
     d["u_cmd"] = u_cmd;
     d["s_cmd"] = s_cmd;
     d["s_app"] = s_app;
@@ -115,19 +125,27 @@ struct ActuatorDict {
   }
   void fill(const actuation::ActuatorOutput& act) {
     put(u_cmd, act.u_cmd.data(), 4);
-    put(s_cmd, act.s_cmd.data(), 4);
-    put(s_app, act.s_app.data(), 4);
-    put(w_app, act.w_app.data(), 4);
+    put(s_cmd, act.s_cmd.data(), n);
+    put(s_app, act.s_app.data(), n);
+    put(w_app, act.w_app.data(), n);
     put(u_app, act.u_app.data(), 4);
     put(dz, act.deadzone.data(), 4);
     d["any_rotor_saturated"] = act.any_rotor_saturated;
   }
-  static actuation::ActuatorOutput read(const py::dict& d) {
+  /// The record back from such a dict; the rotor arrays must hold rotor_count numbers.
+  static actuation::ActuatorOutput read(const py::dict& d, int rotor_count) {
     actuation::ActuatorOutput act;
+    const auto rotors = [&](const char* key) {
+      const auto a = d[key].cast<py::array_t<double, py::array::c_style | py::array::forcecast>>();
+      if (a.ndim() != 1 || a.shape(0) != rotor_count)
+        throw std::runtime_error(std::string("actuators[\"") + key + "\"] must hold " +
+                                 std::to_string(rotor_count) + " numbers, one per rotor");
+      return rotor_vec(a, rotor_count);
+    };
     act.u_cmd = vec4(d["u_cmd"].cast<py::array_t<double>>());
-    act.s_cmd = vec4(d["s_cmd"].cast<py::array_t<double>>());
-    act.s_app = vec4(d["s_app"].cast<py::array_t<double>>());
-    act.w_app = vec4(d["w_app"].cast<py::array_t<double>>());
+    act.s_cmd = rotors("s_cmd");
+    act.s_app = rotors("s_app");
+    act.w_app = rotors("w_app");
     act.u_app = vec4(d["u_app"].cast<py::array_t<double>>());
     act.deadzone = vec4(d["deadzone"].cast<py::array_t<double>>());
     act.any_rotor_saturated = d["any_rotor_saturated"].cast<bool>();
@@ -141,7 +159,9 @@ struct ActuatorDict {
 /// errors the Remark 1/2 checks read.
 class PyLoopController final : public control::Controller {
  public:
-  explicit PyLoopController(py::object obj) : obj_(std::move(obj)), ctl_(checked(obj_)) {}
+  /// obj: an awquad.Controller; rotor_count: the vehicle's N (the rotor arrays of commit()).
+  PyLoopController(py::object obj, int rotor_count)
+      : obj_(std::move(obj)), ctl_(checked(obj_)), act_(rotor_count) {}
   void reset(const model::RigidBodyState& x0) override {
     py::gil_scoped_acquire gil;
     state_.fill(0.0, x0, Vec3::Zero());
@@ -186,7 +206,8 @@ class PaperController final : public PyController {
   PaperController(const sim::Scenario& sc, const sim::CaseSpec& cs)
       : mixer_(sc.vehicle),
         ctl_(control::ControllerContext{sc.vehicle, mixer_, sc.simulation.control_dt(),
-                                        cs.saturation, cs.awc, sim::exact_awc_loop_applies(cs)},
+                                        cs.saturation, cs.awc,
+                                        sim::exact_awc_loop_applies(cs, mixer_.rotor_count())},
              sc.controller) {}
   void reset(const py::dict& state) override { ctl_.reset(StateDict::read(state)); }
   py::object step(const py::dict& state, const py::array_t<double>& vel_c_W) override {
@@ -200,7 +221,9 @@ class PaperController final : public PyController {
     put(u, out_.u_cmd.data(), 4);
     return u;
   }
-  void commit(const py::dict& act) override { ctl_.commit(ActuatorDict::read(act)); }
+  void commit(const py::dict& act) override {
+    ctl_.commit(ActuatorDict::read(act, mixer_.rotor_count()));
+  }
 
  private:
   actuation::Mixer mixer_;

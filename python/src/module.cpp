@@ -199,7 +199,7 @@ py::tuple run_with_controller_py(const PyScenario& s, const py::handle& key, con
   plan.hold_traces = trace;
   const sim::CaseSpec cs =
       run::plan_cases(sc, std::vector<std::string>{case_key(key)}, plan).cases.at(0);
-  python::PyLoopController ctl(controller);
+  python::PyLoopController ctl(controller, sc.vehicle.rotor_count());
   sim::ClosedLoop loop(sc, cs, ctl);
   std::vector<sim::RunResult> runs(1);
   sim::TraceRecorder rec(runs[0].trace);
@@ -226,7 +226,7 @@ class PyClosedLoop {
     if (controller.is_none()) {
       loop_ = std::make_unique<sim::ClosedLoop>(sc_, cs_, opt);
     } else {
-      py_ctl_ = std::make_unique<python::PyLoopController>(controller);
+      py_ctl_ = std::make_unique<python::PyLoopController>(controller, sc_.vehicle.rotor_count());
       loop_ = std::make_unique<sim::ClosedLoop>(sc_, cs_, *py_ctl_, opt);
     }
   }

@@ -126,7 +126,7 @@ TEST(Mixer, HoverTrimThroughMixerGivesZeroAcceleration) {
   EXPECT_LT(a.norm(), 1e-12);
   // Going back: the hover command asks for w_h on every rotor.
   const auto out = mx.apply(Vec4(vp.mass_kg * vp.gravity, 0, 0, 0), true);
-  for (int i = 0; i < 4; ++i) EXPECT_NEAR(out.w_app[i], 574.7, 0.1);
+  for (int i = 0; i < 4; ++i) EXPECT_NEAR(out.w_app.head<4>()[i], 574.7, 0.1);
   EXPECT_FALSE(out.any_rotor_saturated);
 }
 
@@ -141,16 +141,16 @@ TEST(Mixer, ApplyWithoutSaturationReturnsCommand) {
     EXPECT_EQ(out.u_cmd, u);
     EXPECT_EQ(out.u_app, u);
     EXPECT_EQ(out.deadzone, Vec4::Zero());
-    EXPECT_EQ(out.s_app, out.s_cmd);
-    EXPECT_LT(rel_err(mixer_from_table(vp) * out.s_cmd, u), 1e-12);  // s_cmd solves M s = u
+    EXPECT_EQ(out.s_app.head<4>(), out.s_cmd.head<4>());
+    EXPECT_LT(rel_err(mixer_from_table(vp) * out.s_cmd.head<4>(), u), 1e-12);  // s_cmd solves M s = u
     for (int i = 0; i < 4; ++i)  // signed square root
-      EXPECT_NEAR(out.w_app[i] * std::abs(out.w_app[i]), out.s_cmd[i],
-                  1e-9 * std::max(1.0, std::abs(out.s_cmd[i])));
+      EXPECT_NEAR(out.w_app.head<4>()[i] * std::abs(out.w_app.head<4>()[i]), out.s_cmd.head<4>()[i],
+                  1e-9 * std::max(1.0, std::abs(out.s_cmd.head<4>()[i])));
   }
   // A command that needs a negative squared speed gives a negative rotor speed.
   const auto neg = mx.apply(Vec4(0.0, 0.5, 0.0, 0.0), false);
   EXPECT_TRUE(neg.any_rotor_saturated);
-  EXPECT_LT(neg.w_app[1], 0.0);
+  EXPECT_LT(neg.w_app.head<4>()[1], 0.0);
   EXPECT_EQ(awquad::actuation::signed_sqrt(-4.0), -2.0);
   EXPECT_EQ(awquad::actuation::signed_sqrt(9.0), 3.0);
   EXPECT_EQ(awquad::actuation::signed_sqrt(0.0), 0.0);
@@ -170,8 +170,8 @@ TEST(Mixer, ApplyWithSaturationInsideLimitsIsIdentity) {
     EXPECT_FALSE(out.any_rotor_saturated);
     EXPECT_LT(rel_err(out.u_app, u), 1e-12);
     EXPECT_LT(rel_err(out.deadzone, Vec4::Zero()), 1e-12);
-    EXPECT_LT((out.s_app - s_in).cwiseAbs().maxCoeff(), 1e-12 * smax);
-    for (int i = 0; i < 4; ++i) EXPECT_NEAR(out.w_app[i], std::sqrt(s_in[i]), 1e-9);
+    EXPECT_LT((out.s_app.head<4>() - s_in).cwiseAbs().maxCoeff(), 1e-12 * smax);
+    for (int i = 0; i < 4; ++i) EXPECT_NEAR(out.w_app.head<4>()[i], std::sqrt(s_in[i]), 1e-9);
     EXPECT_LT(rel_err(mx.saturate(u), u), 1e-12);
     EXPECT_LT(rel_err(mx.deadzone(u), Vec4::Zero()), 1e-12);
   }
@@ -193,17 +193,19 @@ TEST(Mixer, SaturatedCommandClipsRotorByRotor) {
     const bool sat = (s_cmd.array() < 0.0).any() || (s_cmd.array() > smax).any();
     n_sat += sat ? 1 : 0;
     EXPECT_EQ(out.any_rotor_saturated, sat);
-    EXPECT_LT((out.s_cmd - s_cmd).cwiseAbs().maxCoeff(), 1e-9 * smax);
-    EXPECT_LT((out.s_app - s_app).cwiseAbs().maxCoeff(), 1e-9 * smax);
-    EXPECT_GE(out.s_app.minCoeff(), 0.0);
-    EXPECT_LE(out.s_app.maxCoeff(), smax);
+    EXPECT_LT((out.s_cmd.head<4>() - s_cmd).cwiseAbs().maxCoeff(), 1e-9 * smax);
+    EXPECT_LT((out.s_app.head<4>() - s_app).cwiseAbs().maxCoeff(), 1e-9 * smax);
+    EXPECT_GE(out.s_app.head<4>().minCoeff(), 0.0);
+    EXPECT_LE(out.s_app.head<4>().maxCoeff(), smax);
     EXPECT_LT(rel_err(out.u_app, M * s_app), 1e-12);
     EXPECT_LT(rel_err(out.deadzone, u - M * s_app), 1e-12);
     EXPECT_EQ(out.u_cmd, u);
-    for (int i = 0; i < 4; ++i) EXPECT_NEAR(out.w_app[i], std::sqrt(s_app[i]), 1e-9);
+    for (int i = 0; i < 4; ++i) EXPECT_NEAR(out.w_app.head<4>()[i], std::sqrt(s_app[i]), 1e-9);
     EXPECT_LT(rel_err(mx.saturate(u), M * s_app), 1e-12);
     EXPECT_LT(rel_err(mx.deadzone(u), u - M * s_app), 1e-12);
-    EXPECT_EQ(mx.clip(s_cmd), s_app);
+    awquad::RotorVec s_cmd8 = awquad::RotorVec::Zero();
+    s_cmd8.head<4>() = s_cmd;
+    EXPECT_EQ(Vec4(mx.clip(s_cmd8).head<4>()), s_app);
   }
   EXPECT_GT(n_sat, 250);  // the sample really exercises saturation
 }
@@ -225,8 +227,8 @@ TEST(Mixer, ApplyEqualsTheEigenComputationBitForBit) {
       const Vec4 s_app = saturate ? Vec4(s_cmd.cwiseMax(0.0).cwiseMin(smax)) : s_cmd;
       const Vec4 u_app = saturate ? Vec4(mx.M() * s_app) : u;
       ASSERT_TRUE(same(out.u_cmd, u));
-      ASSERT_TRUE(same(out.s_cmd, s_cmd)) << n;
-      ASSERT_TRUE(same(out.s_app, s_app)) << n;
+      ASSERT_TRUE(same(out.s_cmd.head<4>(), s_cmd)) << n;
+      ASSERT_TRUE(same(out.s_app.head<4>(), s_app)) << n;
       ASSERT_TRUE(same(out.u_app, u_app)) << n;
       ASSERT_TRUE(same(out.deadzone, Vec4(u - u_app))) << n;
       for (int i = 0; i < 4; ++i) {
@@ -251,8 +253,8 @@ TEST(Mixer, ApplyIntoEqualsApplyBitForBitAlsoInPlace) {
   const auto same = [](const awquad::actuation::ActuatorOutput& a,
                        const awquad::actuation::ActuatorOutput& b) {
     const auto eq = [](const Vec4& x, const Vec4& y) { return std::memcmp(&x, &y, sizeof x) == 0; };
-    return eq(a.u_cmd, b.u_cmd) && eq(a.s_cmd, b.s_cmd) && eq(a.s_app, b.s_app) &&
-           eq(a.w_app, b.w_app) && eq(a.u_app, b.u_app) && eq(a.deadzone, b.deadzone) &&
+    return eq(a.u_cmd, b.u_cmd) && eq(a.s_cmd.head<4>(), b.s_cmd.head<4>()) && eq(a.s_app.head<4>(), b.s_app.head<4>()) &&
+           eq(a.w_app.head<4>(), b.w_app.head<4>()) && eq(a.u_app, b.u_app) && eq(a.deadzone, b.deadzone) &&
            a.any_rotor_saturated == b.any_rotor_saturated;
   };
   for (int n = 0; n < 3000; ++n) {
@@ -260,7 +262,7 @@ TEST(Mixer, ApplyIntoEqualsApplyBitForBitAlsoInPlace) {
     for (const bool saturate : {true, false}) {
       const auto ref = mx.apply(u, saturate);
       awquad::actuation::ActuatorOutput out;
-      out.s_cmd.setConstant(NAN);
+      out.s_cmd.head<4>().setConstant(NAN);
       out.deadzone.setConstant(7.0);
       out.any_rotor_saturated = !ref.any_rotor_saturated;
       mx.apply_into(u, saturate, out);
@@ -283,11 +285,11 @@ TEST(Mixer, SaturationExampleFullThrottle) {
   EXPECT_NEAR(out.u_app[0], Tmax, 1e-12);
   EXPECT_NEAR(out.deadzone[0], 20.0 - Tmax, 1e-12);
   EXPECT_LT(out.u_app.tail<3>().cwiseAbs().maxCoeff(), 1e-15);
-  for (int i = 0; i < 4; ++i) EXPECT_NEAR(out.w_app[i], 628.0, 1e-9);
+  for (int i = 0; i < 4; ++i) EXPECT_NEAR(out.w_app.head<4>()[i], 628.0, 1e-9);
   // Zero thrust and a roll torque: rotors 2, 3 would need negative speed^2 and are cut to 0.
   const auto roll = mx.apply(Vec4(0.0, 0.05, 0.0, 0.0), true);
-  EXPECT_EQ(roll.s_app[1], 0.0);
-  EXPECT_EQ(roll.s_app[2], 0.0);
+  EXPECT_EQ(roll.s_app.head<4>()[1], 0.0);
+  EXPECT_EQ(roll.s_app.head<4>()[2], 0.0);
   EXPECT_NEAR(roll.u_app[1], 0.025, 1e-15);  // half the torque survives
   EXPECT_NEAR(roll.u_app[0], 0.025 / vp.arm_length_m, 1e-13);
 }
@@ -442,7 +444,10 @@ TEST(RotorGeometry, BadGeometryIsRejectedWithTheReason) {
   vp.rotors = plus_frame(0.15);
   vp.rotors.pop_back();
   e = validation_error(vp);
-  EXPECT_NE(e.find("vehicle.rotors: 3 rotor(s) given: expected exactly 4"), std::string::npos) << e;
+  EXPECT_NE(e.find("vehicle.rotors: 3 rotor(s) given: expected 4 to 8"), std::string::npos) << e;
+  vp.rotors.assign(9, plus_frame(0.15)[0]);
+  e = validation_error(vp);
+  EXPECT_NE(e.find("vehicle.rotors: 9 rotor(s) given: expected 4 to 8"), std::string::npos) << e;
 }
 
 }  // namespace

@@ -19,12 +19,19 @@ namespace {
 
 using awquad::Vec4;
 using awquad::actuation::ActuatorOutput;
-using awquad::actuation::allocate;
 using awquad::actuation::AllocationConfig;
 using awquad::actuation::AllocationStrategy;
 using awquad::actuation::apply_allocation;
 using awquad::actuation::Mixer;
 using awquad::model::VehicleParams;
+
+// The quadrotor's allocations, rotors 1-4 of the rotor vector (the rest is zero).
+Vec4 alloc4(const Mixer& m, AllocationStrategy s, const Vec4& u) {
+  return awquad::actuation::allocate(m, s, u).head<4>();
+}
+Vec4 alloc4(const Mixer& m, const AllocationConfig& c, const Vec4& u) {
+  return awquad::actuation::allocate(m, c, u).head<4>();
+}
 
 constexpr AllocationStrategy kAll[] = {AllocationStrategy::Clip, AllocationStrategy::Px4,
                                        AllocationStrategy::Px4Airmode, AllocationStrategy::Uniform};
@@ -36,7 +43,7 @@ struct Fixture {
   VehicleParams vp;
   Mixer mx{vp};
   double smax = mx.s_max();
-  Vec4 u_app(AllocationStrategy s, const Vec4& u) const { return mx.M() * allocate(mx, s, u); }
+  Vec4 u_app(AllocationStrategy s, const Vec4& u) const { return mx.M() * alloc4(mx, s, u); }
 };
 
 // |a - b| per channel relative to a scale [N, N m, N m, N m].
@@ -45,7 +52,8 @@ constexpr double kTol = 1e-9;
 
 Vec4 yaw_free(const Vec4& u) { return {u[0], u[1], u[2], 0.0}; }
 
-bool within(const Vec4& s, double smax) { return s.minCoeff() >= 0.0 && s.maxCoeff() <= smax; }
+template <class V>
+bool within(const V& s, double smax) { return s.minCoeff() >= 0.0 && s.maxCoeff() <= smax; }
 
 // Allocator::apply into a record that held anything (the closed loop's call, into its step
 // record), and with u_cmd the record's own u_cmd, gives a fresh record's bytes, for every
@@ -62,15 +70,16 @@ TEST(Allocators, ApplyInPlaceEqualsFreshRecordBitForBit) {
         const Vec4 u = f.mx.M() * Vec4(s(rng), s(rng), s(rng), s(rng));
         const ActuatorOutput ref = awquad::actuation::apply(*a, u);
         ActuatorOutput out;
-        out.w_app.setConstant(NAN);
+        // (Anything in the N rotors' entries; the entries beyond N are zero in any record.)
+        out.w_app.head<4>().setConstant(NAN);
         out.deadzone.setConstant(NAN);
         out.any_rotor_saturated = !ref.any_rotor_saturated;
         a->apply(u, out);
         ActuatorOutput self = out;
         self.u_cmd = u;
-        self.s_app.setConstant(NAN);
+        self.s_app.head<4>().setConstant(NAN);
         a->apply(self.u_cmd, self);
-        const auto eq = [](const Vec4& x, const Vec4& y) { return std::memcmp(&x, &y, sizeof x) == 0; };
+        const auto eq = [](const auto& x, const auto& y) { return std::memcmp(&x, &y, sizeof x) == 0; };
         for (const ActuatorOutput* o : {&out, &self})
           ASSERT_TRUE(eq(o->u_cmd, ref.u_cmd) && eq(o->s_cmd, ref.s_cmd) &&
                       eq(o->s_app, ref.s_app) && eq(o->w_app, ref.w_app) &&
@@ -91,7 +100,7 @@ TEST(Allocators, NamesRoundTripAndBadNameIsAnInputError) {
     ASSERT_NE(allocator_registry().get(name), nullptr) << name;
     const auto a = awquad::actuation::make_allocator({f.mx, 0.15}, name, true);
     const Vec4 u(12.0, 0.3, -0.2, 0.04);  // saturates
-    EXPECT_EQ(awquad::actuation::apply(*a, u).s_app, allocate(f.mx, s, u)) << name;
+    EXPECT_EQ(Vec4(awquad::actuation::apply(*a, u).s_app.head<4>()), alloc4(f.mx, s, u)) << name;
   }
   try {
     (void)awquad::actuation::make_allocator({f.mx, 0.15}, "ardupilot", true, "cases[1].allocation");
@@ -137,7 +146,7 @@ TEST(Allocators, EveryStrategyStaysWithinRotorLimits) {
       const Vec4 u(T(rng), tau(rng), tau(rng), yaw(rng));
       const ActuatorOutput out = apply_allocation(f.mx, AllocationConfig{s, 0.15}, u);
       ASSERT_TRUE(within(out.s_app, f.smax)) << static_cast<int>(s) << " " << out.s_app.transpose();
-      EXPECT_LT((out.deadzone - (u - f.mx.M() * out.s_app)).cwiseAbs().maxCoeff(), 1e-12);
+      EXPECT_LT((out.deadzone - (u - f.mx.M() * out.s_app.head<4>())).cwiseAbs().maxCoeff(), 1e-12);
     }
   }
 }
@@ -154,13 +163,13 @@ TEST(Allocators, ExactWhenNothingSaturates) {
     const Vec4 s_exact = f.mx.M_inv() * u;
     // clip and uniform: whenever M^-1 u fits.
     for (AllocationStrategy st : {AllocationStrategy::Clip, AllocationStrategy::Uniform})
-      EXPECT_EQ(allocate(f.mx, st, u), s_exact);
+      EXPECT_EQ(alloc4(f.mx, st, u), s_exact);
     // px4 mixes thrust/roll/pitch before yaw, so it is exact when that partial mix fits too
     // (see PartialMixSaturationChangesAFeasibleCommand for when it does not).
     if (!within(f.mx.M_inv() * yaw_free(u), f.smax)) continue;
     ++px4_checked;
     for (AllocationStrategy st : {AllocationStrategy::Px4, AllocationStrategy::Px4Airmode})
-      EXPECT_LT((allocate(f.mx, st, u) - s_exact).cwiseAbs().maxCoeff(), kTol * f.smax);
+      EXPECT_LT((alloc4(f.mx, st, u) - s_exact).cwiseAbs().maxCoeff(), kTol * f.smax);
   }
   EXPECT_GT(px4_checked, 2000);
 }
@@ -208,8 +217,8 @@ TEST(Allocators, Px4NeverRaisesThrustAirmodeMay) {
   EXPECT_NEAR(ua[0], u[0] - 4.0 * f.vp.thrust_coeff * s_cmd.minCoeff(), 1e-9);
   EXPECT_GT(ua[0], u[0] + 0.1);
   // Uniform (Crazyflie) only shifts down from the top; at the bottom it clips like clip.
-  EXPECT_EQ(allocate(f.mx, AllocationStrategy::Uniform, u),
-            allocate(f.mx, AllocationStrategy::Clip, u));
+  EXPECT_EQ(alloc4(f.mx, AllocationStrategy::Uniform, u),
+            alloc4(f.mx, AllocationStrategy::Clip, u));
 
   // Over many random commands with T >= 0, px4 never delivers more thrust than commanded.
   std::mt19937_64 rng(4);
@@ -252,7 +261,7 @@ TEST(Allocators, Px4GivesUpYawFirst) {
   EXPECT_LE(upy[0], uy[0] + 1e-9);
   // With no headroom the yaw is cut at the top and thrust is untouched.
   AllocationConfig no_headroom{AllocationStrategy::Px4, 0.0};
-  const Vec4 u0 = f.mx.M() * allocate(f.mx, no_headroom, uy);
+  const Vec4 u0 = f.mx.M() * alloc4(f.mx, no_headroom, uy);
   EXPECT_NEAR(u0[0], uy[0], 1e-9);
   EXPECT_LT(u0[3], upy[3]);
 }
@@ -269,7 +278,7 @@ TEST(Allocators, PartialMixSaturationChangesAFeasibleCommand) {
   const Vec4 u = f.mx.M() * s;
   ASSERT_LT(u[3], 0.0);  // rotors 2 and 4 (-b) above rotors 1 and 3 (+b): yaw < 0
   ASSERT_GT((f.mx.M_inv() * yaw_free(u)).maxCoeff(), f.smax);
-  EXPECT_EQ(allocate(f.mx, AllocationStrategy::Clip, u), f.mx.M_inv() * u);
+  EXPECT_EQ(alloc4(f.mx, AllocationStrategy::Clip, u), f.mx.M_inv() * u);
   const Vec4 up = f.u_app(AllocationStrategy::Px4, u);
   EXPECT_NEAR(up[0], u[0] - 4.0 * f.vp.thrust_coeff * 0.08 * f.smax, 1e-9);
   EXPECT_LT(err(up[1], u[1], 0.1), kTol);
@@ -295,7 +304,7 @@ TEST(Allocators, UniformPreservesTorqueDifferences) {
     EXPECT_LT(err(ua[2], u[2], 0.1), kTol);
     EXPECT_LT(err(ua[3], u[3], 0.01), kTol);
     EXPECT_NEAR(ua[0], u[0] - 4.0 * f.vp.thrust_coeff * (s.maxCoeff() - f.smax), 1e-9);
-    const Vec4 s_app = allocate(f.mx, AllocationStrategy::Uniform, u);
+    const Vec4 s_app = alloc4(f.mx, AllocationStrategy::Uniform, u);
     EXPECT_NEAR(s_app.maxCoeff(), f.smax, 1e-9 * f.smax);
   }
   EXPECT_GT(checked, 1000);

@@ -206,7 +206,7 @@ TEST(ScenarioFile, VehicleRotorsAreReadWrittenAndLocated) {
   e = error_of("[[vehicle.rotors]]\nposition_B = [0.2, 0, 0]\nspin = 1\nspinn = 1\n");
   EXPECT_NE(e.find("unknown key \"vehicle.rotors[0].spinn\"; did you mean \"spin\"?"), std::string::npos) << e;
   e = error_of(rotors.substr(0, rotors.rfind("[[")));
-  EXPECT_NE(e.find("test.toml:1:1: vehicle.rotors: 3 rotor(s) given: expected exactly 4"), std::string::npos) << e;
+  EXPECT_NE(e.find("test.toml:1:1: vehicle.rotors: 3 rotor(s) given: expected 4 to 8"), std::string::npos) << e;
   std::string same_spin = rotors;
   for (auto p = same_spin.find("spin = -1"); p != std::string::npos; p = same_spin.find("spin = -1"))
     same_spin.replace(p, 9, "spin = 1");

@@ -23,16 +23,27 @@ using awquad::model::RotorDynamicsConfig;
 
 // ---------------------------------------------------------------- rotor dynamics
 
+namespace {
+/// Four rotor entries as a rotor vector (the rest zero).
+awquad::RotorVec rv(double a, double b, double c, double d) {
+  awquad::RotorVec r = awquad::RotorVec::Zero();
+  r.head<4>() << a, b, c, d;
+  return r;
+}
+awquad::RotorVec rv(double a) { return rv(a, a, a, a); }
+}  // namespace
+
 TEST(RotorDynamics, DefaultIsIdeal) {
   const RotorDynamicsConfig c;
   EXPECT_FALSE(c.enabled());
-  RotorDynamics r(c, Vec4(100, 200, 300, 400));
-  const Vec4 cmd(500, 400, 300, 0);
+  RotorDynamics r(c, 4);
+  r.reset(rv(100, 200, 300, 400));
+  const awquad::RotorVec cmd = rv(500, 400, 300, 0);
   EXPECT_EQ(r.step(cmd, 1e-3), cmd);
   EXPECT_EQ(r.s_rad2_s2(), cmd.cwiseAbs2());
   // A negative speed (the unsaturated mixer's signed square root) keeps its sign in s.
-  EXPECT_EQ(r.step(Vec4(-500, 400, 300, 0), 1e-3), Vec4(-500, 400, 300, 0));
-  EXPECT_EQ(r.s_rad2_s2(), Vec4(-250000, 160000, 90000, 0));
+  EXPECT_EQ(r.step(rv(-500, 400, 300, 0), 1e-3), rv(-500, 400, 300, 0));
+  EXPECT_EQ(r.s_rad2_s2(), rv(-250000, 160000, 90000, 0));
 }
 
 TEST(RotorDynamics, StepResponseIsTheFirstOrderClosedForm) {
@@ -40,10 +51,10 @@ TEST(RotorDynamics, StepResponseIsTheFirstOrderClosedForm) {
   c.time_constant_s = 0.03;
   const double w_cmd = 500.0, w0 = 100.0;
   for (double dt : {1e-4, 1e-3, 7e-3}) {
-    RotorDynamics r(c, Vec4::Constant(w0));
+    RotorDynamics r(c, 4, w0);
     double t = 0.0;
     for (int k = 0; k < static_cast<int>(0.2 / dt); ++k) {
-      r.step(Vec4(w_cmd, w_cmd, w0, 0.0), dt);
+      r.step(rv(w_cmd, w_cmd, w0, 0.0), dt);
       t += dt;
       const double closed = w0 + (w_cmd - w0) * (1.0 - std::exp(-t / c.time_constant_s));
       ASSERT_NEAR(r.w_rad_s()[0], closed, 1e-9 * w_cmd) << "dt " << dt << " t " << t;
@@ -52,8 +63,8 @@ TEST(RotorDynamics, StepResponseIsTheFirstOrderClosedForm) {
     }
   }
   // At t = tau the response has covered 1 - 1/e of the step.
-  RotorDynamics r(c, Vec4::Zero());
-  r.step(Vec4::Constant(1.0), c.time_constant_s);
+  RotorDynamics r(c, 4);
+  r.step(rv(1.0), c.time_constant_s);
   EXPECT_NEAR(r.w_rad_s()[0], 1.0 - std::exp(-1.0), 1e-15);
 }
 
@@ -68,10 +79,10 @@ TEST(RotorDynamics, RateLimitRampsThenDecaysExponentially) {
     return t <= t1 ? 5000.0 * t : 600.0 - 250.0 * std::exp(-(t - t1) / 0.05);
   };
   for (double dt : {1e-3, 1.3e-2}) {
-    RotorDynamics r(c);
+    RotorDynamics r(c, 4);
     double t = 0.0, w_prev = 0.0;
     for (int k = 0; k < static_cast<int>(0.3 / dt); ++k) {
-      r.step(Vec4::Constant(600.0), dt);
+      r.step(rv(600.0), dt);
       t += dt;
       ASSERT_NEAR(r.w_rad_s()[0], closed(t), 1e-9 * 600.0) << "dt " << dt << " t " << t;
       ASSERT_LE((r.w_rad_s()[0] - w_prev) / dt, 5000.0 * (1.0 + 1e-12));
@@ -107,7 +118,7 @@ TEST(RotorDynamics, ValidateNamesTheField) {
   c.time_constant_s = 0.02;
   c.rate_limit_rad_s2 = 0.0;
   EXPECT_THROW(c.validate(), awquad::InputError);
-  EXPECT_THROW(RotorDynamics{c}, awquad::InputError);
+  EXPECT_THROW((RotorDynamics{c, 4}), awquad::InputError);
 }
 
 // ---------------------------------------------------------------- drag

@@ -537,7 +537,7 @@ TEST(Playback, SensedPointsLieOnTheObstaclesAndRotorsFollowTheGeometry) {
   EXPECT_GT(points, 0u) << "the short run never sees its obstacle";
   // Rotor offsets: the vehicle's own rotor positions turned by the attitude (a plus frame
   // differs from the X frame the playback once assumed).
-  std::array<model::Rotor, model::kRotorCount> plus{};
+  std::vector<model::Rotor> plus(4);
   const double l = 0.2;
   const Vec3 pos[4] = {{l, 0, 0}, {0, l, 0}, {-l, 0, 0}, {0, -l, 0}};
   for (int i = 0; i < 4; ++i) plus[i].position_B = pos[i];

@@ -266,7 +266,7 @@ TEST(ControllerInterface, TheCaseDecidesTheExactAwcLoop) {
       cs.allocation = name;
       cs.saturation = saturation;
       const bool exact = !saturation || name == "clip";
-      EXPECT_EQ(exact_awc_loop_applies(cs), exact) << name << " saturation " << saturation;
+      EXPECT_EQ(exact_awc_loop_applies(cs, 4), exact) << name << " saturation " << saturation;
       ClosedLoop loop(sc, cs);
       const auto* awc = dynamic_cast<const control::AwcController*>(&loop.controller());
       ASSERT_NE(awc, nullptr);

@@ -119,7 +119,7 @@ TEST(Observers, WindupFiguresOnSyntheticRowsAreTheirClosedForms) {
     StepView v;
     v.guidance.vel_c_W = Vec3(1.0, 4.0, 0.0);
     v.x.v_W = Vec3(-2.0, 0.0, 0.0);
-    v.actuators.w_app = Vec4(100.0, -200.0, 300.0, 400.0);
+    v.actuators.w_app.head<4>() = Vec4(100.0, -200.0, 300.0, 400.0);
     for (long k = 0; k < 2000; ++k) {
       v.k = k;
       v.t = static_cast<double>(k) / 1000.0;

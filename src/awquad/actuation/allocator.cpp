@@ -17,9 +17,9 @@ constexpr int kThrust = 0, kRoll = 1, kPitch = 2, kYaw = 3;
 /// Gain k (in the channel's unit) such that s + k c removes as much of the violation of
 /// [lo, hi] as one step can: k_min + k_max over the rotors outside the bounds (PX4's
 /// computeDesaturationGain, described in allocator.hpp).
-double desaturation_gain(const Vec4& c, const Vec4& s, double lo, double hi) {
+double desaturation_gain(const RotorVec& c, const RotorVec& s, double lo, double hi) {
   double k_min = 0.0, k_max = 0.0;
-  for (int i = 0; i < 4; ++i) {
+  for (int i = 0; i < kMaxRotors; ++i) {  // entries N.. have c = 0
     if (c[i] == 0.0) continue;  // this rotor cannot help along c
     double k = 0.0;
     if (s[i] < lo)
@@ -37,7 +37,7 @@ double desaturation_gain(const Vec4& c, const Vec4& s, double lo, double hi) {
 /// One desaturation along column c (PX4's desaturateActuators): a full step, then half of the
 /// recomputed step. With reduce_only (thrust column, airmode off) a first step that would raise
 /// the channel is skipped altogether.
-void desaturate(Vec4& s, const Vec4& c, double lo, double hi, bool reduce_only) {
+void desaturate(RotorVec& s, const RotorVec& c, double lo, double hi, bool reduce_only) {
   const double k1 = desaturation_gain(c, s, lo, hi);
   if (reduce_only && k1 > 0.0) return;
   s += k1 * c;
@@ -46,13 +46,13 @@ void desaturate(Vec4& s, const Vec4& c, double lo, double hi, bool reduce_only) 
 }
 
 /// PX4 sequential desaturation; airmode = MC_AIRMODE 1 (roll/pitch), else MC_AIRMODE 0.
-Vec4 allocate_px4(const Mixer& mixer, const Vec4& u, bool airmode, double yaw_headroom) {
-  const Mat4& A = mixer.M_inv();
+RotorVec allocate_px4(const Mixer& mixer, const Vec4& u, bool airmode, double yaw_headroom) {
+  const MixInvMat& A = mixer.effectiveness_inverse();
   const double s_max = mixer.s_max();
-  const Vec4 c_thrust = A.col(kThrust), c_roll = A.col(kRoll), c_pitch = A.col(kPitch),
-             c_yaw = A.col(kYaw);
+  const RotorVec c_thrust = A.col(kThrust), c_roll = A.col(kRoll), c_pitch = A.col(kPitch),
+                 c_yaw = A.col(kYaw);
   // Thrust, roll and pitch first; yaw is mixed afterwards with what is left.
-  Vec4 s = u[kThrust] * c_thrust + u[kRoll] * c_roll + u[kPitch] * c_pitch;
+  RotorVec s = u[kThrust] * c_thrust + u[kRoll] * c_roll + u[kPitch] * c_pitch;
   if (airmode) {
     desaturate(s, c_thrust, 0.0, s_max, /*reduce_only=*/false);
   } else {
@@ -69,10 +69,11 @@ Vec4 allocate_px4(const Mixer& mixer, const Vec4& u, bool airmode, double yaw_he
 }
 
 /// Crazyflie powerDistributionCap: shift down by the excess of the largest rotor, then clip.
-Vec4 allocate_uniform(const Mixer& mixer, const Vec4& u) {
-  Vec4 s = mixer.M_inv() * u;
-  const double excess = s.maxCoeff() - mixer.s_max();
-  if (excess > 0.0) s.array() -= excess;
+RotorVec allocate_uniform(const Mixer& mixer, const Vec4& u) {
+  RotorVec s = mixer.mix(u);
+  const int n = mixer.rotor_count();
+  const double excess = s.head(n).maxCoeff() - mixer.s_max();
+  if (excess > 0.0) s.head(n).array() -= excess;
   return mixer.clip(s);
 }
 
@@ -100,10 +101,10 @@ void AllocationConfig::validate(const std::string& prefix) const {
   require_in_range(prefix + ".px4_yaw_headroom", px4_yaw_headroom, 0.0, 1.0);
 }
 
-Vec4 allocate(const Mixer& mixer, const AllocationConfig& config, const Vec4& u_cmd) {
+RotorVec allocate(const Mixer& mixer, const AllocationConfig& config, const Vec4& u_cmd) {
   switch (config.strategy) {
     case AllocationStrategy::Clip:
-      return mixer.clip(mixer.M_inv() * u_cmd);
+      return mixer.clip(mixer.mix(u_cmd));
     case AllocationStrategy::Px4:
       return allocate_px4(mixer, u_cmd, /*airmode=*/false, config.px4_yaw_headroom);
     case AllocationStrategy::Px4Airmode:
@@ -114,7 +115,7 @@ Vec4 allocate(const Mixer& mixer, const AllocationConfig& config, const Vec4& u_
   AWQUAD_ASSERT(false, "unknown allocation strategy");
 }
 
-Vec4 allocate(const Mixer& mixer, AllocationStrategy strategy, const Vec4& u_cmd) {
+RotorVec allocate(const Mixer& mixer, AllocationStrategy strategy, const Vec4& u_cmd) {
   AllocationConfig config;
   config.strategy = strategy;
   return allocate(mixer, config, u_cmd);
@@ -122,8 +123,8 @@ Vec4 allocate(const Mixer& mixer, AllocationStrategy strategy, const Vec4& u_cmd
 
 ActuatorOutput apply_allocation(const Mixer& mixer, const AllocationConfig& config,
                                 const Vec4& u_cmd) {
-  const Vec4 s_app = allocate(mixer, config, u_cmd);
-  return mixer.output(u_cmd, mixer.M_inv() * u_cmd, s_app, mixer.M() * s_app);
+  const RotorVec s_app = allocate(mixer, config, u_cmd);
+  return mixer.output(u_cmd, mixer.mix(u_cmd), s_app, mixer.channels(s_app));
 }
 
 std::unique_ptr<Allocator> make_allocator(const Mixer& mixer, const AllocationConfig& config,

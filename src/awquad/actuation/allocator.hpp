@@ -1,11 +1,13 @@
 #pragma once
 /// @file Control allocation strategies: how a commanded channel vector u = [T, tau1, tau2, tau3]
-/// ([N], [N m] x3) becomes squared rotor speeds s = [w1^2 .. w4^2] in [0, w_max^2]
-/// [rad^2/s^2] when M^-1 u does not fit (docs/models.md, "Allocation").
+/// ([N], [N m] x3) becomes squared rotor speeds s = [w1^2 .. wN^2] in the box [0, w_max^2]^N
+/// [rad^2/s^2] when M^+ u does not fit (docs/models.md, "Allocation").
 ///
-/// All strategies use the mixer's M (eq. 55) and M^-1 (corrected eq. 54). Clip and Uniform
-/// return s = M^-1 u whenever it lies in [0, w_max^2]; Px4 and Px4Airmode do when its yaw-free
-/// part fits too (below). They differ in what they give up when the command does not fit:
+/// All strategies use the mixer's M (eq. 55, 4xN, PX4's effectiveness matrix) and its right
+/// inverse M^+ (corrected eq. 54: M^-1 for N = 4, the pseudo-inverse for N > 4, as PX4's
+/// ControlAllocationPseudoInverse). Clip and Uniform return s = M^+ u whenever it lies in
+/// [0, w_max^2]^N; Px4 and Px4Airmode do when its yaw-free part fits too (below). They differ
+/// in what they give up when the command does not fit:
 ///
 ///  - Clip: rotor-by-rotor clipping, the paper's saturation (Remark 5); what Mixer::apply does.
 ///  - Px4: PX4's multicopter sequential desaturation with airmode disabled (MC_AIRMODE = 0),
@@ -28,7 +30,7 @@
 ///    thrust both ways (raise it to keep roll/pitch at low thrust) and step 3 is skipped.
 ///  - Uniform: the Crazyflie stock power distribution (bitcraze/crazyflie-firmware
 ///    src/modules/src/power_distribution_quadrotor.c, powerDistributionCap): if the largest
-///    rotor command exceeds w_max^2, shift all four down by the excess (the differences, i.e.
+///    rotor command exceeds w_max^2, shift all N down by the excess (the differences, i.e.
 ///    the torques, survive); then clip below at 0 (the idle thrust, 0 here).
 ///
 /// One desaturation step along a column c of M^-1 (PX4's desaturateActuators /
@@ -38,7 +40,7 @@
 /// gain, which balances a violation on both bounds. The gain is in the channel's unit ([N] for
 /// thrust, [N m] for torques), so the step changes only that channel of M s. PX4 skips rotors
 /// whose normalised effectiveness is below 0.2; every entry of a column of the symmetric X
-/// mixer has the same magnitude, so that test never fires here and is omitted.
+/// mixer has the same magnitude, so that test never fires there, and it is omitted for every N.
 #include <functional>
 #include <memory>
 #include <string>
@@ -65,13 +67,14 @@ struct AllocationConfig {
   void validate(const std::string& prefix = "actuation") const;
 };
 
-/// Applied squared rotor speeds s_app in [0, w_max^2] [rad^2/s^2] for the command u_cmd.
-/// Equals mixer.M_inv() * u_cmd exactly when that lies within the limits. Allocates nothing.
-Vec4 allocate(const Mixer& mixer, const AllocationConfig& config, const Vec4& u_cmd);
+/// Applied squared rotor speeds s_app in [0, w_max^2]^N [rad^2/s^2] for the command u_cmd
+/// (entries N.. zero). Equals mixer.mix(u_cmd) = M^+ u_cmd exactly when that lies within the
+/// limits. Allocates nothing.
+RotorVec allocate(const Mixer& mixer, const AllocationConfig& config, const Vec4& u_cmd);
 /// Same with the default options for `strategy`.
-Vec4 allocate(const Mixer& mixer, AllocationStrategy strategy, const Vec4& u_cmd);
+RotorVec allocate(const Mixer& mixer, AllocationStrategy strategy, const Vec4& u_cmd);
 
-/// Full actuation through an allocator, with Mixer::apply's fields: s_cmd = M^-1 u_cmd,
+/// Full actuation through an allocator, with Mixer::apply's fields: s_cmd = M^+ u_cmd,
 /// s_app = allocate(...), w_app = sqrt(s_app), u_app = M s_app, deadzone = u_cmd - u_app
 /// (the AWC deadzone is commanded minus achieved whatever the allocator),
 /// any_rotor_saturated = some s_cmd outside [0, w_max^2]. With Clip it equals
@@ -80,7 +83,7 @@ ActuatorOutput apply_allocation(const Mixer& mixer, const AllocationConfig& conf
                                 const Vec4& u_cmd);
 
 /// The allocator interface: what the closed loop applies a controller's command through.
-/// apply() writes Mixer::output's record (u_cmd, s_cmd = M^-1 u_cmd, s_app, w_app, u_app,
+/// apply() writes Mixer::output's record (u_cmd, s_cmd = M^+ u_cmd, s_app, w_app, u_app,
 /// deadzone Dz = u_cmd - u_app, any_rotor_saturated), every field, and must not allocate.
 /// (Which AWC loop a controller closes is the case's concern, not the allocator's:
 /// ControllerContext::exact_awc_loop.)
@@ -99,7 +102,7 @@ inline ActuatorOutput apply(const Allocator& a, const Vec4& u_cmd) {
   return out;
 }
 
-/// Case 1: rotors that do not saturate; the command is applied as M M^-1 u (Mixer::apply(u, false)).
+/// Case 1: rotors that do not saturate; the command is applied as M M^+ u (Mixer::apply(u, false)).
 class UnsaturatedAllocator final : public Allocator {
  public:
   explicit UnsaturatedAllocator(const Mixer& mixer) : mixer_(mixer) {}
@@ -160,7 +163,7 @@ std::unique_ptr<Allocator> make_allocator(const Mixer& mixer, const AllocationCo
 
 // ---- Allocators by name: `[[cases]] allocation = "<name>"` ----------------------------------
 
-/// What an allocator factory is built from: the vehicle's mixer (M, M^-1, w_max) and the
+/// What an allocator factory is built from: the vehicle's mixer (M, M^+, N, w_max) and the
 /// scenario's `actuation.px4_yaw_headroom`.
 struct AllocatorContext {
   const Mixer& mixer;

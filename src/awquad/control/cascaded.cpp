@@ -32,14 +32,16 @@ double integrate_conditional(double I, double ki_e, double d, double I_max, doub
 CascadeLimits cascade_limits(const actuation::Mixer& mixer, double mass_kg, double gravity,
                              double thrust_limit) {
   CascadeLimits lim;
-  const Vec4 s_full = Vec4::Constant(mixer.s_max());
-  lim.thrust_max_N = thrust_limit * (mixer.M() * s_full)[0];
+  const int n = mixer.rotor_count();
+  RotorVec s_full = RotorVec::Zero();
+  s_full.head(n).setConstant(mixer.s_max());
+  lim.thrust_max_N = thrust_limit * mixer.channels(s_full)[0];
   // Per torque axis: s = s_hover + tau c_i must stay in [0, s_max] for both signs of tau.
-  const Vec4 s_hover = mixer.M_inv() * Vec4(mass_kg * gravity, 0.0, 0.0, 0.0);
+  const RotorVec s_hover = mixer.mix(Vec4(mass_kg * gravity, 0.0, 0.0, 0.0));
   for (int i = 0; i < 3; ++i) {
-    const Vec4 c = mixer.M_inv().col(i + 1);
+    const RotorVec c = mixer.effectiveness_inverse().col(i + 1);
     double l = std::numeric_limits<double>::infinity();
-    for (int j = 0; j < 4; ++j) {
+    for (int j = 0; j < n; ++j) {
       if (c[j] == 0.0) continue;
       l = std::min(l, std::min(mixer.s_max() - s_hover[j], s_hover[j]) / std::abs(c[j]));
     }
@@ -136,7 +138,7 @@ CascadedController::CascadedController(const ControllerContext& ctx, const Contr
       kt_rate_(p.get("kt_rate")), mass_kg_(ctx.vehicle.mass_kg), g_(ctx.vehicle.gravity),
       dt_s_(ctx.control_dt_s), inertia_(ctx.vehicle.inertia_diag),
       lim_(cascade_limits(ctx.mixer, ctx.vehicle.mass_kg, ctx.vehicle.gravity, p.get("thrust_limit"))),
-      saturation_(ctx.saturation), scheme_(ctx.antiwindup), exact_awc_loop_(ctx.exact_awc_loop),
+      saturation_(ctx.saturation), scheme_(ctx.antiwindup), exact_awc_loop_(ctx.exact_awc_loop && ctx.mixer.rotor_count() == model::kQuadRotorCount),
       K_A_(awc.gains.K_A()), mixer_(ctx.mixer) {
   mraw_.rate_Nms = Vec3(p.get("mraw_k_rate_1"), p.get("mraw_k_rate_2"), p.get("mraw_k_rate_3"));
   mraw_.vel_per_s = p.get("mraw_k_vel");

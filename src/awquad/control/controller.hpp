@@ -81,10 +81,11 @@ struct ControllerContext {
   bool saturation;  ///< the rotors saturate (cases 2, 3): a deadzone Dz = u_cmd - u_app exists
   bool awc;         ///< the case asks for anti-windup compensation (case 3)
   /// The case's deadzone is the one the exact AWC loop solve assumes (solve_awc_loop):
-  /// M clip(M^-1 u), rotor by rotor, i.e. the case's allocator is "clip" (or nothing
-  /// saturates). The case decides it when its loop is built (sim::exact_awc_loop_applies);
-  /// when false an AWC controller closes its loop otherwise (the paper's: with the one-sample
-  /// delay).
+  /// M clip(M^-1 u), rotor by rotor, with a square M (a quadrotor, N = 4), i.e. the case's
+  /// allocator is "clip" (or nothing saturates) and the vehicle has four rotors. The case
+  /// decides it when its loop is built (sim::exact_awc_loop_applies); when false an AWC
+  /// controller closes its loop otherwise (the paper's: with the one-sample delay). The
+  /// paper's controllers also fall back to that when the mixer has N != 4 rotors.
   bool exact_awc_loop;
   /// The case's anti-windup scheme (`[[cases]] antiwindup`; unset: static_awc when awc is on,
   /// else none). A controller with integrators applies it (docs/antiwindup.md); the paper's

@@ -17,6 +17,19 @@ using Mat3 = Eigen::Matrix3d;
 using Mat4 = Eigen::Matrix4d;
 using Quat = Eigen::Quaterniond;
 
+/// Largest number of rotors of a vehicle: 8, the octorotor, the largest of the usual multirotor
+/// frames (quad, hexa, octo; coaxial X8). Rotor vectors have this fixed capacity so that a step
+/// record holds any vehicle's rotors without allocating, and a quadrotor's step touches only the
+/// first four entries.
+inline constexpr int kMaxRotors = 8;
+/// A rotor vector (squared speeds [rad^2/s^2], speeds [rad/s], ...): entries 0..N-1 are the N
+/// rotors', entries N..kMaxRotors-1 are zero.
+using RotorVec = Eigen::Matrix<double, kMaxRotors, 1>;
+/// The mixer M of eq. (55) for N rotors, 4 x kMaxRotors: columns N.. are zero.
+using MixMat = Eigen::Matrix<double, 4, kMaxRotors>;
+/// A right inverse of M (N x 4), kMaxRotors x 4: rows N.. are zero.
+using MixInvMat = Eigen::Matrix<double, kMaxRotors, 4>;
+
 /// R_WB from Euler angles [rad], Z-Y-X order.
 Mat3 rotation_from_euler(const Vec3& Phi);
 /// Unit quaternion q_WB from Euler angles [rad].

@@ -33,13 +33,16 @@ double rotor_speed_step(const RotorDynamicsConfig& config, double w_rad_s, doubl
   return w_cmd_rad_s - e * std::exp(-dt_s / tau);
 }
 
-RotorDynamics::RotorDynamics(const RotorDynamicsConfig& config, const Vec4& w0_rad_s)
-    : config_(config), w_(w0_rad_s) {
+RotorDynamics::RotorDynamics(const RotorDynamicsConfig& config, int rotor_count,
+                             double w0_rad_s)
+    : config_(config), n_(rotor_count), w_(RotorVec::Zero()) {
   config_.validate();
+  AWQUAD_ASSERT(rotor_count >= 1 && rotor_count <= kMaxRotors, "rotor count out of range");
+  w_.head(n_).setConstant(w0_rad_s);
 }
 
-const Vec4& RotorDynamics::step(const Vec4& w_cmd_rad_s, double dt_s) {
-  for (int i = 0; i < 4; ++i) w_[i] = rotor_speed_step(config_, w_[i], w_cmd_rad_s[i], dt_s);
+const RotorVec& RotorDynamics::step(const RotorVec& w_cmd_rad_s, double dt_s) {
+  for (int i = 0; i < n_; ++i) w_[i] = rotor_speed_step(config_, w_[i], w_cmd_rad_s[i], dt_s);
   return w_;
 }
 

@@ -39,27 +39,30 @@ struct RotorDynamicsConfig {
 double rotor_speed_step(const RotorDynamicsConfig& config, double w_rad_s, double w_cmd_rad_s,
                         double dt_s);
 
-/// State of the four rotors. Allocates nothing.
+/// State of the N rotors (entries N.. of the rotor vectors stay zero). Allocates nothing.
 class RotorDynamics {
  public:
-  /// Validates the config (throws InputError). Speeds start at w0_rad_s (e.g. the hover speed).
-  explicit RotorDynamics(const RotorDynamicsConfig& config, const Vec4& w0_rad_s = Vec4::Zero());
+  /// Validates the config (throws InputError). The first rotor_count speeds start at w0_rad_s
+  /// (e.g. the hover speed), the rest at zero; 1 <= rotor_count <= kMaxRotors.
+  RotorDynamics(const RotorDynamicsConfig& config, int rotor_count, double w0_rad_s = 0.0);
 
-  /// Sets the speeds [rad/s].
-  void reset(const Vec4& w_rad_s) { w_ = w_rad_s; }
+  /// Sets the speeds [rad/s] (entries N.. must be zero).
+  void reset(const RotorVec& w_rad_s) { w_ = w_rad_s; }
   /// Advances all rotors by dt_s [s] (>= 0) with w_cmd_rad_s [rad/s] held; returns the speeds.
-  const Vec4& step(const Vec4& w_cmd_rad_s, double dt_s);
+  const RotorVec& step(const RotorVec& w_cmd_rad_s, double dt_s);
   /// Achieved speeds [rad/s].
-  const Vec4& w_rad_s() const { return w_; }
+  const RotorVec& w_rad_s() const { return w_; }
   /// Achieved signed squared speeds s = w |w| [rad^2/s^2], for u_app = M s (eq. 55). The
   /// sign matters only without saturation (case 1), where the mixer's signed square root
   /// (eq. 54) can command a negative speed; s then stays the commanded s, as without lag.
-  Vec4 s_rad2_s2() const { return w_.cwiseAbs().cwiseProduct(w_); }
+  RotorVec s_rad2_s2() const { return w_.cwiseAbs().cwiseProduct(w_); }
+  int rotor_count() const { return n_; }
   const RotorDynamicsConfig& config() const { return config_; }
 
  private:
   RotorDynamicsConfig config_;
-  Vec4 w_;
+  int n_;
+  RotorVec w_;
 };
 
 }  // namespace awquad::model

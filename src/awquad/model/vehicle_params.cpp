@@ -19,16 +19,17 @@ constexpr double kMaxRotorCoordinate_m = 100.0;
 constexpr double kMinRelativeSingularValue = 1e-4;
 
 const char* channel_name(int j) {
-  static constexpr const char* names[kRotorCount] = {"thrust T", "roll torque tau1",
+  static constexpr const char* names[4] = {"thrust T", "roll torque tau1",
                                                      "pitch torque tau2", "yaw torque tau3"};
   return names[j];
 }
 
 /// Throws InputError when M of eq. (55) has a zero row or is (nearly) singular, naming the
 /// channels the rotors cannot produce independently.
-void require_allocable(const std::string& field, const Mat4& M) {
-  Mat4 N = M;
-  for (int j = 0; j < kRotorCount; ++j) {
+void require_allocable(const std::string& field, const MixerMatrix& M) {
+  MixerMatrix N = M;
+  const int n_rotors = static_cast<int>(M.cols());
+  for (int j = 0; j < 4; ++j) {
     const double n = M.row(j).norm();
     if (n == 0.0)
       throw InputError(fmt::format(
@@ -40,31 +41,31 @@ void require_allocable(const std::string& field, const Mat4& M) {
                    : "check the coefficients"));
     N.row(j) /= n;
   }
-  const Eigen::JacobiSVD<Mat4> svd(N, Eigen::ComputeFullU);
+  const Eigen::JacobiSVD<MixerMatrix> svd(N, Eigen::ComputeFullU);
   const Vec4 sv = svd.singularValues();
   if (sv[3] > kMinRelativeSingularValue * sv[0]) return;
   int rank = 0;
-  for (int j = 0; j < kRotorCount; ++j) rank += sv[j] > kMinRelativeSingularValue * sv[0] ? 1 : 0;
+  for (int j = 0; j < 4; ++j) rank += sv[j] > kMinRelativeSingularValue * sv[0] ? 1 : 0;
   // The left null vector: the combination of channels that no rotor speeds can change.
   const Vec4 c = svd.matrixU().col(3);
   std::string combo;
-  for (int j = 0; j < kRotorCount; ++j)
+  for (int j = 0; j < 4; ++j)
     if (std::abs(c[j]) > 1e-6) combo += fmt::format("{}{}", combo.empty() ? "" : ", ", channel_name(j));
   int same_spin = 0;
-  for (int i = 0; i < kRotorCount; ++i) same_spin += M(3, i) > 0.0 ? 1 : -1;
+  for (int i = 0; i < n_rotors; ++i) same_spin += M(3, i) > 0.0 ? 1 : -1;
   throw InputError(fmt::format(
       "{}: the mixer M of eq. (55) is singular (rank {} of 4), so {} cannot be commanded "
-      "independently{}: expected rotor positions and spins for which M can be inverted "
-      "(eq. (54)), e.g. two rotors of each spin, not all on one line",
+      "independently{}: expected rotor positions and spins for which M has rank 4 (eq. (54)), "
+      "e.g. two rotors of each spin, not all on one line",
       field, rank, combo,
-      std::abs(same_spin) == kRotorCount ? " (every rotor has the same spin)" : ""));
+      std::abs(same_spin) == n_rotors ? " (every rotor has the same spin)" : ""));
 }
 
 /// Whether row j of M has non-zero entries of one magnitude, and how many.
-int uniform_row_count(const Mat4& M, int j) {
+int uniform_row_count(const MixerMatrix& M, int j) {
   double m = 0.0;
   int n = 0;
-  for (int i = 0; i < kRotorCount; ++i) {
+  for (int i = 0; i < M.cols(); ++i) {
     const double a = std::abs(M(j, i));
     if (a == 0.0) continue;
     if (n > 0 && a != m) return 0;
@@ -76,23 +77,22 @@ int uniform_row_count(const Mat4& M, int j) {
 
 }  // namespace
 
-std::array<Rotor, kRotorCount> x_frame_rotors(double l) {
+std::vector<Rotor> x_frame_rotors(double l) {
   return {Rotor{Vec3(l, -l, 0.0), +1}, Rotor{Vec3(l, l, 0.0), -1}, Rotor{Vec3(-l, l, 0.0), +1},
           Rotor{Vec3(-l, -l, 0.0), -1}};
 }
 
-std::array<Rotor, kRotorCount> VehicleParams::rotor_layout() const {
+std::vector<Rotor> VehicleParams::rotor_layout() const {
   if (rotors.empty()) return x_frame_rotors(arm_length_m);
-  std::array<Rotor, kRotorCount> r;
-  for (int i = 0; i < kRotorCount; ++i) r[static_cast<std::size_t>(i)] = rotors.at(static_cast<std::size_t>(i));
-  return r;
+  return rotors;
 }
 
-Mat4 mixer_matrix_eq55(const VehicleParams& vp) {
+MixerMatrix mixer_matrix_eq55(const VehicleParams& vp) {
   const double k = vp.thrust_coeff, b = vp.drag_coeff;
-  const std::array<Rotor, kRotorCount> rotors = vp.rotor_layout();
-  Mat4 M;
-  for (int i = 0; i < kRotorCount; ++i) {
+  const std::vector<Rotor> rotors = vp.rotor_layout();
+  const int n = static_cast<int>(rotors.size());
+  MixerMatrix M(4, n);
+  for (int i = 0; i < n; ++i) {
     const Rotor& r = rotors[static_cast<std::size_t>(i)];
     // The thrust -k w^2 e3 at p gives the torque p x (-k w^2 e3) = k w^2 (-y, x, 0).
     M(0, i) = k;
@@ -103,18 +103,23 @@ Mat4 mixer_matrix_eq55(const VehicleParams& vp) {
   return M;
 }
 
-Mat4 mixer_inverse_eq54(const Mat4& M) {
+MixerInverse mixer_inverse_eq54(const MixerMatrix& M) {
+  const int n_rotors = static_cast<int>(M.cols());
   bool structured = true;
-  for (int j = 0; j < kRotorCount && structured; ++j) {
+  for (int j = 0; j < 4 && structured; ++j) {
     structured = uniform_row_count(M, j) > 0;
-    for (int q = j + 1; q < kRotorCount && structured; ++q) structured = M.row(j).dot(M.row(q)) == 0.0;
+    for (int q = j + 1; q < 4 && structured; ++q) structured = M.row(j).dot(M.row(q)) == 0.0;
   }
-  if (!structured) return M.partialPivLu().inverse();
-  // M M^T is diagonal with n_j m_j^2, so M^-1 = M^T (M M^T)^-1 has entries 1 / (n_j M(j, i)).
-  Mat4 inv = Mat4::Zero();
-  for (int j = 0; j < kRotorCount; ++j) {
+  if (!structured) {
+    if (n_rotors == kQuadRotorCount) return Mat4(M).partialPivLu().inverse();
+    const Mat4 MMt = M * M.transpose();  // symmetric positive definite for rank 4
+    return M.transpose() * MMt.partialPivLu().inverse();
+  }
+  // M M^T is diagonal with n_j m_j^2, so M^+ = M^T (M M^T)^-1 has entries 1 / (n_j M(j, i)).
+  MixerInverse inv = MixerInverse::Zero(n_rotors, 4);
+  for (int j = 0; j < 4; ++j) {
     const double n = uniform_row_count(M, j);
-    for (int i = 0; i < kRotorCount; ++i)
+    for (int i = 0; i < n_rotors; ++i)
       if (M(j, i) != 0.0) inv(i, j) = 1.0 / (n * M(j, i));
   }
   return inv;
@@ -133,17 +138,18 @@ void VehicleParams::validate(const std::string& p) const {
           "(clockwise, -b)",
           r, rotors[i].spin));
   }
-  if (!rotors.empty() && rotors.size() != static_cast<std::size_t>(kRotorCount))
+  if (!rotors.empty() && (rotors.size() < static_cast<std::size_t>(kQuadRotorCount) ||
+                          rotors.size() > static_cast<std::size_t>(kMaxRotors)))
     throw InputError(fmt::format(
-        "{}.rotors: {} rotor(s) given: expected exactly {} [[{}.rotors]] tables (the channel "
-        "and rotor vectors hold four rotors; leave them out for the paper's X frame)",
-        p, rotors.size(), kRotorCount, p));
+        "{}.rotors: {} rotor(s) given: expected {} to {} [[{}.rotors]] tables (four channels "
+        "need at least four rotors; leave them out for the paper's X frame)",
+        p, rotors.size(), kQuadRotorCount, kMaxRotors, p));
   const std::string field = rotors.empty() ? p + ".arm_length" : p + ".rotors";
-  const Mat4 M = mixer_matrix_eq55(*this);
+  const MixerMatrix M = mixer_matrix_eq55(*this);
   require_allocable(field, M);
   // Hover, u = [m g, 0, 0, 0], must need no negative squared rotor speed.
-  const Vec4 s_hover = mixer_inverse_eq54(M) * Vec4(mass_kg * gravity, 0.0, 0.0, 0.0);
-  for (int i = 0; i < kRotorCount; ++i)
+  const Eigen::VectorXd s_hover = mixer_inverse_eq54(M) * Vec4(mass_kg * gravity, 0.0, 0.0, 0.0);
+  for (int i = 0; i < M.cols(); ++i)
     if (s_hover[i] < 0.0)
       throw InputError(fmt::format(
           "{}: hovering needs rotor {} at w^2 = {} rad^2/s^2 < 0: expected rotor positions "
@@ -152,7 +158,7 @@ void VehicleParams::validate(const std::string& p) const {
 }
 
 double VehicleParams::hover_rotor_speed() const {
-  return std::sqrt(mass_kg * gravity / (4.0 * thrust_coeff));
+  return std::sqrt(mass_kg * gravity / (static_cast<double>(rotor_count()) * thrust_coeff));
 }
 
 }  // namespace awquad::model

@@ -1,7 +1,6 @@
 #pragma once
 /// @file Vehicle parameters of Section IV of the paper (paper_notes §3) and the rotor geometry
 /// that gives the mixer matrix M of eq. (55) and its inverse, the corrected eq. (54).
-#include <array>
 #include <string>
 #include <vector>
 
@@ -10,9 +9,15 @@
 
 namespace awquad::model {
 
-/// Number of rotors: the channel vector [T, tau1, tau2, tau3] and the rotor vectors (squared
-/// speeds, traces) hold four entries, so M of eq. (55) is 4x4.
-inline constexpr int kRotorCount = 4;
+/// Number of rotors of the paper's quadrotor (the default X frame), for which M of eq. (55) is
+/// square (4x4). A vehicle has N rotors, 4 <= N <= kMaxRotors (math/rotation.hpp); the channel
+/// vector [T, tau1, tau2, tau3] always has four entries, so M is 4xN.
+inline constexpr int kQuadRotorCount = 4;
+
+/// M of eq. (55) for N rotors: 4 rows (channels), N columns (rotors).
+using MixerMatrix = Eigen::Matrix<double, 4, Eigen::Dynamic>;
+/// A right inverse of M: N rows, 4 columns.
+using MixerInverse = Eigen::Matrix<double, Eigen::Dynamic, 4>;
 
 /// One rotor. Its thrust k w^2 acts along -z_B at position_B; its drag (reaction) torque on the
 /// body is spin * b w^2 about z_B.
@@ -32,8 +37,8 @@ struct VehicleParams {
   double rotor_speed_max = 628.0;              ///< w_max [rad/s]
   Vec3 inertia_diag{0.00585, 0.0054, 0.007};   ///< I = diag(I1, I2, I3) [kg m^2]
   double gravity = 9.81;                       ///< g [m/s^2] (paper_notes §1: a choice)
-  /// The rotors, in the order of the rotor vector s = [w1^2, ..., w4^2]. Empty: the paper's
-  /// X frame of arm_length_m (x_frame_rotors()). Otherwise exactly kRotorCount rotors.
+  /// The rotors, in the order of the rotor vector s = [w1^2, ..., wN^2]. Empty: the paper's
+  /// X frame of arm_length_m (x_frame_rotors()). Otherwise 4 to kMaxRotors rotors.
   std::vector<Rotor> rotors;
 
   /// The [vehicle] keys (math/params.hpp): TOML key, member, unit, range (docs/scenario.md).
@@ -60,29 +65,37 @@ struct VehicleParams {
   /// gives a mixer M that cannot be inverted or cannot hover with non-negative rotor speeds.
   void validate(const std::string& prefix = "vehicle") const;
 
-  /// Largest total thrust 4 k w_max^2 [N].
-  double thrust_max() const { return 4.0 * thrust_coeff * rotor_speed_max * rotor_speed_max; }
-  /// Rotor speed at hover, sqrt(m g / (4 k)) [rad/s].
+  /// Number of rotors N: rotors.size(), or 4 for the paper's X frame.
+  int rotor_count() const {
+    return rotors.empty() ? kQuadRotorCount : static_cast<int>(rotors.size());
+  }
+  /// Largest total thrust N k w_max^2 [N].
+  double thrust_max() const {
+    return static_cast<double>(rotor_count()) * thrust_coeff * rotor_speed_max * rotor_speed_max;
+  }
+  /// Rotor speed at hover with the weight shared equally, sqrt(m g / (N k)) [rad/s].
   double hover_rotor_speed() const;
   Mat3 inertia() const { return inertia_diag.asDiagonal(); }
   /// The rotors in use: `rotors`, or the paper's X frame when it is empty.
-  std::array<Rotor, kRotorCount> rotor_layout() const;
+  std::vector<Rotor> rotor_layout() const;
 };
 
 /// The paper's X frame (Remark 5, paper_notes §1): rotors 1..4 at (l, -l), (l, l), (-l, l),
 /// (-l, -l) in B (front left, front right, rear right, rear left), z = 0, spins +1, -1, +1, -1.
-std::array<Rotor, kRotorCount> x_frame_rotors(double arm_length_m);
+std::vector<Rotor> x_frame_rotors(double arm_length_m);
 
-/// M of eq. (55), u = M s with u = [T, tau1, tau2, tau3] and s the squared rotor speeds: column
-/// i is rotor i's [k, -y_i k, x_i k, spin_i b] (thrust along -z_B at (x_i, y_i, z_i); z_i does
-/// not enter). For the default X frame this is the paper's matrix entry for entry.
-Mat4 mixer_matrix_eq55(const VehicleParams& vp);
+/// M of eq. (55), u = M s with u = [T, tau1, tau2, tau3] and s the N squared rotor speeds:
+/// column i is rotor i's [k, -y_i k, x_i k, spin_i b] (thrust along -z_B at (x_i, y_i, z_i);
+/// z_i does not enter). For the default X frame this is the paper's matrix entry for entry.
+MixerMatrix mixer_matrix_eq55(const VehicleParams& vp);
 
-/// M^-1, the corrected eq. (54). When the rows of M are mutually orthogonal and the non-zero
-/// entries of each row j have one magnitude (n_j of them; the X and plus frames), the closed
-/// form M^-1(i, j) = 1 / (n_j M(j, i)) (0 where M(j, i) = 0), which for the X frame is
-/// 1/(4k), ±1/(4kl), ±1/(4b) bit for bit; otherwise a partial-pivot LU inverse. M must be
-/// invertible (validate() checks it).
-Mat4 mixer_inverse_eq54(const Mat4& M);
+/// A right inverse of M (M M^+ = I, N x 4): for N = 4 M^-1, the corrected eq. (54); for N > 4
+/// the Moore-Penrose pseudo-inverse M^+ = M^T (M M^T)^-1, the least-squares (minimum-norm)
+/// allocation that PX4's ControlAllocationPseudoInverse uses. When the rows of M are mutually
+/// orthogonal and the non-zero entries of each row j have one magnitude (n_j of them; the X and
+/// plus frames), the closed form M^+(i, j) = 1 / (n_j M(j, i)) (0 where M(j, i) = 0), which for
+/// the X frame is 1/(4k), ±1/(4kl), ±1/(4b) bit for bit; otherwise a partial-pivot LU inverse
+/// (N = 4) or M^T (M M^T)^-1 (N > 4). M must have rank 4 (validate() checks it).
+MixerInverse mixer_inverse_eq54(const MixerMatrix& M);
 
 }  // namespace awquad::model

@@ -3,14 +3,15 @@
 #include <algorithm>
 #include <cmath>
 
+#include "awquad/math/assert.hpp"
 #include "awquad/math/rotation.hpp"
 #include "awquad/world/range_sensor.hpp"
 #include "awquad/world/world.hpp"
 
 namespace awquad::report {
 
-std::array<Vec3, 4> rotor_offsets_W(const Vec3& Phi,
-                                    const std::array<model::Rotor, model::kRotorCount>& rotors) {
+std::array<Vec3, 4> rotor_offsets_W(const Vec3& Phi, const std::vector<model::Rotor>& rotors) {
+  AWQUAD_ASSERT(rotors.size() >= 4, "a vehicle has at least four rotors");
   const Mat3 R_WB = rotation_from_euler(Phi);
   std::array<Vec3, 4> out;
   for (int i = 0; i < 4; ++i) out[i] = R_WB * rotors[i].position_B;

@@ -100,10 +100,12 @@ PaperSignalSlots PaperSignalSlots::of(std::span<const control::SignalSpec> decla
   return p;
 }
 
-bool exact_awc_loop_applies(const CaseSpec& cs) {
+bool exact_awc_loop_applies(const CaseSpec& cs, int rotor_count) {
   // "clip" is the built-in ClipAllocator (a registered name cannot be replaced); without
-  // saturation the case's allocator is the UnsaturatedAllocator, whose deadzone is zero.
-  return !cs.saturation || cs.allocation == actuation::kPaperAllocation;
+  // saturation the case's allocator is the UnsaturatedAllocator, whose deadzone is zero. The
+  // exact solve inverts the square M of a quadrotor.
+  return rotor_count == model::kQuadRotorCount &&
+         (!cs.saturation || cs.allocation == actuation::kPaperAllocation);
 }
 
 // ---- the immutable part: chosen once at construction ----
@@ -139,7 +141,7 @@ struct ClosedLoop::Model {
             control_dt,
             cs.saturation,
             cs.awc,
-            exact_awc_loop_applies(cs),
+            exact_awc_loop_applies(cs, mixer.rotor_count()),
             cs.antiwindup_scheme()};
   }
   /// The scenario's controller ([controller] kind) for this case.
@@ -165,7 +167,7 @@ struct ClosedLoop::Model {
 // ---- the mutable part: everything reset() restores ----
 struct ClosedLoop::State {
   explicit State(const Model& m)
-      : rotors(m.sc.rotor, Vec4::Constant(m.sc.vehicle.hover_rotor_speed())),
+      : rotors(m.sc.rotor, m.mixer.rotor_count(), m.sc.vehicle.hover_rotor_speed()),
         turbulence(m.sc.turbulence, m.sc.simulation.control_dt()),
         range_noise(m.sc.range_noise),
         state_noise(m.sc.state_noise) {
@@ -382,7 +384,7 @@ void ClosedLoop::start_observers() {
                                                        double t, const Sensed& m, const Mat3& R_WB,
                                                        const Vec3& Phi) {
   const double thrust_now_N =
-      md.rotor_dynamics ? (md.mixer.M() * s.rotors.s_rad2_s2())[0] : s.last_thrust_N;
+      md.rotor_dynamics ? md.mixer.channels(s.rotors.s_rad2_s2())[0] : s.last_thrust_N;
   v.accel_meas_W = model::plant_acceleration_W(
       md.sc.vehicle, v.x, R_WB,
       {thrust_now_N, Vec3::Zero(), v.f_ext_W, md.drag, v.wind_velocity_W});
@@ -454,7 +456,7 @@ void ClosedLoop::start_observers() {
   model::RigidBodyState& x_next = views_[state_i_ ^ 1].x;
   for (int i = 0; i < nsub; ++i) {
     if (md.rotor_dynamics) {
-      const Vec4 u_rotor = md.mixer.M() * s.rotors.s_rad2_s2();
+      const Vec4 u_rotor = md.mixer.channels(s.rotors.s_rad2_s2());
       u.thrust_N = u_rotor[0];
       u.tau_B = u_rotor.tail<3>();
       s.rotors.step(v.actuators.w_app, dt);

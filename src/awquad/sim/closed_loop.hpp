@@ -145,10 +145,13 @@ class ClosedLoop {
 };
 
 /// The case closes an AWC loop exactly (ControllerContext::exact_awc_loop): its deadzone is
-/// the rotor-by-rotor clip's, M clip(M^-1 u), that control::solve_awc_loop assumes, i.e. its
-/// allocation is "clip" or its rotors do not saturate. Decided from the case, not asked of the
-/// allocator.
-bool exact_awc_loop_applies(const CaseSpec& cs);
+/// the rotor-by-rotor clip's, M clip(M^-1 u), with the square M of a quadrotor, that
+/// control::solve_awc_loop assumes, i.e. the vehicle has rotor_count == 4 rotors and the
+/// allocation is "clip" or the rotors do not saturate. With N != 4 rotors the paper's exact
+/// loop (a 4x4 M^-1) does not exist: the AWC controllers close their loop with the one-sample
+/// delay, u_k = u0_k - K_A Dz_(k-1) (docs/models.md, "N rotors"). Decided from the case, not
+/// asked of the allocator.
+bool exact_awc_loop_applies(const CaseSpec& cs, int rotor_count);
 
 struct RunResult {
   CaseSpec case_spec;

@@ -16,9 +16,10 @@ typedef long long Long2 __attribute__((vector_size(16)));
 /// peak = max(peak, |x|) per entry, two entries per vector: the bits of
 /// peak_i = std::max(peak_i, std::abs(x_i)), i.e. (peak_i < |x_i|) ? |x_i| : peak_i (a NaN
 /// x_i leaves peak_i).
-[[gnu::always_inline]] inline void running_max_abs(Vec4& peak, const Vec4& x) {
+template <int N>
+[[gnu::always_inline]] inline void running_max_abs(RotorVec& peak, const RotorVec& x) {
   const Long2 magnitude = {0x7fffffffffffffffLL, 0x7fffffffffffffffLL};
-  for (int h = 0; h < 4; h += 2) {
+  for (int h = 0; h < N; h += 2) {
     Double2 p, v;
     std::memcpy(&p, peak.data() + h, sizeof p);
     std::memcpy(&v, x.data() + h, sizeof v);
@@ -32,9 +33,9 @@ typedef long long Long2 __attribute__((vector_size(16)));
 constexpr StepRegimes kAllUnsaturated{};
 
 /// The largest entry of a running maximum (std::max in rotor order; any order is the same).
-double largest(const Vec4& peak) {
+double largest(const RotorVec& peak) {
   double m = 0.0;
-  for (int i = 0; i < 4; ++i) m = std::max(m, peak[i]);
+  for (int i = 0; i < kMaxRotors; ++i) m = std::max(m, peak[i]);
   return m;
 }
 
@@ -47,6 +48,7 @@ void MetricsObserver::on_start(const RunInfo& info) {
   peak_abs_w_app_.setZero();
   peak_abs_s_cmd_.setZero();
   saturated_steps_ = 0;
+  wide_ = info.scenario->vehicle.rotor_count() > model::kQuadRotorCount;
 }
 
 void MetricsObserver::on_step(const StepView& v) {
@@ -57,8 +59,13 @@ void MetricsObserver::on_step(const StepView& v) {
   }
   const actuation::ActuatorOutput& act = v.actuators;
   if (act.any_rotor_saturated) ++saturated_steps_;
-  running_max_abs(peak_abs_w_app_, act.w_app);
-  running_max_abs(peak_abs_s_cmd_, act.s_cmd);
+  if (wide_) [[unlikely]] {
+    running_max_abs<kMaxRotors>(peak_abs_w_app_, act.w_app);
+    running_max_abs<kMaxRotors>(peak_abs_s_cmd_, act.s_cmd);
+  } else {
+    running_max_abs<4>(peak_abs_w_app_, act.w_app);
+    running_max_abs<4>(peak_abs_s_cmd_, act.s_cmd);
+  }
   m_.control_steps = v.k + 1;
   m_.end_time_s = v.t;
   m_.final_goal_distance_m = v.goal_distance_m;
@@ -153,6 +160,7 @@ void WindupObserver::on_start(const RunInfo& info) {
                        info.scenario->simulation.arrival_radius_m);
   dt_c_ = info.control_dt_s;
   drag_coeff_ = info.scenario->vehicle.drag_coeff;
+  wide_ = info.scenario->vehicle.rotor_count() > model::kQuadRotorCount;
 }
 
 void WindupObserver::on_step(const StepView& v) {
@@ -160,8 +168,13 @@ void WindupObserver::on_step(const StepView& v) {
   if (!v.opens_interval) return;
   ++intervals_;
   tracking_sum_m_s_ += (v.guidance.vel_c_W - v.x.v_W).norm();
-  const Vec4 w = v.actuators.w_app.cwiseAbs();
-  power_sum_ += w.cwiseProduct(w).cwiseProduct(w).sum();
+  if (wide_) {
+    const RotorVec w = v.actuators.w_app.cwiseAbs();
+    power_sum_ += w.cwiseProduct(w).cwiseProduct(w).sum();
+  } else {
+    const Vec4 w = v.actuators.w_app.head<4>().cwiseAbs();
+    power_sum_ += w.cwiseProduct(w).cwiseProduct(w).sum();
+  }
   if (v.actuators.any_rotor_saturated) ++saturated_;
   if (cascaded_) {
     const control::CascadedState& st = cascaded_->state();

@@ -32,10 +32,12 @@ class MetricsObserver final : public StepObserver {
   RunMetrics m_;
   double arrival_radius_m_ = 0.0;
   // Running maxima per rotor (two rotors per vector; the largest over the rotors is formed in
-  // metrics(): max is exact in any order on these non-negative, never-NaN values).
-  Vec4 peak_abs_w_app_ = Vec4::Zero();  ///< max |w_app,i| so far [rad/s]
-  Vec4 peak_abs_s_cmd_ = Vec4::Zero();  ///< max |s_cmd,i| so far [rad^2/s^2]
+  // metrics(): max is exact in any order on these non-negative, never-NaN values). A
+  // quadrotor's step reads rotors 0..3 only; more rotors, all kMaxRotors entries (zero beyond N).
+  RotorVec peak_abs_w_app_ = RotorVec::Zero();  ///< max |w_app,i| so far [rad/s]
+  RotorVec peak_abs_s_cmd_ = RotorVec::Zero();  ///< max |s_cmd,i| so far [rad^2/s^2]
   long saturated_steps_ = 0;
+  bool wide_ = false;  ///< the vehicle has more than four rotors
 };
 
 /// Time spent per channel in the regimes of Section III-A (unsaturated, sector condition
@@ -110,6 +112,7 @@ class WindupObserver final : public StepObserver {
   double tracking_sum_m_s_ = 0.0;  ///< sum of |vel_c_W - v_W| over the intervals [m/s]
   double power_sum_ = 0.0;         ///< sum of sum_i |w_i|^3 over the intervals [rad^3/s^3]
   long saturated_ = 0, intervals_ = 0;
+  bool wide_ = false;  ///< the vehicle has more than four rotors
   double vel_peak2_ = 0.0, vel_sum2_ = 0.0, rate_peak2_ = 0.0, rate_sum2_ = 0.0;
 };
 

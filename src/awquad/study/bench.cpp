@@ -286,13 +286,13 @@ void bench_plant(const BenchScene& b, const BenchOptions& opt, std::vector<Figur
   const double wh = sc.vehicle.hover_rotor_speed();
   std::vector<model::PlantInput> seq(1000);
   for (std::size_t k = 0; k < seq.size(); ++k) {
-    Vec4 s;
-    for (int i = 0; i < 4; ++i) {
+    RotorVec s = RotorVec::Zero();
+    for (int i = 0; i < mixer.rotor_count(); ++i) {
       const double w =
           wh * (1.0 + 0.02 * std::sin(2.0 * M_PI * (i + 1) * static_cast<double>(k) / 1000.0));
       s[i] = w * w;
     }
-    const Vec4 u = mixer.M() * s;
+    const Vec4 u = mixer.channels(s);
     seq[k] = {u[0], u.tail<3>(), Vec3(0.0, 2.0, 0.0)};
   }
   out.push_back(measure(
