@@ -1,4 +1,4 @@
-awquad_add_test(sim SOURCES test_closed_loop.cpp test_regimes.cpp test_extras.cpp test_stepping.cpp test_controller_interface.cpp test_accelerometer.cpp test_antiwindup_runs.cpp test_ground_stall.cpp test_near_points.cpp test_observers.cpp alloc_counter.cpp DEPS awquad::sim awquad::sim_design awquad::io)
+awquad_add_test(sim SOURCES test_closed_loop.cpp test_regimes.cpp test_extras.cpp test_stepping.cpp test_controller_interface.cpp test_accelerometer.cpp test_antiwindup_runs.cpp test_ground_stall.cpp test_near_points.cpp test_observers.cpp test_rotors.cpp alloc_counter.cpp DEPS awquad::sim awquad::sim_design awquad::io)
 
 # The simulation core links no SDP solver (SDPA, MUMPS, the Fortran runtime): check the
 # transitive link interface of awquad::sim, and link and run a program against awquad::sim only.

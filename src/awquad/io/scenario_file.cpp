@@ -560,6 +560,8 @@ void visit_common(V& v, sim::Scenario& sc) {
     visit_fields(s, sc.course.config);
   });
   v.section("design", [&](auto& s) { visit_fields(s, sc.gain_design); });
+  v.table_array("faults", sc.faults, {"rotor", "start", "effectiveness"},
+                [](auto& r, model::RotorFault& f) { visit_fields(r, f); });
 }
 
 world::Obstacle read_obstacle(Reader& r) {

@@ -117,7 +117,7 @@ struct ClosedLoop::Model {
         control_dt(sc.simulation.control_dt()), substeps(sc.simulation.substeps()),
         control_steps(sc.simulation.control_steps()), noisy_state(sc.state_noise.enabled()),
         range_noise(sc.range_noise.enabled()), rotor_dynamics(sc.rotor.enabled()),
-        drag(sc.drag.enabled() ? &sc.drag : nullptr) {}
+        faulted(!sc.faults.empty()), drag(sc.drag.enabled() ? &sc.drag : nullptr) {}
   const Scenario sc;
   const CaseSpec cs;
   const world::World world;
@@ -132,6 +132,7 @@ struct ClosedLoop::Model {
   const bool noisy_state;     ///< sc.state_noise.enabled()
   const bool range_noise;     ///< sc.range_noise.enabled()
   const bool rotor_dynamics;  ///< sc.rotor.enabled()
+  const bool faulted;         ///< some [[faults]]: the plant's rotors differ from the model's
   const model::DragConfig* const drag;  ///< &sc.drag when sc.drag.enabled(), else nullptr
 
   /// What the case's controller is built from.
@@ -192,6 +193,10 @@ struct ClosedLoop::State {
   world::World::NearestCache nearest;  ///< the obstacles that can be nearest near here
   double speed_m_s = 0.0;  ///< |v_W| of the loop's state (kept with it: computed once)
   double last_thrust_N = 0.0;
+  // With [[faults]]: each rotor's effectiveness over this control period [-], and the thrust
+  // and torques the plant gets from the allocated speeds, M diag(eta) s_app [N, N m].
+  RotorVec eta = RotorVec::Ones();
+  Vec4 u_plant = Vec4::Zero();
   StallDetector stall;  ///< [stall], when enabled
   // With state noise: the measured state and its attitude at this step.
   model::RigidBodyState x_meas;
@@ -384,7 +389,9 @@ void ClosedLoop::start_observers() {
                                                        double t, const Sensed& m, const Mat3& R_WB,
                                                        const Vec3& Phi) {
   const double thrust_now_N =
-      md.rotor_dynamics ? md.mixer.channels(s.rotors.s_rad2_s2())[0] : s.last_thrust_N;
+      !md.rotor_dynamics ? s.last_thrust_N
+      : md.faulted       ? md.mixer.channels(s.eta.cwiseProduct(s.rotors.s_rad2_s2()))[0]
+                         : md.mixer.channels(s.rotors.s_rad2_s2())[0];
   v.accel_meas_W = model::plant_acceleration_W(
       md.sc.vehicle, v.x, R_WB,
       {thrust_now_N, Vec3::Zero(), v.f_ext_W, md.drag, v.wind_velocity_W});
@@ -405,11 +412,19 @@ void ClosedLoop::start_observers() {
 
 /// Phase 6, allocate: rotor speeds and the applied thrust and torques (54)-(55) through the
 /// case's allocator (deadzone Dz = u_cmd - u_app), into v.actuators; the controller is told
-/// the result (Controller::commit, the AWC loop's input).
+/// the result (Controller::commit, the AWC loop's input). With [[faults]] the plant gets
+/// u_plant = M diag(eta(t_k)) s_app instead (the rotors' effectiveness held over the period).
 [[gnu::always_inline]] inline void ClosedLoop::allocate(const Model& md, State& s, StepView& v) {
   md.allocator->apply(v.control.u_cmd, v.actuators);
   ctrl_->commit(v.actuators);
   s.last_thrust_N = v.actuators.u_app[0];
+  if (md.faulted) [[unlikely]] {
+    // The failed rotors give eta_i of their thrust and drag torque (model/rotor_faults.hpp);
+    // the controller was told u_app of healthy rotors.
+    s.eta = model::rotor_effectiveness(md.sc.faults, md.mixer.rotor_count(), v.t);
+    s.u_plant = md.mixer.channels(s.eta.cwiseProduct(v.actuators.s_app));
+    s.last_thrust_N = s.u_plant[0];
+  }
 }
 
 /// Phase 7, observe: the regimes of the step (sectors (16)/(34), Remarks 1 and 2), then the
@@ -443,7 +458,8 @@ void ClosedLoop::start_observers() {
 /// Phase 8, integrate: control_dt/dt RK4 substeps of the plant (3)-(8) to t_k+1 with the
 /// applied thrust, torques, wind and drag held over the control period (zero-order hold);
 /// with rotor dynamics the rotors approach the allocated speeds and the plant sees their
-/// state at the start of each substep (55: u_app = M s; docs/models.md section 2). The path
+/// state at the start of each substep (55: u_app = M s; docs/models.md section 2); with
+/// [[faults]] M diag(eta) s of the faulted rotors. The path
 /// length advances by the trapezoid on |v|. The next state goes into the other record (the
 /// last step's, no longer needed): v keeps x at t_k, as returned.
 [[gnu::always_inline]] inline void ClosedLoop::integrate(const Model& md, State& s,
@@ -453,10 +469,15 @@ void ClosedLoop::start_observers() {
   const model::RigidBodyState& x = v.x;
   model::PlantInput u{v.actuators.u_app[0], v.actuators.u_app.tail<3>(), v.f_ext_W, md.drag,
                       v.wind_velocity_W};
+  if (md.faulted) [[unlikely]] {
+    u.thrust_N = s.u_plant[0];
+    u.tau_B = s.u_plant.tail<3>();
+  }
   model::RigidBodyState& x_next = views_[state_i_ ^ 1].x;
   for (int i = 0; i < nsub; ++i) {
     if (md.rotor_dynamics) {
-      const Vec4 u_rotor = md.mixer.channels(s.rotors.s_rad2_s2());
+      const Vec4 u_rotor = md.faulted ? md.mixer.channels(s.eta.cwiseProduct(s.rotors.s_rad2_s2()))
+                                      : md.mixer.channels(s.rotors.s_rad2_s2());
       u.thrust_N = u_rotor[0];
       u.tau_B = u_rotor.tail<3>();
       s.rotors.step(v.actuators.w_app, dt);

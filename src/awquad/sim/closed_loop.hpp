@@ -15,7 +15,8 @@
 ///   3. disturb: wind force, turbulence and gust held over the period;
 ///   4. guide: velocity command (45) from the goal and the obstacle points;
 ///   5. control: accelerometer (3), thrust and torques (9), (27) from command and state;
-///   6. allocate: rotor speeds (54)-(55) through the allocator; the controller is told the result;
+///   6. allocate: rotor speeds (54)-(55) through the allocator; the controller is told the result
+///      (with [[faults]] the plant's rotors give only their effectiveness of it);
 ///   7. observe: regimes (16)/(34), metrics and any attached observers see the StepView;
 ///   8. integrate: RK4 substeps of (3)-(8) to t_k+1, inputs held (unless the run ends here).
 #include <atomic>

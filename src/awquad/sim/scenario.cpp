@@ -69,6 +69,8 @@ void Scenario::validate() const {
   course.validate("course");
   range_noise.validate("noise.range");
   state_noise.validate("noise.state");
+  for (std::size_t i = 0; i < faults.size(); ++i)
+    faults[i].validate("faults[" + std::to_string(i) + "]", vehicle.rotor_count());
   // The design's own bounds on K_omega (design::VariableBounds): a value outside them has no
   // solution (and far outside it, e.g. 1e6, the solver diverges).
   gain_design.validate("design");
@@ -136,9 +138,15 @@ std::vector<std::string> Scenario::warnings() const {
   std::vector<std::string> w;
   const double weight = vehicle.mass_kg * vehicle.gravity;
   if (vehicle.thrust_max() < weight)
-    w.push_back("vehicle: the largest thrust 4 k w_max^2 = " + format_value(vehicle.thrust_max()) +
+    w.push_back("vehicle: the largest thrust N k w_max^2 = " + format_value(vehicle.thrust_max()) +
                 " N is below the weight m g = " + format_value(weight) +
                 " N: the vehicle cannot hover");
+  if (vehicle.rotor_count() != model::kQuadRotorCount &&
+      controller.awc_loop == control::AwcLoop::Exact)
+    w.push_back("controller.awc_loop = \"exact\": the exact AWC loop inverts the 4x4 M of a "
+                "quadrotor and this vehicle has " + std::to_string(vehicle.rotor_count()) +
+                " rotors; the cases close the loop with the one-sample delay (set awc_loop = "
+                "\"one_sample_delay\")");
   if (wind.enabled && wind.t_start_s >= simulation.duration_s)
     w.push_back("wind.t_start = " + format_value(wind.t_start_s) +
                 " s is after the end of the run (simulation.duration = " +

@@ -14,6 +14,7 @@
 #include "awquad/guidance/guidance.hpp"
 #include "awquad/model/aerodynamics.hpp"
 #include "awquad/model/rotor_dynamics.hpp"
+#include "awquad/model/rotor_faults.hpp"
 #include "awquad/model/vehicle_params.hpp"
 #include "awquad/sim/metrics.hpp"
 #include "awquad/world/course.hpp"
@@ -188,6 +189,9 @@ struct Scenario {
   world::OneCosineGust gust_1cos;          ///< 1-cosine discrete gust (wind velocity or force)
   world::RangeNoiseConfig range_noise;     ///< range-sensor noise and dropout
   world::StateNoiseConfig state_noise;     ///< noise on the state the controller sees
+  /// [[faults]]: rotors that lose effectiveness during the run, in the plant only (the
+  /// controller and the allocator do not know; model/rotor_faults.hpp). Empty by default.
+  std::vector<model::RotorFault> faults;
   std::vector<CaseSpec> cases = paper_cases();
   /// An obstacle course (docs/course.md): when enabled, expand_course() appends the layout's
   /// obstacles to `obstacles`.
