@@ -142,7 +142,8 @@ TEST(Mixer, ApplyWithoutSaturationReturnsCommand) {
     EXPECT_EQ(out.u_app, u);
     EXPECT_EQ(out.deadzone, Vec4::Zero());
     EXPECT_EQ(out.s_app.head<4>(), out.s_cmd.head<4>());
-    EXPECT_LT(rel_err(mixer_from_table(vp) * out.s_cmd.head<4>(), u), 1e-12);  // s_cmd solves M s = u
+    EXPECT_LT(rel_err(mixer_from_table(vp) * out.s_cmd.head<4>(), u),
+              1e-12);            // s_cmd solves M s = u
     for (int i = 0; i < 4; ++i)  // signed square root
       EXPECT_NEAR(out.w_app.head<4>()[i] * std::abs(out.w_app.head<4>()[i]), out.s_cmd.head<4>()[i],
                   1e-9 * std::max(1.0, std::abs(out.s_cmd.head<4>()[i])));
@@ -253,8 +254,9 @@ TEST(Mixer, ApplyIntoEqualsApplyBitForBitAlsoInPlace) {
   const auto same = [](const awquad::actuation::ActuatorOutput& a,
                        const awquad::actuation::ActuatorOutput& b) {
     const auto eq = [](const Vec4& x, const Vec4& y) { return std::memcmp(&x, &y, sizeof x) == 0; };
-    return eq(a.u_cmd, b.u_cmd) && eq(a.s_cmd.head<4>(), b.s_cmd.head<4>()) && eq(a.s_app.head<4>(), b.s_app.head<4>()) &&
-           eq(a.w_app.head<4>(), b.w_app.head<4>()) && eq(a.u_app, b.u_app) && eq(a.deadzone, b.deadzone) &&
+    return eq(a.u_cmd, b.u_cmd) && eq(a.s_cmd.head<4>(), b.s_cmd.head<4>()) &&
+           eq(a.s_app.head<4>(), b.s_app.head<4>()) && eq(a.w_app.head<4>(), b.w_app.head<4>()) &&
+           eq(a.u_app, b.u_app) && eq(a.deadzone, b.deadzone) &&
            a.any_rotor_saturated == b.any_rotor_saturated;
   };
   for (int n = 0; n < 3000; ++n) {

@@ -53,7 +53,9 @@ constexpr double kTol = 1e-9;
 Vec4 yaw_free(const Vec4& u) { return {u[0], u[1], u[2], 0.0}; }
 
 template <class V>
-bool within(const V& s, double smax) { return s.minCoeff() >= 0.0 && s.maxCoeff() <= smax; }
+bool within(const V& s, double smax) {
+  return s.minCoeff() >= 0.0 && s.maxCoeff() <= smax;
+}
 
 // Allocator::apply into a record that held anything (the closed loop's call, into its step
 // record), and with u_cmd the record's own u_cmd, gives a fresh record's bytes, for every
@@ -79,7 +81,9 @@ TEST(Allocators, ApplyInPlaceEqualsFreshRecordBitForBit) {
         self.u_cmd = u;
         self.s_app.head<4>().setConstant(NAN);
         a->apply(self.u_cmd, self);
-        const auto eq = [](const auto& x, const auto& y) { return std::memcmp(&x, &y, sizeof x) == 0; };
+        const auto eq = [](const auto& x, const auto& y) {
+          return std::memcmp(&x, &y, sizeof x) == 0;
+        };
         for (const ActuatorOutput* o : {&out, &self})
           ASSERT_TRUE(eq(o->u_cmd, ref.u_cmd) && eq(o->s_cmd, ref.s_cmd) &&
                       eq(o->s_app, ref.s_app) && eq(o->w_app, ref.w_app) &&

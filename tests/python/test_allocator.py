@@ -121,3 +121,38 @@ def test_a_bad_allocator_is_a_clear_error():
         awquad.run(with_allocation("py_raises", 0.5), case=2)
     with pytest.raises(awquad.InputError, match=r'did you mean "py_clip"'):
         with_allocation("py_clpi")
+
+
+def hexa(source_dir, name, duration=2.0):
+    # The hexarotor (six rotors) with case 2 (saturation, no AWC) on the given allocator.
+    sc = awquad.Scenario.load(source_dir / "scenarios" / "hexa.toml")
+    return sc.update({"simulation.duration": duration, "cases[1].allocation": name})
+
+
+class FourOnly(awquad.Allocator):
+    def apply(self, u_cmd):
+        return np.zeros(4)
+
+
+awquad.register_allocator("py_four_only", lambda ctx: FourOnly())
+
+
+def test_a_python_allocator_gets_n_rotors(source_dir):
+    # The context of a hexarotor: M 4x6, M_inv 6x4 (the pseudo-inverse: M M_inv = I); the same
+    # Python clip flies the C++ clip run, and returning four speeds is a clear error.
+    seen = {}
+
+    def make(ctx):
+        seen.update(ctx)
+        return PyClip(ctx)
+
+    awquad.register_allocator("py_clip_n", make)
+    ref = awquad.run(hexa(source_dir, "clip"), case=2)
+    got = awquad.run(hexa(source_dir, "py_clip_n"), case=2)
+    assert seen["rotor_count"] == 6
+    assert seen["M"].shape == (4, 6) and seen["M_inv"].shape == (6, 4)
+    np.testing.assert_allclose(seen["M"] @ seen["M_inv"], np.eye(4), atol=1e-12)
+    for c in ("x", "y", "z", "w1", "w4"):
+        np.testing.assert_allclose(got.trace[c], ref.trace[c], rtol=1e-9, atol=1e-9, err_msg=c)
+    with pytest.raises(RuntimeError, match="must return 6 squared rotor speeds"):
+        awquad.run(hexa(source_dir, "py_four_only", 0.5), case=2)

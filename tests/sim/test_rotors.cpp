@@ -24,7 +24,9 @@ RunOptions no_trace() {
   return o;
 }
 
-Scenario hexa() { return io::load_scenario(std::string(AWQUAD_SOURCE_DIR) + "/scenarios/hexa.toml"); }
+Scenario hexa() {
+  return io::load_scenario(std::string(AWQUAD_SOURCE_DIR) + "/scenarios/hexa.toml");
+}
 
 TEST(Rotors, HexaMixerIsTheGeometryAndItsPseudoInverse) {
   const Scenario sc = hexa();
@@ -138,8 +140,9 @@ TEST(RotorFaults, ValidationNamesTheField) {
     sc.validate();
     FAIL() << "expected InputError";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("faults[0].rotor = 5: expected a rotor of the vehicle, 1 to 4"),
-              std::string::npos)
+    EXPECT_NE(
+        std::string(e.what()).find("faults[0].rotor = 5: expected a rotor of the vehicle, 1 to 4"),
+        std::string::npos)
         << e.what();
   }
   sc.faults[0].rotor = 1;
@@ -157,7 +160,8 @@ TEST(RotorFaults, ValidationNamesTheField) {
   EXPECT_EQ(r.faults[0].ramp_s, 0.5);
   EXPECT_EQ(io::read_scenario(io::write_scenario(r), "w.toml").faults[0].ramp_s, 0.5);
   EXPECT_THROW(io::read_scenario("[[faults]]\nrotor = 1\nstart = 0.0\n", "m.toml"), InputError);
-  EXPECT_THROW(io::read_scenario("[[faults]]\nrotor = 1\nstart = 0\neffectiveness = 0.5\nramps = 1\n", "k.toml"),
+  EXPECT_THROW(io::read_scenario(
+                   "[[faults]]\nrotor = 1\nstart = 0\neffectiveness = 0.5\nramps = 1\n", "k.toml"),
                InputError);
 }
 

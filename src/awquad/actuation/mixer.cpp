@@ -8,7 +8,10 @@
 namespace awquad::actuation {
 
 Mixer::Mixer(const model::VehicleParams& vp)
-    : n_(vp.rotor_count()), B_(MixMat::Zero()), B_inv_(MixInvMat::Zero()), M_(Mat4::Zero()),
+    : n_(vp.rotor_count()),
+      B_(MixMat::Zero()),
+      B_inv_(MixInvMat::Zero()),
+      M_(Mat4::Zero()),
       M_inv_(Mat4::Zero()) {
   AWQUAD_ASSERT(n_ >= model::kQuadRotorCount && n_ <= kMaxRotors, "rotor count out of range");
   // eq. (55) from the rotor geometry, and eq. (54) with the signs restored (paper_notes §2):

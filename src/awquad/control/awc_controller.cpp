@@ -40,9 +40,12 @@ ControllerConfig config_for_case(const ControllerConfig& cfg, bool exact_awc_loo
 }  // namespace
 
 AwcController::AwcController(const ControllerContext& ctx, const ControllerConfig& cfg)
-    : vp_(ctx.vehicle), cfg_(config_for_case(
-          cfg, ctx.exact_awc_loop && ctx.mixer.rotor_count() == model::kQuadRotorCount)), mixer_(ctx.mixer),
-      awc_active_(ctx.awc), saturation_(ctx.saturation) {
+    : vp_(ctx.vehicle),
+      cfg_(config_for_case(
+          cfg, ctx.exact_awc_loop && ctx.mixer.rotor_count() == model::kQuadRotorCount)),
+      mixer_(ctx.mixer),
+      awc_active_(ctx.awc),
+      saturation_(ctx.saturation) {
   for (int i = 0; i < 3; ++i) {
     ref_[i] = CompanionFilter::repeated_pole(cfg_.reference_order, cfg_.reference_pole,
                                              ctx.control_dt_s);

@@ -131,15 +131,29 @@ std::span<const SignalSpec> CascadedController::signals() const {
 
 CascadedController::CascadedController(const ControllerContext& ctx, const ControllerConfig& awc,
                                        const PartParams& p)
-    : kp_vel_(p.get("kp_vel")), ki_vel_(p.get("ki_vel")), vel_i_max_(p.get("vel_i_max")),
-      tilt_max_rad_(p.get("tilt_max_deg") * M_PI / 180.0), kp_att_(p.get("kp_att")),
-      rate_max_(p.get("rate_max")), kp_rate_(p.get("kp_rate")), ki_rate_(p.get("ki_rate")),
-      kd_rate_(p.get("kd_rate")), rate_i_max_(p.get("rate_i_max")), kt_vel_(p.get("kt_vel")),
-      kt_rate_(p.get("kt_rate")), mass_kg_(ctx.vehicle.mass_kg), g_(ctx.vehicle.gravity),
-      dt_s_(ctx.control_dt_s), inertia_(ctx.vehicle.inertia_diag),
-      lim_(cascade_limits(ctx.mixer, ctx.vehicle.mass_kg, ctx.vehicle.gravity, p.get("thrust_limit"))),
-      saturation_(ctx.saturation), scheme_(ctx.antiwindup), exact_awc_loop_(ctx.exact_awc_loop && ctx.mixer.rotor_count() == model::kQuadRotorCount),
-      K_A_(awc.gains.K_A()), mixer_(ctx.mixer) {
+    : kp_vel_(p.get("kp_vel")),
+      ki_vel_(p.get("ki_vel")),
+      vel_i_max_(p.get("vel_i_max")),
+      tilt_max_rad_(p.get("tilt_max_deg") * M_PI / 180.0),
+      kp_att_(p.get("kp_att")),
+      rate_max_(p.get("rate_max")),
+      kp_rate_(p.get("kp_rate")),
+      ki_rate_(p.get("ki_rate")),
+      kd_rate_(p.get("kd_rate")),
+      rate_i_max_(p.get("rate_i_max")),
+      kt_vel_(p.get("kt_vel")),
+      kt_rate_(p.get("kt_rate")),
+      mass_kg_(ctx.vehicle.mass_kg),
+      g_(ctx.vehicle.gravity),
+      dt_s_(ctx.control_dt_s),
+      inertia_(ctx.vehicle.inertia_diag),
+      lim_(cascade_limits(ctx.mixer, ctx.vehicle.mass_kg, ctx.vehicle.gravity,
+                          p.get("thrust_limit"))),
+      saturation_(ctx.saturation),
+      scheme_(ctx.antiwindup),
+      exact_awc_loop_(ctx.exact_awc_loop && ctx.mixer.rotor_count() == model::kQuadRotorCount),
+      K_A_(awc.gains.K_A()),
+      mixer_(ctx.mixer) {
   mraw_.rate_Nms = Vec3(p.get("mraw_k_rate_1"), p.get("mraw_k_rate_2"), p.get("mraw_k_rate_3"));
   mraw_.vel_per_s = p.get("mraw_k_vel");
   if (scheme_ == AntiWindup::Mraw && !mraw_.designed())

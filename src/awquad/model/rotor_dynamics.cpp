@@ -33,8 +33,7 @@ double rotor_speed_step(const RotorDynamicsConfig& config, double w_rad_s, doubl
   return w_cmd_rad_s - e * std::exp(-dt_s / tau);
 }
 
-RotorDynamics::RotorDynamics(const RotorDynamicsConfig& config, int rotor_count,
-                             double w0_rad_s)
+RotorDynamics::RotorDynamics(const RotorDynamicsConfig& config, int rotor_count, double w0_rad_s)
     : config_(config), n_(rotor_count), w_(RotorVec::Zero()) {
   config_.validate();
   AWQUAD_ASSERT(rotor_count >= 1 && rotor_count <= kMaxRotors, "rotor count out of range");

@@ -11,9 +11,9 @@ namespace awquad::model {
 void RotorFault::validate(const std::string& prefix, int rotor_count) const {
   validate_fields(*this, prefix);
   if (rotor > rotor_count)
-    throw InputError(fmt::format(
-        "{}.rotor = {}: expected a rotor of the vehicle, 1 to {} (it has {} rotors)", prefix, rotor,
-        rotor_count, rotor_count));
+    throw InputError(
+        fmt::format("{}.rotor = {}: expected a rotor of the vehicle, 1 to {} (it has {} rotors)",
+                    prefix, rotor, rotor_count, rotor_count));
 }
 
 double RotorFault::effectiveness_at(double t_s) const {

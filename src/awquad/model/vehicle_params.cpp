@@ -19,8 +19,8 @@ constexpr double kMaxRotorCoordinate_m = 100.0;
 constexpr double kMinRelativeSingularValue = 1e-4;
 
 const char* channel_name(int j) {
-  static constexpr const char* names[4] = {"thrust T", "roll torque tau1",
-                                                     "pitch torque tau2", "yaw torque tau3"};
+  static constexpr const char* names[4] = {"thrust T", "roll torque tau1", "pitch torque tau2",
+                                           "yaw torque tau3"};
   return names[j];
 }
 
