@@ -102,6 +102,14 @@ TEST(Rotors, HexaScenarioArrives) {
     // Six rotors turn: w5 and w6 are not the quadrotor's zeros.
     EXPECT_GT(r.metrics.peak_rotor_speed, 0.9 * sc.vehicle.hover_rotor_speed());
   }
+  // Unsaturated, the achieved channels are M M^+ u = u (to rounding): the hexarotor flies the
+  // quadrotor's case 1 on the same scene (scenarios/paper_pillar.toml), whatever its mixer.
+  const Scenario quad = io::paper_pillar_scenario();
+  const RunMetrics hx1 = run_case(sc, sc.cases.at(0), no_trace()).metrics;
+  const RunMetrics q1 = run_case(quad, quad.cases.at(0), no_trace()).metrics;
+  EXPECT_NEAR(hx1.distance_m, q1.distance_m, 1e-6);
+  ASSERT_TRUE(hx1.arrival_time_s && q1.arrival_time_s);
+  EXPECT_NEAR(*hx1.arrival_time_s, *q1.arrival_time_s, 1e-9);
   // The exact loop is asked for on a hexarotor: a warning that names the key.
   Scenario exact = sc;
   exact.controller.awc_loop = control::AwcLoop::Exact;
