@@ -596,6 +596,8 @@ void visit_common(V& v, sim::Scenario& sc) {
     s.section("vary", [&](auto& t) { visit(t, sc.course_vary); });
   });
   v.section("design", [&](auto& s) { visit_fields(s, sc.gain_design); });
+  v.table_array("faults", sc.faults, {"rotor", "start", "effectiveness"},
+                [](auto& r, model::RotorFault& f) { visit_fields(r, f); });
 }
 
 world::Obstacle read_obstacle(Reader& r) {

@@ -15,7 +15,8 @@
 ///   3. disturb: wind force, turbulence and gust held over the period;
 ///   4. guide: velocity command (45) from the goal and the obstacle points;
 ///   5. control: accelerometer (3), thrust and torques (9), (27) from command and state;
-///   6. allocate: rotor speeds (54)-(55) through the allocator; the controller is told the result;
+///   6. allocate: rotor speeds (54)-(55) through the allocator; the controller is told the result
+///      (with [[faults]] the plant's rotors give only their effectiveness of it);
 ///   7. observe: regimes (16)/(34), metrics and any attached observers see the StepView;
 ///   8. integrate: RK4 substeps of (3)-(8) to t_k+1, inputs held (unless the run ends here).
 #include <atomic>
@@ -152,10 +153,13 @@ class ClosedLoop {
 };
 
 /// The case closes an AWC loop exactly (ControllerContext::exact_awc_loop): its deadzone is
-/// the rotor-by-rotor clip's, M clip(M^-1 u), that control::solve_awc_loop assumes, i.e. its
-/// allocation is "clip" or its rotors do not saturate. Decided from the case, not asked of the
-/// allocator.
-bool exact_awc_loop_applies(const CaseSpec& cs);
+/// the rotor-by-rotor clip's, M clip(M^-1 u), with the square M of a quadrotor, that
+/// control::solve_awc_loop assumes, i.e. the vehicle has rotor_count == 4 rotors and the
+/// allocation is "clip" or the rotors do not saturate. With N != 4 rotors the paper's exact
+/// loop (a 4x4 M^-1) does not exist: the AWC controllers close their loop with the one-sample
+/// delay, u_k = u0_k - K_A Dz_(k-1) (docs/models.md, "N rotors"). Decided from the case, not
+/// asked of the allocator.
+bool exact_awc_loop_applies(const CaseSpec& cs, int rotor_count);
 
 struct RunResult {
   CaseSpec case_spec;
