@@ -120,7 +120,8 @@ class PyBatch {
         s.q_WB = Quat(r[0], r[1], r[2], r[3]).normalized();
       });
       fill_start(rotor_speeds, "rotor_speeds", 4, n, [](sim::StartState& s, const double* r) {
-        s.w_rad_s = Vec4(r[0], r[1], r[2], r[3]);
+        s.w_rad_s = RotorVec::Zero();
+        s.w_rad_s->head<4>() = Vec4(r[0], r[1], r[2], r[3]);
       });
     }
     const sim::StartState* start = any_start ? starts_.data() : nullptr;

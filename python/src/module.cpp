@@ -261,8 +261,11 @@ class PyClosedLoop {
       if (!(q.norm() > 1e-6)) throw InputError("q_WB: expected a nonzero quaternion (w, x, y, z)");
       st.q_WB = q.normalized();
     }
-    if (auto a = get(rotor_speeds, "rotor_speeds", 4))
-      st.w_rad_s = Vec4((*a)[0], (*a)[1], (*a)[2], (*a)[3]);
+    const int n_rotors = loop_->mixer().rotor_count();
+    if (auto a = get(rotor_speeds, "rotor_speeds", static_cast<std::size_t>(n_rotors))) {
+      st.w_rad_s = RotorVec::Zero();
+      for (int j = 0; j < n_rotors; ++j) (*st.w_rad_s)[j] = (*a)[static_cast<std::size_t>(j)];
+    }
     loop_->set_state(sim::start_state_of(loop_->scenario(), st), st.w_rad_s);
   }
   void step() {

@@ -72,6 +72,20 @@ TEST(LinearPlant, ForwardFlightWithDragMatchesFiniteDifferences) {
   check_plant(vp, t);
 }
 
+TEST(LinearPlant, AVehicleWithOtherThanFourRotorsIsRefused) {
+  model::VehicleParams hexa;
+  for (int i = 0; i < 6; ++i) {
+    const double a = M_PI / 6.0 + i * M_PI / 3.0;
+    hexa.rotors.push_back({Vec3(0.2 * std::cos(a), 0.2 * std::sin(a), 0.0), i % 2 ? -1 : 1});
+  }
+  try {
+    (void)trim_hover(hexa);
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("this vehicle has 6"), std::string::npos) << e.what();
+  }
+}
+
 TEST(LinearPlant, HoverIsNotExponentiallyStable) {
   const model::VehicleParams vp;
   const StateSpace s = linearise_plant(vp, trim_hover(vp));

@@ -17,6 +17,13 @@
 namespace awquad::sim {
 namespace {
 
+// The speed w [rad/s] on each of a quadrotor's four rotors (entries 4.. zero).
+RotorVec quad_speeds(double w) {
+  RotorVec r = RotorVec::Zero();
+  r.head<4>().setConstant(w);
+  return r;
+}
+
 bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
 ::testing::AssertionResult same_state(const model::RigidBodyState& a,
@@ -99,11 +106,11 @@ TEST(StartState, RotorSpeedsAreTheRotorsState) {
   Scenario sc =
       io::paper_scenario({{"simulation.duration", "0.1"}, {"rotor.time_constant", "0.05"}});
   ClosedLoop a(sc, sc.cases[2]), b(sc, sc.cases[2]);
-  b.set_state(a.state(), Vec4::Constant(sc.vehicle.hover_rotor_speed()));
+  b.set_state(a.state(), quad_speeds(sc.vehicle.hover_rotor_speed()));
   a.step();
   b.step();
   EXPECT_TRUE(same_state(a.state(), b.state()));  // hover given = hover by default
-  b.set_state(a.state(), Vec4::Constant(0.5 * sc.vehicle.hover_rotor_speed()));
+  b.set_state(a.state(), quad_speeds(0.5 * sc.vehicle.hover_rotor_speed()));
   b.step();
   EXPECT_GT(b.state().v_W.z(), 0.0);  // too little thrust at first: the vehicle sinks (z down)
 }
@@ -283,6 +290,26 @@ TEST(BatchLoop, OverTheMemoryBudgetIsRefusedWithTheSizeNeeded) {
   EXPECT_THROW(BatchOptions(opt).validate(), InputError);
   EXPECT_THROW(parse_action_mode("thrust"), InputError);
   EXPECT_EQ(parse_action_mode("thrust_body_rates"), ActionMode::ThrustBodyRates);
+}
+
+TEST(BatchLoop, AVehicleWithOtherThanFourRotorsIsRefusedNamingItsCount) {
+  const Scenario hexa = io::load_scenario(std::string(AWQUAD_SOURCE_DIR) + "/scenarios/hexa.toml");
+  BatchOptions opt;
+  opt.vehicles = 2;
+  try {
+    BatchLoop b(hexa, hexa.cases[0], opt);
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("this vehicle has 6 rotors"), std::string::npos) << m;
+  }
+  // A ClosedLoop flies it, started from given rotor speeds of all six rotors.
+  ClosedLoop loop(hexa, hexa.cases[0]);
+  RotorVec w = RotorVec::Zero();
+  w.head<6>().setConstant(hexa.vehicle.hover_rotor_speed());
+  loop.set_state(loop.state(), w);
+  loop.step();
+  EXPECT_FALSE(loop.done());
 }
 
 TEST(BatchLoop, ModesFlyAsCommanded) {

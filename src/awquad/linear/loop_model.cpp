@@ -134,7 +134,9 @@ LoopRun simulate_nonlinear_loop(const LoopModel& L, const Eigen::MatrixXd& E,
     CascadeState probe = c;
     const Vec4 u = cascade_step_nonlinear(L.vehicle, L.gains, L.dt_s, true, probe, x, L.trim.v_W);
     const Vec4 s_cmd = mixer.M_inv() * u;
-    const Vec4 s_app = mixer.clip(s_cmd);
+    RotorVec s_cmd_all = RotorVec::Zero();  // the mixer's N-rotor form (N = 4 here)
+    s_cmd_all.head<4>() = s_cmd;
+    const Vec4 s_app = mixer.clip(s_cmd_all).head<4>();
     const Eigen::VectorXd psi = s_cmd - s_app;
     if (!psi.isZero(0.0)) r.saturated = true;
     Eigen::VectorXd aw = Eigen::VectorXd::Zero(6);

@@ -67,7 +67,7 @@ struct StartState {
   std::optional<Vec3> v_W;
   std::optional<Quat> q_WB;
   std::optional<Vec3> omega_B;
-  std::optional<Vec4> w_rad_s;  ///< rotor speeds [rad/s]
+  std::optional<RotorVec> w_rad_s;  ///< rotor speeds [rad/s] (the vehicle's N, entries N.. zero)
 };
 
 struct BatchOptions {

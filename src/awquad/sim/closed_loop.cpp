@@ -252,7 +252,7 @@ void ClosedLoop::reset() {
 }
 
 void ClosedLoop::set_state(const model::RigidBodyState& x0_in,
-                           const std::optional<Vec4>& w0_rad_s) {
+                           const std::optional<RotorVec>& w0_rad_s) {
   const Scenario& sc = model_->sc;
   st_ = std::make_unique<State>(*model_);
   st_->last_thrust_N = sc.vehicle.mass_kg * sc.vehicle.gravity;
@@ -269,7 +269,7 @@ void ClosedLoop::set_state(const model::RigidBodyState& x0_in,
   x0 = x0_in;  // not renormalised: reset()'s start is quaternion_from_euler's, bit for bit
   if (w0_rad_s) {
     st_->rotors.reset(*w0_rad_s);
-    st_->last_thrust_N = (model_->mixer.M() * w0_rad_s->cwiseAbs().cwiseProduct(*w0_rad_s))[0];
+    st_->last_thrust_N = model_->mixer.channels(w0_rad_s->cwiseAbs().cwiseProduct(*w0_rad_s))[0];
   }
   st_->speed_m_s = x0.v_W.norm();
   ctrl_->reset(x0);

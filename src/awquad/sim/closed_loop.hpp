@@ -72,11 +72,12 @@ class ClosedLoop {
   /// seed); the next step() is step 0 of a new run.
   void reset();
   /// A new run from the state x0 [SI, W z down] (q_WB a unit quaternion) and the rotor speeds
-  /// w0_rad_s [rad/s] (unset: hover): reset(), with x0 in place of the scenario's start. The
+  /// w0_rad_s [rad/s] of the vehicle's N rotors (entries N.. zero; unset: hover): reset(),
+  /// with x0 in place of the scenario's start. The
   /// controller's reset() sees x0; the rotor speeds are the rotors' state with [rotor]
   /// dynamics and the thrust the accelerometer sees at step 0 without (u = M w^2, eq. 55).
   void set_state(const model::RigidBodyState& x0,
-                 const std::optional<Vec4>& w0_rad_s = std::nullopt);
+                 const std::optional<RotorVec>& w0_rad_s = std::nullopt);
   /// One control period (see the file comment). Precondition: !done().
   const StepView& step();
   /// Steps until done(); returns the final metrics.
