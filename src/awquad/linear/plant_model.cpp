@@ -44,8 +44,10 @@ Trim finish_trim(const model::VehicleParams& vp, Trim t) {
   const actuation::Mixer mixer(vp);
   // The linear models use the square mixer M of a quadrotor (eqs. 54-55) and 4 rotor inputs.
   if (mixer.rotor_count() != 4)
-    throw InputError("vehicle.rotors: the linear models are of a quadrotor (4 rotors); this "
-                     "vehicle has " + std::to_string(mixer.rotor_count()));
+    throw InputError(
+        "vehicle.rotors: the linear models are of a quadrotor (4 rotors); this "
+        "vehicle has " +
+        std::to_string(mixer.rotor_count()));
   t.s_rad2_s2 = mixer.M_inv() * Vec4(t.thrust_N, 0.0, 0.0, 0.0);
   t.inside_rotor_box =
       (t.s_rad2_s2.array() > 0.0).all() && (t.s_rad2_s2.array() < mixer.s_max()).all();

@@ -227,9 +227,10 @@ BatchLoop::BatchLoop(const Scenario& sc, const CaseSpec& cs, const BatchOptions&
     : n_(opt.vehicles), opt_(opt), bounds_(action_bounds(opt.action, sc)) {
   opt_.validate();
   if (const int n_rotors = actuation::Mixer(sc.vehicle).rotor_count(); n_rotors != 4)
-    throw InputError("vehicle.rotors: a batch flies quadrotors (its actions and outputs have 4 "
-                     "rotor columns); this vehicle has " + std::to_string(n_rotors) +
-                     " rotors: fly it with ClosedLoop");
+    throw InputError(
+        "vehicle.rotors: a batch flies quadrotors (its actions and outputs have 4 "
+        "rotor columns); this vehicle has " +
+        std::to_string(n_rotors) + " rotors: fly it with ClosedLoop");
   if (opt_.memory_budget_bytes) {
     const std::uint64_t per = batch_vehicle_bytes(sc);
     const std::uint64_t need = per * n_;  // n_ <= 2^24, per < 2^40 for a valid scenario
