@@ -433,18 +433,21 @@ class SweepResult:
         Raises awquad.OutputError, and leaves no temporary file, when a file cannot be written.
         """
         out_dir = os.fspath(out_dir)
-        files = [("results.csv", self.csv), ("scenario.toml", self.scenario_toml),
-                 ("sweep.toml", _core._sweep_toml(self.study, self.rows))]
         try:
             os.makedirs(out_dir, exist_ok=True)
             dir_fd = os.open(out_dir, os.O_RDONLY | os.O_DIRECTORY | os.O_CLOEXEC)
         except OSError as e:
             raise OutputError(f"{out_dir}: cannot create or open the directory: {e.strerror}") from e
         try:
-            for name, text in files:
+            for name, text in self._files():
                 _write_file_atomic(dir_fd, out_dir, name, text.encode("utf-8"))
         finally:
             os.close(dir_fd)
+
+    def _files(self):
+        """(name, text) of every file write() writes, in order (sweep.toml last: the marker)."""
+        return [("results.csv", self.csv), ("scenario.toml", self.scenario_toml),
+                ("sweep.toml", _core._sweep_toml(self.study, self.rows))]
 
     def __len__(self):
         return len(self.rows)
@@ -620,24 +623,13 @@ class CourseResult(SweepResult):
         self.results = _frame(self.csv)
         self.table = _frame(self.table_csv)
 
-    def write(self, out_dir):
-        """results.csv, scenario.toml, table.md, table.csv, summary.json and sweep.toml (last)
-        into out_dir, each atomically as SweepResult.write does."""
-        out_dir = os.fspath(out_dir)
-        files = [("results.csv", self.csv), ("scenario.toml", self.scenario_toml),
-                 ("table.md", self.table_md), ("table.csv", self.table_csv),
-                 ("summary.json", self.summary_json),
-                 ("sweep.toml", _core._sweep_toml(self.study, self.rows))]
-        try:
-            os.makedirs(out_dir, exist_ok=True)
-            dir_fd = os.open(out_dir, os.O_RDONLY | os.O_DIRECTORY | os.O_CLOEXEC)
-        except OSError as e:
-            raise OutputError(f"{out_dir}: cannot create or open the directory: {e.strerror}") from e
-        try:
-            for name, text in files:
-                _write_file_atomic(dir_fd, out_dir, name, text.encode("utf-8"))
-        finally:
-            os.close(dir_fd)
+    def _files(self):
+        """results.csv, scenario.toml, table.md, table.csv, summary.json and sweep.toml (last):
+        write(dir), as SweepResult.write, writes each atomically."""
+        return [("results.csv", self.csv), ("scenario.toml", self.scenario_toml),
+                ("table.md", self.table_md), ("table.csv", self.table_csv),
+                ("summary.json", self.summary_json),
+                ("sweep.toml", _core._sweep_toml(self.study, self.rows))]
 
     def __repr__(self):
         return self.table_md

@@ -63,7 +63,7 @@ Vec3 specific_force_limited(const Vec3& a_W, double gravity, double tilt_max_rad
   return f;
 }
 
-Vec3 attitude_rate_command(const Mat3& R_WB, const Vec3& b3_d_W, double kp_att, double rate_max) {
+Mat3 desired_attitude(const Vec3& b3_d_W) {
   const Vec3 b1_c(1.0, 0.0, 0.0);
   const Vec3 b2_d = b3_d_W.cross(b1_c).normalized();
   const Vec3 b1_d = b2_d.cross(b3_d_W);
@@ -71,6 +71,11 @@ Vec3 attitude_rate_command(const Mat3& R_WB, const Vec3& b3_d_W, double kp_att, 
   R_d.col(0) = b1_d;
   R_d.col(1) = b2_d;
   R_d.col(2) = b3_d_W;
+  return R_d;
+}
+
+Vec3 attitude_rate_command(const Mat3& R_WB, const Vec3& b3_d_W, double kp_att, double rate_max) {
+  const Mat3 R_d = desired_attitude(b3_d_W);
   const Quat q_err = Quat(R_WB.transpose() * R_d).normalized();  // body -> desired
   const double sgn = q_err.w() >= 0.0 ? 1.0 : -1.0;
   const Vec3 omega_d = 2.0 * kp_att * sgn * q_err.vec();

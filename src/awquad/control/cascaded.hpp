@@ -38,6 +38,10 @@ CascadeLimits cascade_limits(const actuation::Mixer& mixer, double mass_kg, doub
 Vec3 specific_force_limited(const Vec3& a_W, double gravity, double tilt_max_rad,
                             double min_up_fraction);
 
+/// The desired attitude R_d for a desired body z axis b3_d_W (unit): yaw 0, its x axis as close
+/// to W x as b3_d allows (third column b3_d, second b3_d x W x normalised).
+Mat3 desired_attitude(const Vec3& b3_d_W);
+
 /// Attitude P on the quaternion error: the body rate [rad/s] that turns the body z axis of
 /// R_WB towards b3_d_W (yaw 0, x axis as close to W x as b3_d allows), 2 kp q_err.vec, each
 /// component limited to +-rate_max.

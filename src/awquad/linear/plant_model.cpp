@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "awquad/actuation/mixer.hpp"
+#include "awquad/control/cascaded.hpp"
 #include "awquad/math/assert.hpp"
 #include "awquad/math/error.hpp"
 
@@ -28,16 +29,7 @@ Vec3 vector_from_rotation(const Mat3& R) {
   return aa.angle() * aa.axis();
 }
 
-Mat3 attitude_from_b3(const Vec3& b3_W) {
-  const Vec3 b1_c(1.0, 0.0, 0.0);
-  const Vec3 b2 = b3_W.cross(b1_c).normalized();
-  const Vec3 b1 = b2.cross(b3_W);
-  Mat3 R;
-  R.col(0) = b1;
-  R.col(1) = b2;
-  R.col(2) = b3_W;
-  return R;
-}
+Mat3 attitude_from_b3(const Vec3& b3_W) { return control::desired_attitude(b3_W); }
 
 namespace {
 Trim finish_trim(const model::VehicleParams& vp, Trim t) {
