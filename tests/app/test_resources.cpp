@@ -176,9 +176,17 @@ TEST(Resources, Hdf5TraceOnAFullDiskFailsCleanly) {
 
 // The memory budget counts the range sensor's buffers: a 2048 x 2048 depth camera (about half
 // a GiB a case) is refused under a 100 MiB budget before anything is allocated, naming the
-// sensor's keys; a 1024 x 1024 camera that is accepted stays near its estimate.
+// sensor's keys (its peak memory stays within 64 MiB of a run with a 16 x 16 camera, the
+// process's own size, which a sanitizer build makes about 100 MiB); a 1024 x 1024 camera that
+// is accepted stays near its estimate.
 TEST(Resources, TheMemoryBudgetCountsTheSensor) {
   const Scratch sc("sensor_memory");
+  sc.file("cam16.toml", camera_scenario(16));
+  const Measured small =
+      run_measured({AWQUAD_BIN, "run", "cam16.toml", "--no-trace", "--no-figures", "-q", "--out",
+                    "out16", "--cases", "1", "-j", "1"},
+                   sc, {{"AWQUAD_MEMORY_BUDGET", "100M"}}, 120);
+  ASSERT_EQ(small.status, 0) << small.err;
   sc.file("cam2048.toml", camera_scenario(2048));
   Measured m = run_measured({AWQUAD_BIN, "run", "cam2048.toml", "--no-trace", "--no-figures", "-q",
                              "--out", "out2048", "--cases", "1", "-j", "1"},
@@ -187,7 +195,8 @@ TEST(Resources, TheMemoryBudgetCountsTheSensor) {
   EXPECT_NE(m.err.find("sensor.columns = 2048, sensor.rows = 2048"), std::string::npos) << m.err;
   EXPECT_NE(m.err.find("more than the memory budget of 100 MiB"), std::string::npos) << m.err;
   EXPECT_NE(m.err.find("AWQUAD_MEMORY_BUDGET"), std::string::npos) << m.err;
-  EXPECT_LT(m.max_rss_kib, 100 * 1024) << "refused after allocating";
+  EXPECT_LT(m.max_rss_kib, small.max_rss_kib + 64 * 1024)
+      << "refused after allocating (a 16 x 16 camera's run: " << small.max_rss_kib << " KiB)";
   EXPECT_FALSE(fs::exists(sc.root / "out2048"));
 
   const fs::path cam = sc.file("cam1024.toml", camera_scenario(1024));
