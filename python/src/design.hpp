@@ -13,6 +13,7 @@
 #include "awquad/control/cascaded.hpp"
 #include "awquad/design/regional_loop.hpp"
 #include "awquad/io/scenario_file.hpp"
+#include "awquad/sim/resolve_gains.hpp"
 
 namespace awquad::python {
 
@@ -85,14 +86,8 @@ inline void register_design_bindings(py::module_& m) {
       "_design_quadrotor_regional",
       [](const std::optional<std::string>& toml, double speed, bool analysis, int simulate) {
         const sim::Scenario sc = scenario_or_paper(toml);
-        design::QuadrotorRegionalRequest q;
-        q.vehicle = sc.vehicle;
-        if (sc.controller_choice.kind == control::kCascadedControllerKind)
-          q.gains = linear::CascadeGains::from_params(sc.controller_params());
-        if (sc.drag.enabled()) q.drag = sc.drag;
-        q.speed_m_s = speed;
-        q.control_dt_s = sc.simulation.control_dt();
-        q.synthesise = !analysis;
+        const design::QuadrotorRegionalRequest q =
+            sim::regional_design_request(sc, speed, !analysis);
         design::QuadrotorRegionalDesign d;
         std::optional<design::RegionSimulation> s;
         {

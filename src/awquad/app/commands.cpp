@@ -332,15 +332,8 @@ void register_core_commands(CLI::App& app, CommandRegistry& reg) {
     const sim::Scenario sc =
         design_scenario.empty() ? io::paper_scenario() : io::load_scenario(design_scenario);
     if (!aw_design.empty()) {
-      design::QuadrotorRegionalRequest q;
-      q.vehicle = sc.vehicle;
-      if (sc.controller_choice.kind == control::kCascadedControllerKind)
-        q.gains = linear::CascadeGains::from_params(sc.controller_params());
-      if (sc.drag.enabled()) q.drag = sc.drag;
-      q.speed_m_s = aw_speed;
-      q.control_dt_s = sc.simulation.control_dt();
-      q.synthesise = !aw_analysis;
-      const design::QuadrotorRegionalDesign d = design::design_quadrotor_regional(q);
+      const design::QuadrotorRegionalDesign d = design::design_quadrotor_regional(
+          sim::regional_design_request(sc, aw_speed, !aw_analysis));
       std::optional<design::RegionSimulation> s;
       if (aw_points > 0 && d.result.status == design::RegionalAwResult::Status::Designed)
         s = design::simulate_region(d, aw_points, 2026);

@@ -40,8 +40,8 @@ constexpr const char* kMrawGainKeys[] = {"mraw_k_rate_1", "mraw_k_rate_2", "mraw
 design::MrawDesignRequest mraw_request(const Scenario& sc) {
   const PartParams p = sc.controller_params();
   const actuation::Mixer mixer(sc.vehicle);
-  const control::CascadeLimits lim = control::cascade_limits(
-      mixer, sc.vehicle.mass_kg, sc.vehicle.gravity, p.get("thrust_limit"));
+  const control::CascadeLimits lim =
+      control::cascade_limits(mixer, sc.vehicle.mass_kg, sc.vehicle.gravity, p.get("thrust_limit"));
   design::MrawDesignRequest req;
   const char* axes[] = {"rate_1", "rate_2", "rate_3"};
   for (int i = 0; i < 3; ++i)
@@ -82,8 +82,22 @@ std::optional<design::MrawDesignResult> resolve_mraw_gains(Scenario& sc) {
   if (r.status != design::MrawDesignResult::Status::Designed)
     throw std::runtime_error("MRAW gain design failed: " + r.message);
   for (std::size_t i = 0; i < 4; ++i)  // a gain the scenario gives stays as given
-    if (!(given.get(kMrawGainKeys[i]) > 0.0)) sc.controller_choice.params[kMrawGainKeys[i]] = r.gain[i];
+    if (!(given.get(kMrawGainKeys[i]) > 0.0))
+      sc.controller_choice.params[kMrawGainKeys[i]] = r.gain[i];
   return r;
+}
+
+design::QuadrotorRegionalRequest regional_design_request(const Scenario& sc, double speed_m_s,
+                                                         bool synthesise) {
+  design::QuadrotorRegionalRequest q;
+  q.vehicle = sc.vehicle;
+  if (sc.controller_choice.kind == control::kCascadedControllerKind)
+    q.gains = linear::CascadeGains::from_params(sc.controller_params());
+  if (sc.drag.enabled()) q.drag = sc.drag;
+  q.speed_m_s = speed_m_s;
+  q.control_dt_s = sc.simulation.control_dt();
+  q.synthesise = synthesise;
+  return q;
 }
 
 }  // namespace awquad::sim

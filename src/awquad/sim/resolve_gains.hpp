@@ -5,6 +5,7 @@
 
 #include "awquad/design/mraw_lmi.hpp"
 #include "awquad/design/paper_lmis.hpp"
+#include "awquad/design/regional_loop.hpp"
 #include "awquad/sim/scenario.hpp"
 
 namespace awquad::sim {
@@ -28,5 +29,12 @@ design::MrawDesignRequest mraw_request(const Scenario& sc);
 /// nothing when none was needed. Designs are cached per request. Throws std::runtime_error if
 /// the LMI gives no gain.
 std::optional<design::MrawDesignResult> resolve_mraw_gains(Scenario& sc);
+
+/// The regional anti-windup design's request for the scenario (docs/design.md, section 6):
+/// its vehicle, the cascaded controller's gains when it flies `cascaded` (else the defaults),
+/// its drag when enabled, its control period; the trim at speed_m_s [m/s] along W x, and the
+/// gain synthesised (synthesise) or only the loop without it analysed.
+design::QuadrotorRegionalRequest regional_design_request(const Scenario& sc, double speed_m_s,
+                                                         bool synthesise);
 
 }  // namespace awquad::sim
